@@ -1,0 +1,611 @@
+//! The noise-weighted matched filter: inner products, σ², SNR, and the overlap maximised over the
+//! time and phase of coalescence (seed §"Data analysis toolkit", Eqs. inn_pro, snr, nor_ov, over).
+//!
+//! Conventions (PyCBC's):
+//! - (a|b) = 4 Re Σ_k ã*(f_k) b̃(f_k)/S_n(f_k) Δf over the band bins [k_lower, k_upper),
+//!   k_lower = ⌊f_lower/Δf⌋, k_upper = ⌊f_upper/Δf⌋ (PyCBC's `get_cutoff_indices`), which is seed
+//!   Eq. inn_pro, 2∫(ã*b̃ + ãb̃*)/S_n df, as a Riemann sum.
+//! - The complex correlation z(t) = 4 Δf Σ_k ã*_k b̃_k e^{2πi f_k t}/S_k. The template `a` moved to
+//!   ã(f) e^{−2πi f t_c + iφ_c} has (a_{t_c,φ_c}|b) = Re[e^{−iφ_c} z(t_c)], so the overlap maximised
+//!   over φ_c is |z(t_c)|/(σ_a σ_b), reached at φ_c = arg z(t_c) (seed Eq. over).
+//!
+//! [`SignalFilter`] holds one signal, whitened and normalised once, with its FFT plan and scratch, so
+//! each template costs one pointwise product and one inverse FFT and allocates nothing. The inverse
+//! FFT runs over bins 0 … k_upper only (length ≥ k_upper, the band actually used), not over the full
+//! sample rate: z(t) is the same band-limited function, sampled at lags 1/(n_fft Δf) apart, and the
+//! peak is refined between lags.
+
+use std::sync::Arc;
+
+use num_complex::Complex64;
+use rustfft::{Fft, FftPlanner};
+
+use crate::error::FilterError;
+use crate::psd::{psd_on_bins, PsdModel};
+use crate::series::fast_fft_length;
+
+/// Bin indices [k_lower, k_upper) of a frequency band on a grid with spacing Δf.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Band {
+    pub k_lower: usize,
+    pub k_upper: usize,
+}
+
+impl Band {
+    pub fn len(&self) -> usize {
+        self.k_upper - self.k_lower
+    }
+    pub fn is_empty(&self) -> bool {
+        self.k_upper <= self.k_lower
+    }
+    pub fn range(&self) -> std::ops::Range<usize> {
+        self.k_lower..self.k_upper
+    }
+}
+
+/// PyCBC's `get_cutoff_indices`: k_lower = ⌊f_lower/Δf⌋, k_upper = ⌊f_upper/Δf⌋ (exclusive), for a
+/// one-sided series of `n_bins` bins (time length 2(n_bins − 1)). `f_upper = None` means "up to,
+/// but excluding, the Nyquist bin". An f_upper above the last bin is an error, not a clamp.
+pub fn cutoff_bins(f_lower_hz: f64, f_upper_hz: Option<f64>, delta_f_hz: f64, n_bins: usize) -> Result<Band, FilterError> {
+    if !(delta_f_hz.is_finite() && delta_f_hz > 0.0) {
+        return Err(FilterError::BadDeltaF { delta_f_hz });
+    }
+    if !(f_lower_hz >= 0.0) {
+        return Err(FilterError::NegativeFrequency { f_lower_hz });
+    }
+    let nyquist_bin = n_bins.saturating_sub(1);
+    let f_max_hz = nyquist_bin as f64 * delta_f_hz;
+    let k_upper = match f_upper_hz {
+        None => nyquist_bin,
+        Some(f_up) => {
+            if f_up <= f_lower_hz {
+                return Err(FilterError::EmptyBand { f_lower_hz, f_upper_hz: f_up });
+            }
+            if f_up > f_max_hz * (1.0 + 1e-12) {
+                return Err(FilterError::BandAboveNyquist { f_upper_hz: f_up, f_max_hz });
+            }
+            ((f_up / delta_f_hz) as usize).min(nyquist_bin)
+        }
+    };
+    let k_lower = (f_lower_hz / delta_f_hz) as usize;
+    if k_upper <= k_lower {
+        return Err(FilterError::EmptyBand {
+            f_lower_hz,
+            f_upper_hz: f_upper_hz.unwrap_or(f_max_hz),
+        });
+    }
+    Ok(Band { k_lower, k_upper })
+}
+
+/// The noise weighting 1/S_n(f) on the band bins of a frequency grid: everything an inner product
+/// needs. Cheap to share (`Arc`).
+#[derive(Debug, Clone)]
+pub struct NoiseWeighting {
+    delta_f_hz: f64,
+    n_bins: usize,
+    band: Band,
+    f_lower_hz: f64,
+    f_upper_hz: f64,
+    /// 1/S_n(f_k) for k in the band.
+    inv_psd: Vec<f64>,
+    psd_name: String,
+}
+
+impl NoiseWeighting {
+    /// Weighting for one-sided series of `n_bins` bins spaced `delta_f_hz`, band [f_lower, f_upper).
+    pub fn new(
+        psd: &dyn PsdModel,
+        delta_f_hz: f64,
+        n_bins: usize,
+        f_lower_hz: f64,
+        f_upper_hz: Option<f64>,
+    ) -> Result<Self, FilterError> {
+        let band = cutoff_bins(f_lower_hz, f_upper_hz, delta_f_hz, n_bins)?;
+        let inv_psd = psd_on_bins(psd, delta_f_hz, band.range())?.into_iter().map(|s| 1.0 / s).collect();
+        Ok(Self {
+            delta_f_hz,
+            n_bins,
+            band,
+            f_lower_hz,
+            f_upper_hz: f_upper_hz.unwrap_or(band.k_upper as f64 * delta_f_hz),
+            inv_psd,
+            psd_name: psd.name(),
+        })
+    }
+
+    pub fn delta_f_hz(&self) -> f64 {
+        self.delta_f_hz
+    }
+    pub fn n_bins(&self) -> usize {
+        self.n_bins
+    }
+    pub fn band(&self) -> Band {
+        self.band
+    }
+    pub fn f_lower_hz(&self) -> f64 {
+        self.f_lower_hz
+    }
+    pub fn f_upper_hz(&self) -> f64 {
+        self.f_upper_hz
+    }
+    pub fn psd_name(&self) -> &str {
+        &self.psd_name
+    }
+    /// 1/S_n on the band bins.
+    pub fn inverse_psd(&self) -> &[f64] {
+        &self.inv_psd
+    }
+
+    /// The band part of a full one-sided series (checks its length).
+    pub fn band_view<'a>(&self, full: &'a [Complex64]) -> Result<&'a [Complex64], FilterError> {
+        if full.len() != self.n_bins {
+            return Err(FilterError::LengthMismatch { a: full.len(), b: self.n_bins });
+        }
+        Ok(&full[self.band.range()])
+    }
+
+    fn check_band(&self, band_data: &[Complex64]) -> Result<(), FilterError> {
+        if band_data.len() != self.band.len() {
+            return Err(FilterError::LengthMismatch { a: band_data.len(), b: self.band.len() });
+        }
+        Ok(())
+    }
+
+    /// 4 Δf Σ ã* b̃ / S_n over band-only slices (the complex inner product; its real part is (a|b)).
+    pub fn complex_inner_product_band(&self, a: &[Complex64], b: &[Complex64]) -> Result<Complex64, FilterError> {
+        self.check_band(a)?;
+        self.check_band(b)?;
+        let mut acc = Complex64::new(0.0, 0.0);
+        for ((x, y), w) in a.iter().zip(b).zip(&self.inv_psd) {
+            acc += x.conj() * y * *w;
+        }
+        Ok(acc * (4.0 * self.delta_f_hz))
+    }
+
+    /// (a|b), seed Eq. inn_pro, for full one-sided series.
+    pub fn inner_product(&self, a: &[Complex64], b: &[Complex64]) -> Result<f64, FilterError> {
+        Ok(self.complex_inner_product_band(self.band_view(a)?, self.band_view(b)?)?.re)
+    }
+
+    /// σ² = (a|a) over a band-only slice.
+    pub fn sigma_sq_band(&self, a: &[Complex64]) -> Result<f64, FilterError> {
+        self.check_band(a)?;
+        let s: f64 = a.iter().zip(&self.inv_psd).map(|(x, w)| x.norm_sqr() * w).sum();
+        Ok(4.0 * self.delta_f_hz * s)
+    }
+
+    /// σ² = (a|a) for a full one-sided series.
+    pub fn sigma_sq(&self, a: &[Complex64]) -> Result<f64, FilterError> {
+        self.sigma_sq_band(self.band_view(a)?)
+    }
+
+    /// σ = √(a|a), the template's sensitivity (distance-normalised SNR).
+    pub fn sigma(&self, a: &[Complex64]) -> Result<f64, FilterError> {
+        Ok(self.sigma_sq(a)?.sqrt())
+    }
+
+    /// Matched-filter SNR of data `s` with template `h` at zero lag and phase, seed Eq. snr:
+    /// ρ = (s|h)/√(h|h).
+    pub fn snr(&self, data: &[Complex64], template: &[Complex64]) -> Result<f64, FilterError> {
+        let sigma_sq = self.nonzero_sigma_sq(self.band_view(template)?, "template")?;
+        Ok(self.inner_product(data, template)? / sigma_sq.sqrt())
+    }
+
+    fn nonzero_sigma_sq(&self, band_data: &[Complex64], which: &'static str) -> Result<f64, FilterError> {
+        let s = self.sigma_sq_band(band_data)?;
+        if let Some(index) = band_data.iter().position(|c| !(c.re.is_finite() && c.im.is_finite())) {
+            return Err(FilterError::NonFinite { which, index: index + self.band.k_lower });
+        }
+        if s <= 0.0 || !s.is_finite() {
+            return Err(FilterError::ZeroNorm { which, f_lower_hz: self.f_lower_hz, f_upper_hz: self.f_upper_hz });
+        }
+        Ok(s)
+    }
+}
+
+/// Σ_k c_k e^{2πi (k_lower + k) Δf t} by phasor recurrence, re-seeded exactly every 64 terms so
+/// the rounding stays at the 1e-15 level for any band length.
+fn phase_weighted_sum(terms: impl Iterator<Item = Complex64>, k_lower: usize, delta_f_hz: f64, t_s: f64) -> Complex64 {
+    const RESEED: usize = 64;
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let step = Complex64::from_polar(1.0, two_pi * delta_f_hz * t_s);
+    let mut acc = Complex64::new(0.0, 0.0);
+    let mut phasor = Complex64::new(1.0, 0.0);
+    for (m, c) in terms.enumerate() {
+        if m % RESEED == 0 {
+            // exact phase of bin k_lower + m, reduced mod 1 cycle before the trigonometry
+            let cycles = ((k_lower + m) as f64 * delta_f_hz * t_s).rem_euclid(1.0);
+            phasor = Complex64::from_polar(1.0, two_pi * cycles);
+        }
+        acc += c * phasor;
+        phasor *= step;
+    }
+    acc
+}
+
+/// How the maximum over t_c is located between lag samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum PeakRefinement {
+    /// Parabola through ln|z| at the best lag and its two neighbours: cheap, the hot-loop screen.
+    /// On the band-limited lag grid (spacing 1/(n_fft Δf) ≈ 1/f_upper) it can read up to ~1e-3
+    /// low and place t_c to a few hundredths of a lag; use `Exact` for reported values.
+    #[default]
+    Quadratic,
+    /// The parabola's estimate, then Brent's method on the exact continuous |z(t)| (direct sums),
+    /// so the maximum is that of the band-limited correlation to ~1e-12, independent of lag spacing.
+    Exact,
+}
+
+/// The result of maximising the normalised overlap over t_c and φ_c (seed Eq. over).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Overlap {
+    /// max over t_c, φ_c of (â_{t_c,φ_c}|b̂), in [0, 1].
+    pub overlap: f64,
+    /// Time shift of the template, in s (in [−T/2, T/2), T = 1/Δf).
+    pub t_c_s: f64,
+    /// Phase rotation of the template, in rad, in (−π, π].
+    pub phi_c_rad: f64,
+    /// σ² of the template, (a|a).
+    pub sigma_sq_template: f64,
+}
+
+/// A filter for one signal: whitened, normalised once; templates are filtered against it.
+///
+/// Clone it per thread (rayon `map_init`): clones share the signal and the FFT plan and own their
+/// scratch buffers.
+pub struct SignalFilter {
+    weighting: Arc<NoiseWeighting>,
+    ifft: Arc<dyn Fft<f64>>,
+    /// 4 Δf s̃_k / (S_k σ_s) on the band bins.
+    signal_weighted: Arc<Vec<Complex64>>,
+    sigma_sq_signal: f64,
+    buffer: Vec<Complex64>,
+    scratch: Vec<Complex64>,
+}
+
+impl Clone for SignalFilter {
+    fn clone(&self) -> Self {
+        Self {
+            weighting: self.weighting.clone(),
+            ifft: self.ifft.clone(),
+            signal_weighted: self.signal_weighted.clone(),
+            sigma_sq_signal: self.sigma_sq_signal,
+            buffer: vec![Complex64::new(0.0, 0.0); self.buffer.len()],
+            scratch: vec![Complex64::new(0.0, 0.0); self.scratch.len()],
+        }
+    }
+}
+
+/// Plans the inverse FFT once for a noise weighting; hands out [`SignalFilter`]s.
+#[derive(Clone)]
+pub struct MatchedFilter {
+    weighting: Arc<NoiseWeighting>,
+    ifft: Arc<dyn Fft<f64>>,
+}
+
+impl MatchedFilter {
+    /// Inverse-FFT length: the smallest 2·3·5-smooth length ≥ k_upper (the band's top bin).
+    pub fn new(weighting: NoiseWeighting) -> Self {
+        let n_fft = fast_fft_length(weighting.band.k_upper);
+        Self::with_fft_length(weighting, n_fft).expect("n_fft ≥ k_upper by construction")
+    }
+
+    /// Choose the inverse-FFT length (≥ k_upper); a longer one only samples z(t) more finely.
+    pub fn with_fft_length(weighting: NoiseWeighting, n_fft: usize) -> Result<Self, FilterError> {
+        if n_fft < weighting.band.k_upper {
+            return Err(FilterError::FftTooShort { n_fft, n_samples: weighting.band.k_upper });
+        }
+        let ifft = FftPlanner::<f64>::new().plan_fft_inverse(n_fft);
+        Ok(Self { weighting: Arc::new(weighting), ifft })
+    }
+
+    pub fn weighting(&self) -> &NoiseWeighting {
+        &self.weighting
+    }
+
+    /// Inverse-FFT length, i.e. the number of lags of z(t) per period 1/Δf.
+    pub fn n_fft(&self) -> usize {
+        self.ifft.len()
+    }
+
+    /// Lag spacing of z(t) in s, 1/(n_fft Δf).
+    pub fn lag_spacing_s(&self) -> f64 {
+        1.0 / (self.n_fft() as f64 * self.weighting.delta_f_hz)
+    }
+
+    /// Prepare a signal given as a full one-sided series.
+    pub fn with_signal(&self, signal: &[Complex64]) -> Result<SignalFilter, FilterError> {
+        self.with_signal_band(self.weighting.band_view(signal)?)
+    }
+
+    /// Prepare a signal given on the band bins only.
+    pub fn with_signal_band(&self, signal_band: &[Complex64]) -> Result<SignalFilter, FilterError> {
+        let w = &self.weighting;
+        let sigma_sq = w.nonzero_sigma_sq(signal_band, "signal")?;
+        let scale = 4.0 * w.delta_f_hz / sigma_sq.sqrt();
+        let signal_weighted = signal_band.iter().zip(&w.inv_psd).map(|(s, iw)| s * (iw * scale)).collect();
+        let n_fft = self.ifft.len();
+        Ok(SignalFilter {
+            weighting: self.weighting.clone(),
+            ifft: self.ifft.clone(),
+            signal_weighted: Arc::new(signal_weighted),
+            sigma_sq_signal: sigma_sq,
+            buffer: vec![Complex64::new(0.0, 0.0); n_fft],
+            scratch: vec![Complex64::new(0.0, 0.0); self.ifft.get_inplace_scratch_len()],
+        })
+    }
+}
+
+/// Brent's method (parabolic interpolation with golden-section fallback) for the minimum of `f` on
+/// [a, b]; returns (x, f(x)). Tolerance `tol` in x.
+fn brent_minimize(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, x0: f64, tol: f64) -> (f64, f64) {
+    const CGOLD: f64 = 0.381_966_011_250_105_1;
+    let (mut x, mut w, mut v) = (x0, x0, x0);
+    let mut fx = f(x);
+    let (mut fw, mut fv) = (fx, fx);
+    let (mut d, mut e) = (0.0_f64, 0.0_f64);
+    for _ in 0..100 {
+        let xm = 0.5 * (a + b);
+        let tol1 = tol + 1e-15 * x.abs();
+        let tol2 = 2.0 * tol1;
+        if (x - xm).abs() <= tol2 - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol1 {
+            let r = (x - w) * (fx - fv);
+            let mut q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            let etemp = e;
+            e = d;
+            if p.abs() < (0.5 * q * etemp).abs() && p > q * (a - x) && p < q * (b - x) {
+                d = p / q;
+                let u = x + d;
+                if u - a < tol2 || b - u < tol2 {
+                    d = tol1.copysign(xm - x);
+                }
+                golden = false;
+            }
+        }
+        if golden {
+            e = if x >= xm { a - x } else { b - x };
+            d = CGOLD * e;
+        }
+        let u = if d.abs() >= tol1 { x + d } else { x + tol1.copysign(d) };
+        let fu = f(u);
+        if fu <= fx {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, w, x) = (w, x, u);
+            (fv, fw, fx) = (fw, fx, fu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, w) = (w, u);
+                (fv, fw) = (fw, fu);
+            } else if fu <= fv || v == x || v == w {
+                v = u;
+                fv = fu;
+            }
+        }
+    }
+    (x, fx)
+}
+
+impl SignalFilter {
+    pub fn weighting(&self) -> &NoiseWeighting {
+        &self.weighting
+    }
+
+    /// σ² of the signal, (s|s).
+    pub fn sigma_sq_signal(&self) -> f64 {
+        self.sigma_sq_signal
+    }
+
+    pub fn n_fft(&self) -> usize {
+        self.buffer.len()
+    }
+
+    /// Lag spacing of z(t) in s.
+    pub fn lag_spacing_s(&self) -> f64 {
+        1.0 / (self.n_fft() as f64 * self.weighting.delta_f_hz)
+    }
+
+    /// Fill the buffer with the normalised correlation ẑ_j = z(t_j)/(σ_a σ_s) at lags
+    /// t_j = j/(n_fft Δf); returns σ_a².
+    fn correlate(&mut self, template_band: &[Complex64]) -> Result<f64, FilterError> {
+        let w = &*self.weighting;
+        w.check_band(template_band)?;
+        let band = w.band;
+        let n = self.buffer.len();
+        self.buffer[..band.k_lower].fill(Complex64::new(0.0, 0.0));
+        self.buffer[band.k_upper..n].fill(Complex64::new(0.0, 0.0));
+        let mut norm = 0.0;
+        for (((out, t), s), iw) in self.buffer[band.range()]
+            .iter_mut()
+            .zip(template_band)
+            .zip(self.signal_weighted.iter())
+            .zip(&w.inv_psd)
+        {
+            norm += (t.re * t.re + t.im * t.im) * iw;
+            *out = Complex64::new(t.re * s.re + t.im * s.im, t.re * s.im - t.im * s.re);
+        }
+        let sigma_sq = 4.0 * w.delta_f_hz * norm;
+        if !(sigma_sq > 0.0 && sigma_sq.is_finite()) {
+            if let Some(index) = template_band.iter().position(|c| !(c.re.is_finite() && c.im.is_finite())) {
+                return Err(FilterError::NonFinite { which: "template", index: index + band.k_lower });
+            }
+            return Err(FilterError::ZeroNorm { which: "template", f_lower_hz: w.f_lower_hz, f_upper_hz: w.f_upper_hz });
+        }
+        self.ifft.process_with_scratch(&mut self.buffer, &mut self.scratch);
+        Ok(sigma_sq)
+    }
+
+    /// Index and |ẑ|² of the largest sample of the buffer (vectorisable chunked scan).
+    fn peak_index(&self) -> (usize, f64) {
+        const CHUNK: usize = 16;
+        let mut best = (0usize, -1.0f64);
+        for (c, chunk) in self.buffer.chunks(CHUNK).enumerate() {
+            let m = chunk.iter().map(|z| z.re * z.re + z.im * z.im).fold(0.0f64, f64::max);
+            if m > best.1 {
+                let i = chunk.iter().position(|z| z.re * z.re + z.im * z.im == m).unwrap_or(0);
+                best = (c * CHUNK + i, m);
+            }
+        }
+        best
+    }
+
+    fn lag_to_time(&self, lag: f64) -> f64 {
+        let n = self.buffer.len() as f64;
+        let wrapped = if lag >= n / 2.0 { lag - n } else { lag };
+        wrapped * self.lag_spacing_s()
+    }
+
+    /// The exact normalised correlation ẑ(t) = z(t)/(σ_a σ_s) at any t, by direct summation.
+    fn correlation_at(&self, template_band: &[Complex64], sigma_sq_template: f64, t_s: f64) -> Complex64 {
+        let w = &*self.weighting;
+        let terms = template_band.iter().zip(self.signal_weighted.iter()).map(|(t, s)| t.conj() * s);
+        phase_weighted_sum(terms, w.band.k_lower, w.delta_f_hz, t_s) / sigma_sq_template.sqrt()
+    }
+
+    /// Overlap maximised over t_c and φ_c against a template on the band bins.
+    pub fn overlap_band(&mut self, template_band: &[Complex64], refinement: PeakRefinement) -> Result<Overlap, FilterError> {
+        let sigma_sq_template = self.correlate(template_band)?;
+        let inv_sigma = 1.0 / sigma_sq_template.sqrt();
+        let n = self.buffer.len();
+        let (j, _) = self.peak_index();
+        let z0 = self.buffer[j] * inv_sigma;
+        let zm = self.buffer[(j + n - 1) % n] * inv_sigma;
+        let zp = self.buffer[(j + 1) % n] * inv_sigma;
+        // Parabola through ln|ẑ| at lags −1, 0, +1 (exact for a Gaussian-shaped peak; on a
+        // critically sampled band-limited lag grid it reads ~1e-3 low at worst — the Exact mode
+        // removes that).
+        let (y0, ym, yp) = (z0.norm().ln(), zm.norm().ln(), zp.norm().ln());
+        let denom = ym - 2.0 * y0 + yp;
+        let (delta, peak) = if denom < 0.0 {
+            let d = (0.5 * (ym - yp) / denom).clamp(-0.5, 0.5);
+            (d, y0 - 0.25 * (ym - yp) * d)
+        } else {
+            (0.0, y0)
+        };
+        // phase: parabola through the unwrapped arguments
+        let a0 = z0.arg();
+        let unwrap = |a: f64| {
+            let mut d = a - a0;
+            d -= (d / (2.0 * std::f64::consts::PI)).round() * 2.0 * std::f64::consts::PI;
+            d
+        };
+        let (am, ap) = (unwrap(zm.arg()), unwrap(zp.arg()));
+        let phase = a0 + 0.5 * (ap - am) * delta + 0.5 * (ap + am) * delta * delta;
+        let peak = peak.exp();
+        let mut result = Overlap {
+            overlap: peak,
+            t_c_s: self.lag_to_time(j as f64 + delta),
+            phi_c_rad: wrap_phase(phase),
+            sigma_sq_template,
+        };
+        if refinement == PeakRefinement::Exact {
+            let dt = self.lag_spacing_s();
+            let t_guess = result.t_c_s;
+            let (t_best, neg_sq) = brent_minimize(
+                |t| -self.correlation_at(template_band, sigma_sq_template, t).norm_sqr(),
+                t_guess - dt,
+                t_guess + dt,
+                t_guess,
+                1e-7 * dt,
+            );
+            let z = self.correlation_at(template_band, sigma_sq_template, t_best);
+            debug_assert!((z.norm_sqr() + neg_sq).abs() < 1e-12);
+            result.overlap = z.norm();
+            result.t_c_s = t_best;
+            result.phi_c_rad = z.arg();
+        }
+        Ok(result)
+    }
+
+    /// Overlap maximised over t_c and φ_c against a full one-sided template.
+    pub fn overlap(&mut self, template: &[Complex64], refinement: PeakRefinement) -> Result<Overlap, FilterError> {
+        let band = self.weighting.band;
+        if template.len() != self.weighting.n_bins {
+            return Err(FilterError::LengthMismatch { a: template.len(), b: self.weighting.n_bins });
+        }
+        self.overlap_band(&template[band.range()], refinement)
+    }
+
+    /// The normalised complex correlation ẑ(t_j) at every lag t_j = j/(n_fft Δf), j < n_fft
+    /// (|ẑ| is the overlap maximised over phase at that lag). Written into `out`.
+    pub fn correlation_series(&mut self, template: &[Complex64], out: &mut Vec<Complex64>) -> Result<(), FilterError> {
+        let band_view = self.weighting.band_view(template)?;
+        let sigma_sq = self.correlate(band_view)?;
+        let inv = 1.0 / sigma_sq.sqrt();
+        out.clear();
+        out.extend(self.buffer.iter().map(|z| z * inv));
+        Ok(())
+    }
+
+    /// The normalised overlap (â_{t_c,φ_c}|ŝ) = Re[e^{−iφ_c} ẑ(t_c)] at a fixed t_c (s), φ_c (rad).
+    pub fn overlap_at(&self, template: &[Complex64], t_c_s: f64, phi_c_rad: f64) -> Result<f64, FilterError> {
+        let band_view = self.weighting.band_view(template)?;
+        let sigma_sq = self.weighting.nonzero_sigma_sq(band_view, "template")?;
+        let z = self.correlation_at(band_view, sigma_sq, t_c_s);
+        Ok((z * Complex64::from_polar(1.0, -phi_c_rad)).re)
+    }
+}
+
+/// Wrap an angle into (−π, π].
+fn wrap_phase(a: f64) -> f64 {
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let mut x = a.rem_euclid(two_pi);
+    if x > std::f64::consts::PI {
+        x -= two_pi;
+    }
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cutoffs_follow_pycbc() {
+        let b = cutoff_bins(15.0, Some(4096.0), 0.0625, 65537).unwrap();
+        assert_eq!(b, Band { k_lower: 240, k_upper: 65536 });
+        let b = cutoff_bins(15.0, None, 0.25, 16385).unwrap();
+        assert_eq!(b, Band { k_lower: 60, k_upper: 16384 });
+        assert!(matches!(cutoff_bins(20.0, Some(15.0), 0.25, 100), Err(FilterError::EmptyBand { .. })));
+        assert!(matches!(cutoff_bins(15.0, Some(4096.0), 0.25, 100), Err(FilterError::BandAboveNyquist { .. })));
+        assert!(matches!(cutoff_bins(15.0, Some(20.0), 0.0, 100), Err(FilterError::BadDeltaF { .. })));
+        assert!(matches!(cutoff_bins(-1.0, Some(20.0), 0.25, 100), Err(FilterError::NegativeFrequency { .. })));
+    }
+
+    #[test]
+    fn brent_finds_parabola_minimum() {
+        let (x, fx) = brent_minimize(|x| (x - 0.3).powi(2) + 1.0, -1.0, 1.0, 0.0, 1e-10);
+        assert!((x - 0.3).abs() < 1e-8 && (fx - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn phasor_sum_matches_direct() {
+        let terms: Vec<Complex64> = (0..1000).map(|k| Complex64::new((k as f64).sin(), (k as f64 * 0.7).cos())).collect();
+        let (k0, df, t) = (37, 0.125, 0.123456);
+        let direct: Complex64 = terms
+            .iter()
+            .enumerate()
+            .map(|(m, c)| c * Complex64::from_polar(1.0, 2.0 * std::f64::consts::PI * (k0 + m) as f64 * df * t))
+            .sum();
+        let fast = phase_weighted_sum(terms.iter().copied(), k0, df, t);
+        assert!((fast - direct).norm() < 1e-11 * direct.norm().max(1.0));
+    }
+}

@@ -1,0 +1,124 @@
+//! Detector noise power spectral densities S_n(f), one-sided, in 1/Hz.
+//!
+//! - [`ZdhpPsd`]: LAL's analytic aLIGO Zero-Detuned High-Power model (`aLIGOZeroDetHighPower`).
+//! - [`TabulatedPsd`]: the LIGO-T0900288-v3 ZDHP design table shipped in `data/` (read as LAL's
+//!   `aLIGOZeroDetHighPowerGWINC` does), the LIGO-P1200087-v18 "mid aLIGO" curves of the seed
+//!   paper's Fig. nice_fig (right panel), and user PSD/ASD files.
+//!
+//! The analytic model and the table are **not interchangeable**: the table/analytic ratio is 2.86
+//! at 10 Hz, 0.84 at 15 Hz and ≈ 1.07 above 100 Hz (quasicircular-models.md §6.3), which moves
+//! mismatches by ~10 % relative. Runs record which one they used.
+
+mod table;
+mod zdhp;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+pub use table::{Interpolation, TabulatedPsd};
+pub use zdhp::ZdhpPsd;
+
+use crate::error::PsdError;
+
+/// A one-sided noise PSD model.
+pub trait PsdModel: Send + Sync {
+    /// A name users recognise (LAL/PyCBC's, or the file path).
+    fn name(&self) -> String;
+    /// The closed range [f_min, f_max] in Hz over which the model is defined.
+    fn frequency_range_hz(&self) -> (f64, f64);
+    /// S_n(f) in 1/Hz without the range check.
+    fn psd_unchecked(&self, f_hz: f64) -> f64;
+
+    /// S_n(f) in 1/Hz; an error outside [`Self::frequency_range_hz`].
+    fn psd(&self, f_hz: f64) -> Result<f64, PsdError> {
+        let (lo, hi) = self.frequency_range_hz();
+        if !(f_hz >= lo && f_hz <= hi) {
+            return Err(PsdError::RangeNotCovered {
+                source_name: self.name(),
+                f_min_hz: lo,
+                f_max_hz: hi,
+                f_lower_hz: f_hz,
+                f_upper_hz: f_hz,
+            });
+        }
+        Ok(self.psd_unchecked(f_hz))
+    }
+
+    /// Check that [f_lower, f_upper] lies inside the model's range.
+    fn check_covers(&self, f_lower_hz: f64, f_upper_hz: f64) -> Result<(), PsdError> {
+        let (lo, hi) = self.frequency_range_hz();
+        if f_lower_hz < lo || f_upper_hz > hi {
+            return Err(PsdError::RangeNotCovered {
+                source_name: self.name(),
+                f_min_hz: lo,
+                f_max_hz: hi,
+                f_lower_hz,
+                f_upper_hz,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// LIGO-T0900288-v3 `ZERO_DET_high_P.txt` (ASD, 9–8192 Hz, 3000 log-spaced rows), as shipped in the
+/// lalsuite wheel (md5 99345f63e07233a22a9659fb6a472c48).
+pub const ZDHP_TABLE_T0900288: &str = include_str!("../../data/LIGO-T0900288-v3-ZERO_DET_high_P.txt");
+
+/// Which PSD to use, as named on the command line and recorded in run metadata.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum PsdSpec {
+    /// LAL's analytic ZDHP model (`aLIGOZeroDetHighPower`).
+    AligoZeroDetHighPower,
+    /// The T0900288-v3 table, interpolated as LAL's `aLIGOZeroDetHighPowerGWINC`.
+    AligoZeroDetHighPowerTable,
+    /// A two-column file; `is_asd` when its second column is the ASD.
+    File { path: PathBuf, is_asd: bool },
+}
+
+/// Names accepted by [`PsdSpec::from_name`].
+pub const PSD_NAMES: &[&str] = &["aLIGOZeroDetHighPower", "aLIGOZeroDetHighPowerTable", "aLIGOZeroDetHighPowerGWINC"];
+
+impl PsdSpec {
+    /// Parse a model name (LAL/PyCBC spelling).
+    pub fn from_name(name: &str) -> Result<Self, PsdError> {
+        match name {
+            "aLIGOZeroDetHighPower" => Ok(Self::AligoZeroDetHighPower),
+            "aLIGOZeroDetHighPowerTable" | "aLIGOZeroDetHighPowerGWINC" => Ok(Self::AligoZeroDetHighPowerTable),
+            other => Err(PsdError::UnknownModel(other.to_string(), PSD_NAMES.join(", "))),
+        }
+    }
+
+    /// A short label for metadata and reports.
+    pub fn label(&self) -> String {
+        match self {
+            Self::AligoZeroDetHighPower => "aLIGOZeroDetHighPower".into(),
+            Self::AligoZeroDetHighPowerTable => "aLIGOZeroDetHighPowerTable".into(),
+            Self::File { path, is_asd } => format!("{}:{}", if *is_asd { "asd" } else { "psd" }, path.display()),
+        }
+    }
+
+    /// Build the model.
+    pub fn load(&self) -> Result<Arc<dyn PsdModel>, PsdError> {
+        Ok(match self {
+            Self::AligoZeroDetHighPower => Arc::new(ZdhpPsd),
+            Self::AligoZeroDetHighPowerTable => Arc::new(TabulatedPsd::parse(
+                ZDHP_TABLE_T0900288,
+                "aLIGOZeroDetHighPowerTable (LIGO-T0900288-v3)",
+                true,
+                Interpolation::LalLinearFrequencyLogAsd,
+            )?),
+            Self::File { path, is_asd } => Arc::new(TabulatedPsd::from_file(path, *is_asd, Interpolation::LogLog)?),
+        })
+    }
+}
+
+/// S_n at bins k Δf for k in `bins` (a range of bin indices), checking that the model covers them.
+pub fn psd_on_bins(model: &dyn PsdModel, delta_f_hz: f64, bins: std::ops::Range<usize>) -> Result<Vec<f64>, PsdError> {
+    if bins.is_empty() {
+        return Ok(Vec::new());
+    }
+    let f_lo = bins.start as f64 * delta_f_hz;
+    let f_hi = (bins.end - 1) as f64 * delta_f_hz;
+    model.check_covers(f_lo, f_hi)?;
+    Ok(bins.map(|k| model.psd_unchecked(k as f64 * delta_f_hz)).collect())
+}
