@@ -34,10 +34,7 @@ impl AntennaPattern {
         let a = 0.5 * (1.0 + c * c);
         let (s2p, c2p) = (2.0 * varphi_rad).sin_cos();
         let (s2s, c2s) = (2.0 * psi_rad).sin_cos();
-        Self {
-            f_plus: -a * c2p * c2s - c * s2p * s2s,
-            f_cross: a * c2p * s2s - c * s2p * c2s,
-        }
+        Self { f_plus: -a * c2p * c2s - c * s2p * s2s, f_cross: a * c2p * s2s - c * s2p * c2s }
     }
 
     /// Seed Eq. strain: H = F₊ h₊ + F× h×, sample by sample (time or frequency domain alike).

@@ -86,7 +86,13 @@ pub enum WaveformError {
 
 impl WaveformError {
     /// Check `value >= limit` (or `value > limit` when `strict`), else `OutOfRange { bound: Below }`.
-    pub fn check_min(model: &'static str, parameter: &'static str, value: f64, limit: f64, strict: bool) -> Result<(), Self> {
+    pub fn check_min(
+        model: &'static str,
+        parameter: &'static str,
+        value: f64,
+        limit: f64,
+        strict: bool,
+    ) -> Result<(), Self> {
         let ok = if strict { value > limit } else { value >= limit };
         if ok && value.is_finite() {
             Ok(())
@@ -96,7 +102,13 @@ impl WaveformError {
     }
 
     /// Check `value <= limit` (or `value < limit` when `strict`), else `OutOfRange { bound: Above }`.
-    pub fn check_max(model: &'static str, parameter: &'static str, value: f64, limit: f64, strict: bool) -> Result<(), Self> {
+    pub fn check_max(
+        model: &'static str,
+        parameter: &'static str,
+        value: f64,
+        limit: f64,
+        strict: bool,
+    ) -> Result<(), Self> {
         let ok = if strict { value < limit } else { value <= limit };
         if ok && value.is_finite() {
             Ok(())
@@ -104,4 +116,15 @@ impl WaveformError {
             Err(WaveformError::OutOfRange { model, parameter, value, limit, bound: Bound::Above })
         }
     }
+}
+
+/// Faults of the file formats (text tables, native bincode files).
+#[derive(Debug, Error)]
+pub enum FormatError {
+    #[error("{path}: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error("{path}, line {line}: {message}")]
+    Malformed { path: String, line: usize, message: String },
+    #[error("{path}: {message}")]
+    Invalid { path: String, message: String },
 }

@@ -1,3 +1,6 @@
+// `!(x > 0.0)` is deliberate throughout: unlike `x <= 0.0` it also rejects NaN ("never NaN").
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 //! fitfactor: fitting factors of eccentric compact-binary signals (the ax model of Huerta et al.
 //! 2017) against quasi-circular, aligned-spin template banks.
 //!
@@ -7,8 +10,9 @@ pub mod constants;
 pub mod detector;
 pub mod error;
 pub mod filter;
+pub mod io;
 pub mod psd;
 pub mod series;
 pub mod waveform;
 
-pub use error::{Bound, FilterError, PsdError, WaveformError};
+pub use error::{Bound, FilterError, FormatError, PsdError, WaveformError};

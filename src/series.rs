@@ -263,9 +263,6 @@ mod tests {
     fn bad_series_are_refused() {
         assert_eq!(TimeSeries::new(vec![], 0.1, 0.0), Err(FilterError::EmptySeries));
         assert!(matches!(TimeSeries::new(vec![1.0], 0.0, 0.0), Err(FilterError::BadDeltaT { .. })));
-        assert!(matches!(
-            TimeSeries::new(vec![1.0, f64::NAN], 0.1, 0.0),
-            Err(FilterError::NonFinite { index: 1, .. })
-        ));
+        assert!(matches!(TimeSeries::new(vec![1.0, f64::NAN], 0.1, 0.0), Err(FilterError::NonFinite { index: 1, .. })));
     }
 }

@@ -49,9 +49,14 @@ fn shifted_rotated_copy_is_recovered() {
         let mut sf = mf.with_signal(&s).unwrap();
         let exact = sf.overlap(&h, PeakRefinement::Exact).unwrap();
         assert!(exact.overlap >= 0.9999 && exact.overlap <= 1.0 + 1e-12, "overlap {}", exact.overlap);
-        assert!((exact.overlap - 1.0).abs() < 1e-10, "exact refinement reaches the continuous maximum: {}", exact.overlap);
+        assert!(
+            (exact.overlap - 1.0).abs() < 1e-10,
+            "exact refinement reaches the continuous maximum: {}",
+            exact.overlap
+        );
         assert!(((exact.t_c_s - t0) / dt).abs() < 0.1, "t_c off by {} samples", (exact.t_c_s - t0) / dt);
-        let dphi = (exact.phi_c_rad - phi0 + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+        let dphi = (exact.phi_c_rad - phi0 + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+            - std::f64::consts::PI;
         assert!(dphi.abs() < 1e-3, "φ_c off by {dphi}");
 
         // the cheap parabolic refinement on the coarser band-limited lag grid
@@ -59,7 +64,8 @@ fn shifted_rotated_copy_is_recovered() {
         // (lags here are 4 samples apart: the band stops at 1024 Hz of a 4096 Hz series)
         assert!(quad.overlap >= 0.998 && quad.overlap <= exact.overlap + 1e-12, "quadratic overlap {}", quad.overlap);
         assert!(((quad.t_c_s - t0) / dt).abs() < 0.1, "quadratic t_c off by {} samples", (quad.t_c_s - t0) / dt);
-        let dphi = (quad.phi_c_rad - phi0 + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) - std::f64::consts::PI;
+        let dphi = (quad.phi_c_rad - phi0 + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+            - std::f64::consts::PI;
         assert!(dphi.abs() < 2e-2, "quadratic φ_c off by {dphi}");
         // the fixed-(t_c, φ_c) overlap at the recovered point equals the maximised one
         let at = sf.overlap_at(&h, exact.t_c_s, exact.phi_c_rad).unwrap();
@@ -102,10 +108,11 @@ fn fft_correlation_matches_direct_lag_search() {
     let mut rng = SplitMix(7);
     let (df, n_bins) = (1.0, 513); // 1024 Hz, 1 s
     let w = NoiseWeighting::new(&ZdhpPsd, df, n_bins, 20.0, Some(400.0)).unwrap();
-    let inv_psd: Vec<f64> = (0..n_bins).map(|k| if (20..400).contains(&k) { 1.0 / ZdhpPsd::sn(k as f64 * df) } else { 0.0 }).collect();
+    let inv_psd: Vec<f64> =
+        (0..n_bins).map(|k| if (20..400).contains(&k) { 1.0 / ZdhpPsd::sn(k as f64 * df) } else { 0.0 }).collect();
     let mf = MatchedFilter::new(w);
     let n_fft = mf.n_fft();
-    assert!(n_fft >= 400 && n_fft < 513, "band-limited IFFT length {n_fft}");
+    assert!((400..513).contains(&n_fft), "band-limited IFFT length {n_fft}");
     for _ in 0..3 {
         let a = random_series(&mut rng, n_bins);
         let b = random_series(&mut rng, n_bins);
@@ -115,13 +122,19 @@ fn fft_correlation_matches_direct_lag_search() {
         let mut series = Vec::new();
         sf.correlation_series(&a, &mut series).unwrap();
         let mut best_direct: f64 = 0.0;
-        for j in 0..n_fft {
+        for (j, zj) in series.iter().enumerate() {
             let t = j as f64 / (n_fft as f64 * df);
             let z: Complex64 = (0..n_bins)
-                .map(|k| 4.0 * df * a[k].conj() * b[k] * inv_psd[k] * Complex64::from_polar(1.0, 2.0 * std::f64::consts::PI * k as f64 * df * t))
+                .map(|k| {
+                    4.0 * df
+                        * a[k].conj()
+                        * b[k]
+                        * inv_psd[k]
+                        * Complex64::from_polar(1.0, 2.0 * std::f64::consts::PI * k as f64 * df * t)
+                })
                 .sum::<Complex64>()
                 / (sa * sb).sqrt();
-            assert!((z - series[j]).norm() < 1e-10 * z.norm().max(1e-3), "lag {j}");
+            assert!((z - zj).norm() < 1e-10 * z.norm().max(1e-3), "lag {j}");
             best_direct = best_direct.max(z.norm());
         }
         let best_fft = series.iter().map(|z| z.norm()).fold(0.0, f64::max);
@@ -142,10 +155,16 @@ fn bad_inputs_give_typed_errors() {
     assert!(matches!(w.inner_product(&h, &h[..100]), Err(FilterError::LengthMismatch { .. })));
     let mf = MatchedFilter::new(w.clone());
     let mut sf = mf.with_signal(&h).unwrap();
-    assert!(matches!(sf.overlap(&h[..h.len() - 1], PeakRefinement::Quadratic), Err(FilterError::LengthMismatch { .. })));
+    assert!(matches!(
+        sf.overlap(&h[..h.len() - 1], PeakRefinement::Quadratic),
+        Err(FilterError::LengthMismatch { .. })
+    ));
     // zero-norm template and signal
     let zeros = vec![Complex64::new(0.0, 0.0); h.len()];
-    assert!(matches!(sf.overlap(&zeros, PeakRefinement::Quadratic), Err(FilterError::ZeroNorm { which: "template", .. })));
+    assert!(matches!(
+        sf.overlap(&zeros, PeakRefinement::Quadratic),
+        Err(FilterError::ZeroNorm { which: "template", .. })
+    ));
     assert!(matches!(mf.with_signal(&zeros), Err(FilterError::ZeroNorm { which: "signal", .. })));
     // NaN in a template
     let mut bad = h.clone();
@@ -155,7 +174,10 @@ fn bad_inputs_give_typed_errors() {
     assert!(matches!(NoiseWeighting::new(&ZdhpPsd, df, h.len(), 30.0, Some(30.0)), Err(FilterError::EmptyBand { .. })));
     assert!(matches!(NoiseWeighting::new(&ZdhpPsd, df, h.len(), 40.0, Some(30.0)), Err(FilterError::EmptyBand { .. })));
     // band above the grid's Nyquist bin
-    assert!(matches!(NoiseWeighting::new(&ZdhpPsd, df, h.len(), 15.0, Some(4096.0)), Err(FilterError::BandAboveNyquist { .. })));
+    assert!(matches!(
+        NoiseWeighting::new(&ZdhpPsd, df, h.len(), 15.0, Some(4096.0)),
+        Err(FilterError::BandAboveNyquist { .. })
+    ));
     // mismatched Δf between a signal and a template series is a mismatched grid: caught by length
     let (h2, _) = {
         let ts = newtonian_chirp(18.0, 3.0, SAMPLE_RATE, N / 2, 900.0);

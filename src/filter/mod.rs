@@ -46,7 +46,12 @@ impl Band {
 /// PyCBC's `get_cutoff_indices`: k_lower = ⌊f_lower/Δf⌋, k_upper = ⌊f_upper/Δf⌋ (exclusive), for a
 /// one-sided series of `n_bins` bins (time length 2(n_bins − 1)). `f_upper = None` means "up to,
 /// but excluding, the Nyquist bin". An f_upper above the last bin is an error, not a clamp.
-pub fn cutoff_bins(f_lower_hz: f64, f_upper_hz: Option<f64>, delta_f_hz: f64, n_bins: usize) -> Result<Band, FilterError> {
+pub fn cutoff_bins(
+    f_lower_hz: f64,
+    f_upper_hz: Option<f64>,
+    delta_f_hz: f64,
+    n_bins: usize,
+) -> Result<Band, FilterError> {
     if !(delta_f_hz.is_finite() && delta_f_hz > 0.0) {
         return Err(FilterError::BadDeltaF { delta_f_hz });
     }
@@ -69,10 +74,7 @@ pub fn cutoff_bins(f_lower_hz: f64, f_upper_hz: Option<f64>, delta_f_hz: f64, n_
     };
     let k_lower = (f_lower_hz / delta_f_hz) as usize;
     if k_upper <= k_lower {
-        return Err(FilterError::EmptyBand {
-            f_lower_hz,
-            f_upper_hz: f_upper_hz.unwrap_or(f_max_hz),
-        });
+        return Err(FilterError::EmptyBand { f_lower_hz, f_upper_hz: f_upper_hz.unwrap_or(f_max_hz) });
     }
     Ok(Band { k_lower, k_upper })
 }
@@ -203,24 +205,52 @@ impl NoiseWeighting {
     }
 }
 
-/// Σ_k c_k e^{2πi (k_lower + k) Δf t} by phasor recurrence, re-seeded exactly every 64 terms so
-/// the rounding stays at the 1e-15 level for any band length.
-fn phase_weighted_sum(terms: impl Iterator<Item = Complex64>, k_lower: usize, delta_f_hz: f64, t_s: f64) -> Complex64 {
-    const RESEED: usize = 64;
+/// The sums Σ_k a*_k b_k (iω_k)^p e^{iω_k t}, p = 0, 1, 2, with ω_k = 2π (k_lower + k) Δf: the
+/// correlation z(t) and its first two time derivatives. Four interleaved phasor recurrences (for
+/// instruction-level parallelism), re-seeded exactly every 64 bins so the rounding stays at the
+/// 1e-15 level for any band length.
+fn phase_weighted_moments(
+    a: &[Complex64],
+    b: &[Complex64],
+    k_lower: usize,
+    delta_f_hz: f64,
+    t_s: f64,
+) -> [Complex64; 3] {
+    const LANES: usize = 4;
+    const BLOCK: usize = 64;
     let two_pi = 2.0 * std::f64::consts::PI;
-    let step = Complex64::from_polar(1.0, two_pi * delta_f_hz * t_s);
-    let mut acc = Complex64::new(0.0, 0.0);
-    let mut phasor = Complex64::new(1.0, 0.0);
-    for (m, c) in terms.enumerate() {
-        if m % RESEED == 0 {
-            // exact phase of bin k_lower + m, reduced mod 1 cycle before the trigonometry
-            let cycles = ((k_lower + m) as f64 * delta_f_hz * t_s).rem_euclid(1.0);
-            phasor = Complex64::from_polar(1.0, two_pi * cycles);
+    let step = Complex64::from_polar(1.0, two_pi * delta_f_hz * t_s * LANES as f64);
+    let zero = Complex64::new(0.0, 0.0);
+    let mut acc = [[zero; LANES]; 3];
+    let seed = |k: usize| Complex64::from_polar(1.0, two_pi * (k as f64 * delta_f_hz * t_s).rem_euclid(1.0));
+    let d_omega = two_pi * delta_f_hz;
+    for (blk, (ab, bb)) in a.chunks(BLOCK).zip(b.chunks(BLOCK)).enumerate() {
+        let k0 = k_lower + blk * BLOCK;
+        let mut phasor = [seed(k0), seed(k0 + 1), seed(k0 + 2), seed(k0 + 3)];
+        let main = ab.len() / LANES * LANES;
+        for (q, (a4, b4)) in ab[..main].chunks_exact(LANES).zip(bb[..main].chunks_exact(LANES)).enumerate() {
+            for l in 0..LANES {
+                let omega = d_omega * (k0 + q * LANES + l) as f64;
+                let p0 = a4[l].conj() * b4[l] * phasor[l];
+                let p1 = Complex64::new(-p0.im * omega, p0.re * omega);
+                acc[0][l] += p0;
+                acc[1][l] += p1;
+                acc[2][l] += Complex64::new(-p1.im * omega, p1.re * omega);
+                phasor[l] *= step;
+            }
         }
-        acc += c * phasor;
-        phasor *= step;
+        for m in main..ab.len() {
+            let k = k0 + m;
+            let omega = d_omega * k as f64;
+            let p0 = ab[m].conj() * bb[m] * seed(k);
+            let p1 = Complex64::new(-p0.im * omega, p0.re * omega);
+            acc[0][0] += p0;
+            acc[1][0] += p1;
+            acc[2][0] += Complex64::new(-p1.im * omega, p1.re * omega);
+        }
     }
-    acc
+    let sum = |v: [Complex64; LANES]| (v[0] + v[1]) + (v[2] + v[3]);
+    [sum(acc[0]), sum(acc[1]), sum(acc[2])]
 }
 
 /// How the maximum over t_c is located between lag samples.
@@ -432,35 +462,66 @@ impl SignalFilter {
         let n = self.buffer.len();
         self.buffer[..band.k_lower].fill(Complex64::new(0.0, 0.0));
         self.buffer[band.k_upper..n].fill(Complex64::new(0.0, 0.0));
-        let mut norm = 0.0;
-        for (((out, t), s), iw) in self.buffer[band.range()]
-            .iter_mut()
-            .zip(template_band)
-            .zip(self.signal_weighted.iter())
-            .zip(&w.inv_psd)
+        // four partial sums so the reduction vectorises
+        let mut norm = [0.0f64; 4];
+        let out = &mut self.buffer[band.range()];
+        let sw = &self.signal_weighted[..];
+        let iw = &w.inv_psd[..];
+        let n_main = out.len() / 4 * 4;
+        for (((o4, t4), s4), w4) in out[..n_main]
+            .chunks_exact_mut(4)
+            .zip(template_band[..n_main].chunks_exact(4))
+            .zip(sw[..n_main].chunks_exact(4))
+            .zip(iw[..n_main].chunks_exact(4))
         {
-            norm += (t.re * t.re + t.im * t.im) * iw;
-            *out = Complex64::new(t.re * s.re + t.im * s.im, t.re * s.im - t.im * s.re);
+            for l in 0..4 {
+                let (t, s) = (t4[l], s4[l]);
+                norm[l] += (t.re * t.re + t.im * t.im) * w4[l];
+                o4[l] = Complex64::new(t.re * s.re + t.im * s.im, t.re * s.im - t.im * s.re);
+            }
         }
+        for k in n_main..out.len() {
+            let (t, s) = (template_band[k], sw[k]);
+            norm[0] += (t.re * t.re + t.im * t.im) * iw[k];
+            out[k] = Complex64::new(t.re * s.re + t.im * s.im, t.re * s.im - t.im * s.re);
+        }
+        let norm = (norm[0] + norm[1]) + (norm[2] + norm[3]);
         let sigma_sq = 4.0 * w.delta_f_hz * norm;
         if !(sigma_sq > 0.0 && sigma_sq.is_finite()) {
             if let Some(index) = template_band.iter().position(|c| !(c.re.is_finite() && c.im.is_finite())) {
                 return Err(FilterError::NonFinite { which: "template", index: index + band.k_lower });
             }
-            return Err(FilterError::ZeroNorm { which: "template", f_lower_hz: w.f_lower_hz, f_upper_hz: w.f_upper_hz });
+            return Err(FilterError::ZeroNorm {
+                which: "template",
+                f_lower_hz: w.f_lower_hz,
+                f_upper_hz: w.f_upper_hz,
+            });
         }
         self.ifft.process_with_scratch(&mut self.buffer, &mut self.scratch);
         Ok(sigma_sq)
     }
 
-    /// Index and |ẑ|² of the largest sample of the buffer (vectorisable chunked scan).
+    /// Index and |ẑ|² of the largest sample of the buffer: a branch-free lane-wise maximum per
+    /// chunk (vectorises), then the index is looked up only in chunks that raise the maximum.
     fn peak_index(&self) -> (usize, f64) {
-        const CHUNK: usize = 16;
+        const CHUNK: usize = 64;
+        let norm = |z: &Complex64| z.re * z.re + z.im * z.im;
         let mut best = (0usize, -1.0f64);
         for (c, chunk) in self.buffer.chunks(CHUNK).enumerate() {
-            let m = chunk.iter().map(|z| z.re * z.re + z.im * z.im).fold(0.0f64, f64::max);
+            let mut lanes = [0.0f64; 4];
+            let main = chunk.len() / 4 * 4;
+            for z4 in chunk[..main].chunks_exact(4) {
+                for l in 0..4 {
+                    let v = norm(&z4[l]);
+                    lanes[l] = if v > lanes[l] { v } else { lanes[l] };
+                }
+            }
+            let mut m = lanes[0].max(lanes[1]).max(lanes[2].max(lanes[3]));
+            for z in &chunk[main..] {
+                m = m.max(norm(z));
+            }
             if m > best.1 {
-                let i = chunk.iter().position(|z| z.re * z.re + z.im * z.im == m).unwrap_or(0);
+                let i = chunk.iter().position(|z| norm(z) == m).unwrap_or(0);
                 best = (c * CHUNK + i, m);
             }
         }
@@ -473,15 +534,62 @@ impl SignalFilter {
         wrapped * self.lag_spacing_s()
     }
 
-    /// The exact normalised correlation ẑ(t) = z(t)/(σ_a σ_s) at any t, by direct summation.
-    fn correlation_at(&self, template_band: &[Complex64], sigma_sq_template: f64, t_s: f64) -> Complex64 {
+    /// The exact normalised correlation ẑ(t) = z(t)/(σ_a σ_s) and its first two time derivatives,
+    /// by direct summation over the band.
+    fn correlation_at(&self, template_band: &[Complex64], sigma_sq_template: f64, t_s: f64) -> [Complex64; 3] {
         let w = &*self.weighting;
-        let terms = template_band.iter().zip(self.signal_weighted.iter()).map(|(t, s)| t.conj() * s);
-        phase_weighted_sum(terms, w.band.k_lower, w.delta_f_hz, t_s) / sigma_sq_template.sqrt()
+        let m = phase_weighted_moments(template_band, &self.signal_weighted, w.band.k_lower, w.delta_f_hz, t_s);
+        let inv = 1.0 / sigma_sq_template.sqrt();
+        [m[0] * inv, m[1] * inv, m[2] * inv]
+    }
+
+    /// Maximise |ẑ(t)|² continuously, starting from the parabolic estimate: Newton steps on the
+    /// exact derivatives g′ = 2 Re(ẑ*ẑ′), g″ = 2(|ẑ′|² + Re(ẑ*ẑ″)); Brent's method on the bracket
+    /// of ± one lag if Newton leaves it or the curvature has the wrong sign.
+    fn refine_exact(&self, template_band: &[Complex64], sigma_sq_template: f64, result: &mut Overlap) {
+        let lag = self.lag_spacing_s();
+        let t_guess = result.t_c_s;
+        let mut t = t_guess;
+        let mut converged = false;
+        for _ in 0..12 {
+            let [z, z1, z2] = self.correlation_at(template_band, sigma_sq_template, t);
+            let g1 = 2.0 * (z.conj() * z1).re;
+            let g2 = 2.0 * (z1.norm_sqr() + (z.conj() * z2).re);
+            if !(g2 < 0.0) {
+                break;
+            }
+            let step = -g1 / g2;
+            t += step;
+            if (t - t_guess).abs() > lag {
+                break;
+            }
+            if step.abs() < 1e-9 * lag {
+                converged = true;
+                break;
+            }
+        }
+        if !converged {
+            let (t_best, _) = brent_minimize(
+                |t| -self.correlation_at(template_band, sigma_sq_template, t)[0].norm_sqr(),
+                t_guess - lag,
+                t_guess + lag,
+                t_guess,
+                1e-7 * lag,
+            );
+            t = t_best;
+        }
+        let z = self.correlation_at(template_band, sigma_sq_template, t)[0];
+        result.overlap = z.norm();
+        result.t_c_s = t;
+        result.phi_c_rad = z.arg();
     }
 
     /// Overlap maximised over t_c and φ_c against a template on the band bins.
-    pub fn overlap_band(&mut self, template_band: &[Complex64], refinement: PeakRefinement) -> Result<Overlap, FilterError> {
+    pub fn overlap_band(
+        &mut self,
+        template_band: &[Complex64],
+        refinement: PeakRefinement,
+    ) -> Result<Overlap, FilterError> {
         let sigma_sq_template = self.correlate(template_band)?;
         let inv_sigma = 1.0 / sigma_sq_template.sqrt();
         let n = self.buffer.len();
@@ -517,20 +625,7 @@ impl SignalFilter {
             sigma_sq_template,
         };
         if refinement == PeakRefinement::Exact {
-            let dt = self.lag_spacing_s();
-            let t_guess = result.t_c_s;
-            let (t_best, neg_sq) = brent_minimize(
-                |t| -self.correlation_at(template_band, sigma_sq_template, t).norm_sqr(),
-                t_guess - dt,
-                t_guess + dt,
-                t_guess,
-                1e-7 * dt,
-            );
-            let z = self.correlation_at(template_band, sigma_sq_template, t_best);
-            debug_assert!((z.norm_sqr() + neg_sq).abs() < 1e-12);
-            result.overlap = z.norm();
-            result.t_c_s = t_best;
-            result.phi_c_rad = z.arg();
+            self.refine_exact(template_band, sigma_sq_template, &mut result);
         }
         Ok(result)
     }
@@ -559,7 +654,7 @@ impl SignalFilter {
     pub fn overlap_at(&self, template: &[Complex64], t_c_s: f64, phi_c_rad: f64) -> Result<f64, FilterError> {
         let band_view = self.weighting.band_view(template)?;
         let sigma_sq = self.weighting.nonzero_sigma_sq(band_view, "template")?;
-        let z = self.correlation_at(band_view, sigma_sq, t_c_s);
+        let z = self.correlation_at(band_view, sigma_sq, t_c_s)[0];
         Ok((z * Complex64::from_polar(1.0, -phi_c_rad)).re)
     }
 }
@@ -598,14 +693,25 @@ mod tests {
 
     #[test]
     fn phasor_sum_matches_direct() {
-        let terms: Vec<Complex64> = (0..1000).map(|k| Complex64::new((k as f64).sin(), (k as f64 * 0.7).cos())).collect();
+        let terms: Vec<Complex64> =
+            (0..1000).map(|k| Complex64::new((k as f64).sin(), (k as f64 * 0.7).cos())).collect();
         let (k0, df, t) = (37, 0.125, 0.123456);
         let direct: Complex64 = terms
             .iter()
             .enumerate()
             .map(|(m, c)| c * Complex64::from_polar(1.0, 2.0 * std::f64::consts::PI * (k0 + m) as f64 * df * t))
             .sum();
-        let fast = phase_weighted_sum(terms.iter().copied(), k0, df, t);
+        let ones = vec![Complex64::new(1.0, 0.0); terms.len()];
+        let [fast, d1, _] = phase_weighted_moments(&ones, &terms, k0, df, t);
+        let direct_d1: Complex64 = terms
+            .iter()
+            .enumerate()
+            .map(|(m, c)| {
+                let omega = 2.0 * std::f64::consts::PI * (k0 + m) as f64 * df;
+                c * Complex64::new(0.0, omega) * Complex64::from_polar(1.0, omega * t)
+            })
+            .sum();
+        assert!((d1 - direct_d1).norm() < 1e-11 * direct_d1.norm());
         assert!((fast - direct).norm() < 1e-11 * direct.norm().max(1.0));
     }
 }

@@ -34,17 +34,9 @@ pub struct TabulatedPsd {
 impl TabulatedPsd {
     /// Parse a two-column text table. `is_asd`: the second column is the ASD (1/√Hz), else the PSD
     /// (1/Hz). `source_name` names the table in error messages (e.g. its path).
-    pub fn parse(
-        text: &str,
-        source_name: &str,
-        is_asd: bool,
-        interpolation: Interpolation,
-    ) -> Result<Self, PsdError> {
-        let malformed = |line: usize, message: String| PsdError::Malformed {
-            source_name: source_name.to_string(),
-            line,
-            message,
-        };
+    pub fn parse(text: &str, source_name: &str, is_asd: bool, interpolation: Interpolation) -> Result<Self, PsdError> {
+        let malformed =
+            |line: usize, message: String| PsdError::Malformed { source_name: source_name.to_string(), line, message };
         let mut f_hz = Vec::new();
         let mut ln_asd = Vec::new();
         for (i, raw) in text.lines().enumerate() {
@@ -53,10 +45,8 @@ impl TabulatedPsd {
             if line.is_empty() || line.starts_with('#') || line.starts_with('%') {
                 continue;
             }
-            let fields: Vec<&str> = line
-                .split(|c: char| c.is_whitespace() || c == ',')
-                .filter(|s| !s.is_empty())
-                .collect();
+            let fields: Vec<&str> =
+                line.split(|c: char| c.is_whitespace() || c == ',').filter(|s| !s.is_empty()).collect();
             if fields.len() != 2 {
                 return Err(malformed(
                     line_no,
@@ -64,8 +54,7 @@ impl TabulatedPsd {
                 ));
             }
             let parse = |s: &str, what: &str| -> Result<f64, PsdError> {
-                s.parse::<f64>()
-                    .map_err(|_| malformed(line_no, format!("{what} '{s}' is not a number")))
+                s.parse::<f64>().map_err(|_| malformed(line_no, format!("{what} '{s}' is not a number")))
             };
             let f = parse(fields[0], "frequency")?;
             let v = parse(fields[1], if is_asd { "ASD" } else { "PSD" })?;
@@ -76,10 +65,7 @@ impl TabulatedPsd {
                 return Err(malformed(line_no, format!("negative frequency {f} Hz")));
             }
             if v <= 0.0 {
-                return Err(malformed(
-                    line_no,
-                    format!("{} {v} is not positive", if is_asd { "ASD" } else { "PSD" }),
-                ));
+                return Err(malformed(line_no, format!("{} {v} is not positive", if is_asd { "ASD" } else { "PSD" })));
             }
             if let Some(&prev) = f_hz.last() {
                 if f == prev {
@@ -112,10 +98,8 @@ impl TabulatedPsd {
 
     /// Read a two-column file from disk.
     pub fn from_file(path: &std::path::Path, is_asd: bool, interpolation: Interpolation) -> Result<Self, PsdError> {
-        let text = std::fs::read_to_string(path).map_err(|e| PsdError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| PsdError::Io { path: path.display().to_string(), message: e.to_string() })?;
         Self::parse(&text, &path.display().to_string(), is_asd, interpolation)
     }
 

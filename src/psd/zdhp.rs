@@ -34,8 +34,7 @@ fn suspension_thermal(f_hz: f64) -> f64 {
 fn mirror_thermal(f_hz: f64) -> f64 {
     let (f0, q) = (1e4, 6e6);
     let l = ARM_LENGTH_M;
-    2.0 * K_SI * TEMPERATURE_K / (l * l * MIRROR_MASS_KG * q * (std::f64::consts::PI * f0).powi(3))
-        * (f0 / f_hz)
+    2.0 * K_SI * TEMPERATURE_K / (l * l * MIRROR_MASS_KG * q * (std::f64::consts::PI * f0).powi(3)) * (f0 / f_hz)
 }
 
 /// Quantum noise of the signal-recycled interferometer, 1/Hz (`XLALSimNoisePSDQuantum` with the
@@ -136,7 +135,8 @@ fn quantum_zdhp(f_hz: f64) -> f64 {
     let n11 = s
         * (epsilon / 2.0).sqrt()
         * tau
-        * (kappa * (1.0 + rho * e2) * sin_phi + 2.0 * cos_beta * (em1 * cos_phi - rho * e1 * (cos_phi + kappa * sin_phi)));
+        * (kappa * (1.0 + rho * e2) * sin_phi
+            + 2.0 * cos_beta * (em1 * cos_phi - rho * e1 * (cos_phi + kappa * sin_phi)));
     let n22 = -s * (2.0 * epsilon).sqrt() * tau * (-em1 + rho * e1) * cos_beta * cos_phi;
     let n12 = -s * (2.0 * epsilon).sqrt() * tau * (em1 + rho * e1) * cos_beta * sin_phi;
     let n21 = s

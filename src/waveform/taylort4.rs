@@ -205,9 +205,7 @@ impl TaylorT4Coefficients {
             7,
             match a7_eta2 {
                 A7Eta2::Lal => (PI / 12096.0) * (-13245.0 + 717350.0 * eta + 731960.0 * eta2),
-                A7Eta2::SeedPaperTypo => {
-                    PI * (-4415.0 / 4032.0 + 358675.0 / 6048.0 * eta + 91945.0 / 1512.0 * eta2)
-                }
+                A7Eta2::SeedPaperTypo => PI * (-4415.0 / 4032.0 + 358675.0 / 6048.0 * eta + 91945.0 / 1512.0 * eta2),
             },
         );
         Self { eta, order, a2, a3, a4, a5, a6, a6_log, a7 }
@@ -223,12 +221,7 @@ impl TaylorT4Coefficients {
         let v6 = v5 * v;
         let v7 = v6 * v;
         let log_term = if self.a6_log != 0.0 { self.a6_log * v.ln() } else { 0.0 };
-        1.0 + self.a2 * v2
-            + self.a3 * v3
-            + self.a4 * v4
-            + self.a5 * v5
-            + (self.a6 + log_term) * v6
-            + self.a7 * v7
+        1.0 + self.a2 * v2 + self.a3 * v3 + self.a4 * v4 + self.a5 * v5 + (self.a6 + log_term) * v6 + self.a7 * v7
     }
 
     /// The bracket as a function of x = v² (B(√x); its 3PN log is −(856/105) ln(16x) − … as in the
@@ -402,14 +395,15 @@ fn validate_orbit(p: &TaylorT4Params) -> Result<OrbitSetup, WaveformError> {
     // LAL: dv/dt uses M_s = (M_kg/M☉)·MTSUN_SI, dφ/dt uses G M_kg/c³ (reference §5.1).
     let m_s = m_kg / MSUN_SI * MTSUN_SI;
 
-    // Refuse waveforms too long to hold, before allocating: invert the Newtonian chirp time.
+    // Refuse waveforms too long to hold (> 2²⁷ samples by the Newtonian chirp time) before
+    // allocating; the limit reported is the f_lower that would give 2²⁷ samples.
     let estimated_samples = newtonian_chirp_time_s(m_s, eta, p.f_lower_hz) / p.delta_t_s;
-    if !(estimated_samples <= MAX_ESTIMATED_SAMPLES) {
+    if estimated_samples.is_nan() || estimated_samples > MAX_ESTIMATED_SAMPLES {
         let tau_max_s = MAX_ESTIMATED_SAMPLES * p.delta_t_s;
         let f_min_allowed = (5.0 * m_s / (256.0 * eta * tau_max_s)).powf(3.0 / 8.0) / (PI * m_s);
         return Err(WaveformError::OutOfRange {
             model: MODEL,
-            parameter: "f_lower_hz (waveform longer than 2^27 samples)",
+            parameter: "f_lower_hz",
             value: p.f_lower_hz,
             limit: f_min_allowed,
             bound: crate::error::Bound::Below,
@@ -522,10 +516,7 @@ fn integrate(setup: &OrbitSetup, delta_t: f64) -> Result<(Vec<f64>, Vec<f64>), W
             )));
         }
         if v_out.len() >= MAX_SAMPLES {
-            return Err(numerical(format!(
-                "more than {MAX_SAMPLES} samples without reaching v = 1/√6 (v = {})",
-                y[0]
-            )));
+            return Err(numerical(format!("more than {MAX_SAMPLES} samples without reaching v = 1/√6 (v = {})", y[0])));
         }
         v_out.push(y[0]);
         phi_out.push(y[1]);
@@ -554,6 +545,13 @@ fn reference_index(v: &[f64], p: &TaylorT4Params, m_kg: f64) -> usize {
 /// v(0) = (π G M_kg f_min)^{1/3}/c, φ(0) = 0; fixed steps Δt of GSL `rk4` (two classical RK4 half
 /// steps); stop at the first v > 1/√6 without storing it; epoch −NΔt; then a constant is added to
 /// φ so the reference sample holds φ_ref (`coa_phase_rad`).
+///
+/// # Errors
+/// `OutOfRange` for masses ≤ 0, Δt ≤ 0, f_lower ≤ 0 or ≥ the ISCO frequency
+/// ([`isco_frequency_hz`]), f_ref ≠ 0 outside [f_lower, ISCO), or an f_lower so low that the
+/// Newtonian chirp time exceeds 2²⁷ samples (the limit is then the lowest f_lower allowed);
+/// `Invalid` for an unsupported `phase_order` or a non-finite φ_ref; `Numerical` if the evolution
+/// ever produced a non-finite or non-increasing v (not expected for any η ∈ (0, ¼]).
 pub fn taylort4_orbit(p: &TaylorT4Params) -> Result<TaylorT4Orbit, WaveformError> {
     let setup = validate_orbit(p)?;
     let (v, mut phi) = integrate(&setup, p.delta_t_s)?;
@@ -627,18 +625,16 @@ fn amplitude_terms(
         + sin[4] * c * s2 * (-8.0 / 3.0 * (1.0 - 3.0 * eta));
 
     // H^(3/2).
-    hp[3] = cos[1]
-        * s
-        * dm
-        * (19.0 / 64.0 + c2 * 5.0 / 16.0 - c4 / 192.0 + eta * (-49.0 / 96.0 + c2 / 8.0 + c4 / 96.0))
-        + cos[2] * (-2.0 * PI * (1.0 + c2))
-        + cos[3]
-            * s
-            * dm
-            * (-657.0 / 128.0 - c2 * 45.0 / 16.0
-                + c4 * 81.0 / 128.0
-                + eta * (225.0 / 64.0 - c2 * 9.0 / 8.0 - c4 * 81.0 / 64.0))
-        + cos[5] * s * dm * (625.0 / 384.0 * s2 * (1.0 + c2) * (1.0 - 2.0 * eta));
+    hp[3] =
+        cos[1] * s * dm * (19.0 / 64.0 + c2 * 5.0 / 16.0 - c4 / 192.0 + eta * (-49.0 / 96.0 + c2 / 8.0 + c4 / 96.0))
+            + cos[2] * (-2.0 * PI * (1.0 + c2))
+            + cos[3]
+                * s
+                * dm
+                * (-657.0 / 128.0 - c2 * 45.0 / 16.0
+                    + c4 * 81.0 / 128.0
+                    + eta * (225.0 / 64.0 - c2 * 9.0 / 8.0 - c4 * 81.0 / 64.0))
+            + cos[5] * s * dm * (625.0 / 384.0 * s2 * (1.0 + c2) * (1.0 - 2.0 * eta));
     hc[3] = sin[1] * s * c * dm * (21.0 / 32.0 - c2 * 5.0 / 96.0 + eta * (-23.0 / 48.0 + c2 * 5.0 / 48.0))
         - 4.0 * PI * c * sin[2]
         + sin[3] * s * c * dm * (-603.0 / 64.0 + c2 * 135.0 / 64.0 + eta * (171.0 / 32.0 - c2 * 135.0 / 32.0))
@@ -651,10 +647,7 @@ fn amplitude_terms(
                 + eta * (353.0 / 36.0 - 3.0 * c2 - c4 * 251.0 / 72.0 + c6 * 5.0 / 24.0)
                 + eta2 * (-49.0 / 12.0 + c2 * 9.0 / 2.0 - c4 * 7.0 / 24.0 - c6 * 5.0 / 24.0))
         + cos[3] * PI * s * dm * (27.0 / 8.0 * (1.0 + c2))
-        + cos[4]
-            * s2
-            * 2.0
-            / 15.0
+        + cos[4] * s2 * 2.0 / 15.0
             * (59.0 + c2 * 35.0 - c4 * 8.0 - eta * 5.0 / 3.0 * (131.0 + 59.0 * c2 + 24.0 * c4)
                 + eta2 * 5.0 * (21.0 - 3.0 * c2 - 8.0 * c4))
         + cos[6] * (-81.0 / 40.0 * s4 * (1.0 + c2) * (1.0 - 5.0 * eta + 5.0 * eta2))
@@ -669,11 +662,7 @@ fn amplitude_terms(
                 + eta * (143.0 / 9.0 - c2 * 245.0 / 18.0 + c4 * 5.0 / 4.0)
                 + eta2 * (-14.0 / 3.0 + c2 * 35.0 / 6.0 - c4 * 5.0 / 4.0))
         + sin[3] * s * c * dm * 27.0 * PI / 4.0
-        + sin[4]
-            * c
-            * s2
-            * 4.0
-            / 15.0
+        + sin[4] * c * s2 * 4.0 / 15.0
             * (55.0 - 12.0 * c2 - eta * 5.0 / 3.0 * (119.0 - 36.0 * c2) + eta2 * 5.0 * (17.0 - 12.0 * c2))
         + sin[6] * c * (-81.0 / 20.0 * s4 * (1.0 - 5.0 * eta + 5.0 * eta2));
 
@@ -684,9 +673,7 @@ fn amplitude_terms(
         * (1771.0 / 5120.0 - c2 * 1667.0 / 5120.0 + c4 * 217.0 / 9216.0 - c6 / 9126.0
             + eta * (681.0 / 256.0 + c2 * 13.0 / 768.0 - c4 * 35.0 / 768.0 + c6 / 2304.0)
             + eta2 * (-3451.0 / 9216.0 + c2 * 673.0 / 3072.0 - c4 * 5.0 / 9216.0 - c6 / 3072.0))
-        + cos[2]
-            * PI
-            * (19.0 / 3.0 + 3.0 * c2 - c4 * 2.0 / 3.0 + eta * (-16.0 / 3.0 + c2 * 14.0 / 3.0 + 2.0 * c4))
+        + cos[2] * PI * (19.0 / 3.0 + 3.0 * c2 - c4 * 2.0 / 3.0 + eta * (-16.0 / 3.0 + c2 * 14.0 / 3.0 + 2.0 * c4))
         + cos[3]
             * s
             * dm
@@ -698,12 +685,9 @@ fn amplitude_terms(
         + cos[5]
             * s
             * dm
-            * (-108125.0 / 9216.0 + c2 * 40625.0 / 9216.0 + c4 * 83125.0 / 9216.0
-                - c6 * 15625.0 / 9216.0
+            * (-108125.0 / 9216.0 + c2 * 40625.0 / 9216.0 + c4 * 83125.0 / 9216.0 - c6 * 15625.0 / 9216.0
                 + eta * (8125.0 / 256.0 - c2 * 40625.0 / 2304.0 - c4 * 48125.0 / 2304.0 + c6 * 15625.0 / 2304.0)
-                + eta2
-                    * (-119375.0 / 9216.0 + c2 * 40625.0 / 3072.0 + c4 * 44375.0 / 9216.0
-                        - c6 * 15625.0 / 3072.0))
+                + eta2 * (-119375.0 / 9216.0 + c2 * 40625.0 / 3072.0 + c4 * 44375.0 / 9216.0 - c6 * 15625.0 / 3072.0))
         + cos[7] * dm * (117649.0 / 46080.0 * s5 * (1.0 + c2) * (1.0 - 4.0 * eta + 3.0 * eta2))
         + sin[2] * (-9.0 / 5.0 + c2 * 14.0 / 5.0 + c4 * 7.0 / 5.0 + eta * (32.0 + c2 * 56.0 / 5.0 - c4 * 28.0 / 5.0))
         + sin[4] * s2 * (1.0 + c2) * (56.0 / 5.0 - 32.0 * LN_2 / 3.0 + eta * (-1193.0 / 30.0 + 32.0 * LN_2));
@@ -742,8 +726,7 @@ fn amplitude_terms(
         * cos[1]
         * (19.0 / 64.0 + c2 * 5.0 / 16.0 - c4 / 192.0 + eta * (-19.0 / 96.0 + c2 * 3.0 / 16.0 + c4 / 96.0))
         + cos[2]
-            * (-465497.0 / 11025.0
-                + (gam * 856.0 / 105.0 - 2.0 * pi2 / 3.0 + log16v2 * 428.0 / 105.0) * (1.0 + c2)
+            * (-465497.0 / 11025.0 + (gam * 856.0 / 105.0 - 2.0 * pi2 / 3.0 + log16v2 * 428.0 / 105.0) * (1.0 + c2)
                 - c2 * 3561541.0 / 88200.0
                 - c4 * 943.0 / 720.0
                 + c6 * 169.0 / 720.0
@@ -805,39 +788,33 @@ fn amplitude_terms(
         * s
         * c
         * cos[1]
-        * (11617.0 / 20160.0 + LN_2 * 21.0 / 16.0
+        * (11617.0 / 20160.0
+            + LN_2 * 21.0 / 16.0
             + (-251.0 / 2240.0 - LN_2 * 5.0 / 48.0) * c2
             + eta * (-2419.0 / 240.0 - LN_2 * 5.0 / 24.0 + (727.0 / 240.0 + LN_2 * 5.0 / 24.0) * c2))
         + c * cos[2] * (PI * 856.0 / 105.0)
         + dm * s
             * c
             * cos[3]
-            * (-36801.0 / 896.0 + ln3_2 * 1809.0 / 32.0
+            * (-36801.0 / 896.0
+                + ln3_2 * 1809.0 / 32.0
                 + (65097.0 / 4480.0 - ln3_2 * 405.0 / 32.0) * c2
-                + eta
-                    * (28445.0 / 288.0 - ln3_2 * 405.0 / 16.0 + (-7137.0 / 160.0 + ln3_2 * 405.0 / 16.0) * c2))
+                + eta * (28445.0 / 288.0 - ln3_2 * 405.0 / 16.0 + (-7137.0 / 160.0 + ln3_2 * 405.0 / 16.0) * c2))
         + dm * s3
             * c
             * cos[5]
             * (113125.0 / 2688.0 - ln5_2 * 3125.0 / 96.0 + eta * (-17639.0 / 160.0 + ln5_2 * 3125.0 / 48.0))
-        + PI * dm
-            * s
-            * c
-            * sin[1]
-            * (21.0 / 32.0 - c2 * 5.0 / 96.0 + eta * (-5.0 / 48.0 + c2 * 5.0 / 48.0))
+        + PI * dm * s * c * sin[1] * (21.0 / 32.0 - c2 * 5.0 / 96.0 + eta * (-5.0 / 48.0 + c2 * 5.0 / 48.0))
         + c * sin[2]
             * (-3620761.0 / 44100.0 + gam * 1712.0 / 105.0 - 4.0 * pi2 / 3.0 + log16v2 * 856.0 / 105.0
                 - c2 * 3413.0 / 1260.0
                 + c4 * 2909.0 / 2520.0
                 - c6 / 45.0
-                + eta * (743.0 / 90.0 - 41.0 * pi2 / 48.0 + c2 * 3391.0 / 180.0 - c4 * 2287.0 / 360.0 + c6 * 7.0 / 45.0)
+                + eta
+                    * (743.0 / 90.0 - 41.0 * pi2 / 48.0 + c2 * 3391.0 / 180.0 - c4 * 2287.0 / 360.0 + c6 * 7.0 / 45.0)
                 + eta2 * (7919.0 / 270.0 - c2 * 5426.0 / 135.0 + c4 * 382.0 / 45.0 - c6 * 14.0 / 45.0)
                 + eta3 * (-6457.0 / 1620.0 + c2 * 1109.0 / 180.0 - c4 * 281.0 / 120.0 + c6 * 7.0 / 45.0))
-        + PI * dm
-            * s
-            * c
-            * sin[3]
-            * (-1809.0 / 64.0 + c2 * 405.0 / 64.0 + eta * (405.0 / 32.0 - c2 * 405.0 / 32.0))
+        + PI * dm * s * c * sin[3] * (-1809.0 / 64.0 + c2 * 405.0 / 64.0 + eta * (405.0 / 32.0 - c2 * 405.0 / 32.0))
         + s2 * c
             * sin[4]
             * (-1781.0 / 105.0 + c2 * 1208.0 / 63.0 - c4 * 64.0 / 45.0
@@ -1049,12 +1026,7 @@ pub fn taylort4_polarizations_from_orbit(
     let m2 = p.mass2_msun * MSUN_SI;
     let m_kg = m1 + m2;
     let eta = m1 * m2 / (m_kg * m_kg);
-    let geometry = Geometry {
-        c: p.inclination_rad.cos(),
-        s: p.inclination_rad.sin(),
-        eta,
-        dm: (m1 - m2) / m_kg,
-    };
+    let geometry = Geometry { c: p.inclination_rad.cos(), s: p.inclination_rad.sin(), eta, dm: (m1 - m2) / m_kg };
     let table = AmplitudeTable::new(&geometry, n_max);
     let r_m = p.distance_mpc * MPC_SI;
     let amplitude = 2.0 * G_SI * m_kg * eta / (C_SI * C_SI * r_m);
@@ -1068,9 +1040,8 @@ pub fn taylort4_polarizations_from_orbit(
         hplus.push(a * sp);
         hcross.push(a * sc);
     }
-    let to_series = |data: Vec<f64>| {
-        TimeSeries::new(data, orbit.delta_t_s, orbit.epoch_s).map_err(|e| numerical(e.to_string()))
-    };
+    let to_series =
+        |data: Vec<f64>| TimeSeries::new(data, orbit.delta_t_s, orbit.epoch_s).map_err(|e| numerical(e.to_string()));
     Ok((to_series(hplus)?, to_series(hcross)?))
 }
 
@@ -1078,6 +1049,10 @@ pub fn taylort4_polarizations_from_orbit(
 /// `XLALSimInspiralChooseTDWaveform(…, TaylorT4)` with zero spins: the orbit of
 /// [`taylort4_orbit`] and the amplitude of [`taylort4_polarizations_from_orbit`]. Raw, untapered;
 /// sample k at (k − N)Δt.
+///
+/// # Errors
+/// Those of [`taylort4_orbit`], plus `OutOfRange` for distance ≤ 0 and `Invalid` for a non-finite
+/// inclination or an `amplitude_order` outside −1 … 6, all checked before integrating.
 pub fn taylort4_polarizations(p: &TaylorT4Params) -> Result<(TimeSeries, TimeSeries), WaveformError> {
     validate_strain(p)?; // before integrating
     let orbit = taylort4_orbit(p)?;
@@ -1194,12 +1169,16 @@ mod tests {
             assert_eq!(orbit.phi_orb_rad.len(), n);
             assert!((orbit.epoch_s - epoch).abs() < 1e-12, "epoch {}", orbit.epoch_s);
             assert_eq!(orbit.delta_t_s, DT);
+            let (mut worst_v, mut worst_phi) = (0.0_f64, 0.0_f64);
             for (k, v, phi) in samples {
                 let dv = rel(orbit.v[k], v);
                 let dphi = (orbit.phi_orb_rad[k] - phi).abs();
-                assert!(dv < 1e-11, "{m1}+{m2} k = {k}: v {} vs {v} (rel {dv:e})", orbit.v[k]);
-                assert!(dphi < 1e-9, "{m1}+{m2} k = {k}: φ {} vs {phi} (abs {dphi:e})", orbit.phi_orb_rad[k]);
+                worst_v = worst_v.max(dv);
+                worst_phi = worst_phi.max(dphi);
+                assert!(dv < 1e-12, "{m1}+{m2} k = {k}: v {} vs {v} (rel {dv:e})", orbit.v[k]);
+                assert!(dphi < 1e-10, "{m1}+{m2} k = {k}: φ {} vs {phi} (abs {dphi:e})", orbit.phi_orb_rad[k]);
             }
+            println!("{m1}+{m2} from {f_min} Hz: N = {n}; worst v rel {worst_v:.1e}, worst φ abs {worst_phi:.1e} rad");
         }
     }
 
@@ -1216,11 +1195,14 @@ mod tests {
             let n = hp.data.len();
             assert_eq!(hc.data.len(), n);
             assert_eq!(hp.epoch_s, -(n as f64) * DT);
+            let mut worst = 0.0_f64;
             for (k, want_p, want_c) in samples {
                 let (dp, dc) = (rel(hp.data[k], want_p), rel(hc.data[k], want_c));
-                assert!(dp < 1e-8, "{m1}+{m2} amp {amp_order} k {k}: h+ {} vs {want_p} ({dp:e})", hp.data[k]);
-                assert!(dc < 1e-8, "{m1}+{m2} amp {amp_order} k {k}: hx {} vs {want_c} ({dc:e})", hc.data[k]);
+                worst = worst.max(dp).max(dc);
+                assert!(dp < 1e-10, "{m1}+{m2} amp {amp_order} k {k}: h+ {} vs {want_p} ({dp:e})", hp.data[k]);
+                assert!(dc < 1e-10, "{m1}+{m2} amp {amp_order} k {k}: hx {} vs {want_c} ({dc:e})", hc.data[k]);
             }
+            println!("{m1}+{m2} amplitude order {amp_order}: worst h rel {worst:.1e}");
         }
     }
 
@@ -1229,7 +1211,8 @@ mod tests {
         let mut p = TaylorT4Params::new(10.0, 5.0, 30.0, DT);
         p.coa_phase_rad = 0.3;
         let orbit = taylort4_orbit(&p).unwrap();
-        assert_eq!(*orbit.phi_orb_rad.last().unwrap(), 0.3);
+        // φ_ref − φ[N−1] is added to every sample, so φ[N−1] = 0.3 up to the rounding of φ ≈ 527.
+        assert!((orbit.phi_orb_rad.last().unwrap() - 0.3).abs() < 1e-12);
     }
 
     #[test]
@@ -1242,11 +1225,11 @@ mod tests {
         let v_ref = (PI * G_SI * m_kg * 60.0).cbrt() / C_SI;
         let j = orbit.v.iter().rposition(|&v| v <= v_ref).unwrap();
         assert!(j > 0 && orbit.v[j + 1] > v_ref);
-        assert_eq!(orbit.phi_orb_rad[j], -1.25);
+        assert!((orbit.phi_orb_rad[j] + 1.25).abs() < 1e-12);
         // A reference just above f_min but below sample 1's frequency falls on sample 0.
         p.f_ref_hz = 30.0 * (1.0 + 1e-9);
         let orbit = taylort4_orbit(&p).unwrap();
-        assert_eq!(orbit.phi_orb_rad[0], -1.25);
+        assert!((orbit.phi_orb_rad[0] + 1.25).abs() < 1e-15);
     }
 
     #[test]
@@ -1431,8 +1414,18 @@ mod tests {
             }
             let (hp, hc) = amplitude_terms(&g, (16.0 * v * v).ln(), &cos, &sin);
             for n in 0..7 {
-                assert!((hp[n] - want_p[n]).abs() < 1e-12 * (1.0 + want_p[n].abs()), "H+ n={n}: {} vs {}", hp[n], want_p[n]);
-                assert!((hc[n] - want_c[n]).abs() < 1e-12 * (1.0 + want_c[n].abs()), "Hx n={n}: {} vs {}", hc[n], want_c[n]);
+                assert!(
+                    (hp[n] - want_p[n]).abs() < 1e-12 * (1.0 + want_p[n].abs()),
+                    "H+ n={n}: {} vs {}",
+                    hp[n],
+                    want_p[n]
+                );
+                assert!(
+                    (hc[n] - want_c[n]).abs() < 1e-12 * (1.0 + want_c[n].abs()),
+                    "Hx n={n}: {} vs {}",
+                    hc[n],
+                    want_c[n]
+                );
             }
             // The table reproduces Σ vⁿ H^(n/2)(ψ) at every order (tail shift aside: compare at ψ).
             for n_max in 0..=6 {
@@ -1440,9 +1433,8 @@ mod tests {
                 table.tail = TailShift::None;
                 let (sp, sc) = table.sum(psi, v);
                 let order = n_max;
-                let (wp, wc) = (0..=n_max).fold((0.0, 0.0), |(a, b), n| {
-                    (a + v.powi(n as i32) * want_p[n], b + v.powi(n as i32) * want_c[n])
-                });
+                let (wp, wc) = (0..=n_max)
+                    .fold((0.0, 0.0), |(a, b), n| (a + v.powi(n as i32) * want_p[n], b + v.powi(n as i32) * want_c[n]));
                 assert!((sp - wp).abs() < 1e-12 * (1.0 + wp.abs()), "order {order}: {sp} vs {wp}");
                 assert!((sc - wc).abs() < 1e-12 * (1.0 + wc.abs()), "order {order}: {sc} vs {wc}");
             }
@@ -1504,7 +1496,7 @@ mod tests {
         assert!(matches!(with(&|p| p.coa_phase_rad = f64::NAN), WaveformError::Invalid { .. }));
         // Too long to hold: says which f_lower would do.
         let (parameter, limit, bound) = out_of_range(with(&|p| p.f_lower_hz = 1e-3));
-        assert!(parameter.starts_with("f_lower_hz") && bound == Bound::Below && limit > 1e-3 && limit < 30.0);
+        assert!(parameter == "f_lower_hz" && bound == Bound::Below && limit > 1e-3 && limit < 30.0);
         // The orbit alone checks its own inputs too.
         let mut p = good;
         p.phase_order = 1;

@@ -31,7 +31,9 @@ pub fn newtonian_chirp(f0_hz: f64, tau_s: f64, sample_rate_hz: f64, n: usize, f_
 pub fn shift(data: &[Complex64], delta_f_hz: f64, t0_s: f64, phi0_rad: f64) -> Vec<Complex64> {
     data.iter()
         .enumerate()
-        .map(|(k, c)| c * Complex64::from_polar(1.0, -2.0 * std::f64::consts::PI * k as f64 * delta_f_hz * t0_s + phi0_rad))
+        .map(|(k, c)| {
+            c * Complex64::from_polar(1.0, -2.0 * std::f64::consts::PI * k as f64 * delta_f_hz * t0_s + phi0_rad)
+        })
         .collect()
 }
 

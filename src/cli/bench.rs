@@ -1,0 +1,101 @@
+use anyhow::Result;
+use clap::{Args, Subcommand};
+use fitfactor::filter::{MatchedFilter, NoiseWeighting, PeakRefinement};
+use fitfactor::psd::ZdhpPsd;
+use num_complex::Complex64;
+use rustfft::FftPlanner;
+
+use super::Output;
+
+#[derive(Args, Debug)]
+pub struct BenchCmd {
+    #[command(subcommand)]
+    pub what: BenchWhat,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum BenchWhat {
+    /// One overlap (product + band-limited inverse FFT + peak search) against a bare rustfft
+    /// inverse FFT of the same length, measured in the same run.
+    Filter {
+        /// log2 of the inverse-FFT lengths to measure.
+        #[arg(long, value_delimiter = ',', default_value = "16,17,18,19")]
+        log2n: Vec<u32>,
+        /// Repetitions per measurement (the median is reported).
+        #[arg(long, default_value_t = 30)]
+        repeats: usize,
+    },
+}
+
+fn median_seconds(mut f: impl FnMut(), repeats: usize) -> f64 {
+    f(); // warm up
+    let mut t: Vec<f64> = (0..repeats)
+        .map(|_| {
+            let s = std::time::Instant::now();
+            f();
+            s.elapsed().as_secs_f64()
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t[t.len() / 2]
+}
+
+fn test_chirp(n_bins: usize, delta_f: f64, total_mass_msun: f64) -> Vec<Complex64> {
+    (0..n_bins)
+        .map(|k| {
+            let f = (k as f64 * delta_f).max(1.0);
+            let v = (std::f64::consts::PI * total_mass_msun * fitfactor::constants::MTSUN_SI * f).cbrt();
+            Complex64::from_polar(f.powf(-7.0 / 6.0), -3.0 / 32.0 * v.powi(-5))
+        })
+        .collect()
+}
+
+pub fn run(c: BenchCmd, out: Output) -> Result<()> {
+    match c.what {
+        BenchWhat::Filter { log2n, repeats } => {
+            let mut rows = Vec::new();
+            for l in log2n {
+                let n = 1usize << l;
+                let delta_f = 4096.0 / n as f64;
+                let signal = test_chirp(n + 1, delta_f, 20.0);
+                let template = test_chirp(n + 1, delta_f, 20.2);
+                let w = NoiseWeighting::new(&ZdhpPsd, delta_f, n + 1, 15.0, Some(4096.0))?;
+                let mf = MatchedFilter::new(w);
+                let mut sf = mf.with_signal(&signal)?;
+                let t_overlap = median_seconds(
+                    || {
+                        std::hint::black_box(sf.overlap(&template, PeakRefinement::Quadratic).unwrap());
+                    },
+                    repeats,
+                );
+                let t_exact = median_seconds(
+                    || {
+                        std::hint::black_box(sf.overlap(&template, PeakRefinement::Exact).unwrap());
+                    },
+                    repeats.div_ceil(3),
+                );
+                let ifft = FftPlanner::<f64>::new().plan_fft_inverse(n);
+                let mut buf = vec![Complex64::new(0.0, 0.0); n];
+                let mut scratch = vec![Complex64::new(0.0, 0.0); ifft.get_inplace_scratch_len()];
+                let t_ifft = median_seconds(|| ifft.process_with_scratch(&mut buf, &mut scratch), repeats);
+                rows.push((n, t_overlap, t_ifft, t_exact));
+            }
+            if out.json {
+                let v: Vec<_> = rows
+                    .iter()
+                    .map(|(n, o, i, e)| serde_json::json!({"n": n, "overlap_s": o, "bare_ifft_s": i, "ratio": o / i, "overlap_exact_s": e}))
+                    .collect();
+                println!("{}", serde_json::Value::Array(v));
+            } else if !out.quiet {
+                println!(
+                    "{:>8} {:>14} {:>14} {:>8} {:>18}",
+                    "N", "overlap [ms]", "bare IFFT [ms]", "ratio", "overlap+exact [ms]"
+                );
+                for (n, o, i, e) in rows {
+                    println!("{:>8} {:>14.3} {:>14.3} {:>8.3} {:>18.3}", n, o * 1e3, i * 1e3, o / i, e * 1e3);
+                }
+            }
+            Ok(())
+        }
+    }
+}

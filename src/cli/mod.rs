@@ -1,0 +1,83 @@
+//! Command definitions (clap) with PyCBC/LAL parameter names.
+
+mod bench;
+mod overlap;
+mod psd;
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::{Args, Parser, Subcommand};
+use fitfactor::psd::{PsdModel, PsdSpec};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "fitfactor",
+    version,
+    about = "Fitting factors of eccentric compact binaries against quasi-circular template banks"
+)]
+pub struct Cli {
+    /// Print nothing but errors (no progress bars, no tables).
+    #[arg(long, global = true)]
+    pub quiet: bool,
+    /// Print one JSON object instead of human-readable text.
+    #[arg(long, global = true)]
+    pub json: bool,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Evaluate a noise PSD on a frequency grid: two columns `f S_n(f)`.
+    Psd(psd::PsdCmd),
+    /// Overlap of two time series (`t h` text files), maximised over t_c and phi_c.
+    Overlap(overlap::OverlapCmd),
+    /// Performance comparisons against a baseline measured in the same run.
+    Bench(bench::BenchCmd),
+}
+
+/// Which PSD: a model name, or a two-column file.
+#[derive(Args, Debug, Clone)]
+pub struct PsdArgs {
+    /// PSD model: aLIGOZeroDetHighPower (LAL's analytic model) or aLIGOZeroDetHighPowerTable
+    /// (the LIGO-T0900288-v3 table, as LAL's ...GWINC reads it).
+    #[arg(long = "psd", visible_alias = "model", default_value = "aLIGOZeroDetHighPower")]
+    pub psd: String,
+    /// Read the PSD from a two-column text file `f value` instead (log-log interpolation).
+    #[arg(long)]
+    pub psd_file: Option<PathBuf>,
+    /// The file's second column is the ASD (1/sqrt(Hz)), not the PSD.
+    #[arg(long, requires = "psd_file")]
+    pub asd: bool,
+}
+
+impl PsdArgs {
+    pub fn spec(&self) -> Result<PsdSpec> {
+        Ok(match &self.psd_file {
+            Some(path) => PsdSpec::File { path: path.clone(), is_asd: self.asd },
+            None => PsdSpec::from_name(&self.psd)?,
+        })
+    }
+    pub fn load(&self) -> Result<(PsdSpec, std::sync::Arc<dyn PsdModel>)> {
+        let spec = self.spec()?;
+        let model = spec.load()?;
+        Ok((spec, model))
+    }
+}
+
+/// Output settings shared by every command.
+#[derive(Debug, Clone, Copy)]
+pub struct Output {
+    pub quiet: bool,
+    pub json: bool,
+}
+
+pub fn run(cli: Cli) -> Result<()> {
+    let out = Output { quiet: cli.quiet, json: cli.json };
+    match cli.command {
+        Command::Psd(c) => psd::run(c, out),
+        Command::Overlap(c) => overlap::run(c, out),
+        Command::Bench(c) => bench::run(c, out),
+    }
+}
