@@ -462,30 +462,7 @@ impl SignalFilter {
         let n = self.buffer.len();
         self.buffer[..band.k_lower].fill(Complex64::new(0.0, 0.0));
         self.buffer[band.k_upper..n].fill(Complex64::new(0.0, 0.0));
-        // four partial sums so the reduction vectorises
-        let mut norm = [0.0f64; 4];
-        let out = &mut self.buffer[band.range()];
-        let sw = &self.signal_weighted[..];
-        let iw = &w.inv_psd[..];
-        let n_main = out.len() / 4 * 4;
-        for (((o4, t4), s4), w4) in out[..n_main]
-            .chunks_exact_mut(4)
-            .zip(template_band[..n_main].chunks_exact(4))
-            .zip(sw[..n_main].chunks_exact(4))
-            .zip(iw[..n_main].chunks_exact(4))
-        {
-            for l in 0..4 {
-                let (t, s) = (t4[l], s4[l]);
-                norm[l] += (t.re * t.re + t.im * t.im) * w4[l];
-                o4[l] = Complex64::new(t.re * s.re + t.im * s.im, t.re * s.im - t.im * s.re);
-            }
-        }
-        for k in n_main..out.len() {
-            let (t, s) = (template_band[k], sw[k]);
-            norm[0] += (t.re * t.re + t.im * t.im) * iw[k];
-            out[k] = Complex64::new(t.re * s.re + t.im * s.im, t.re * s.im - t.im * s.re);
-        }
-        let norm = (norm[0] + norm[1]) + (norm[2] + norm[3]);
+        let norm = kernels::product(&mut self.buffer[band.range()], template_band, &self.signal_weighted, &w.inv_psd);
         let sigma_sq = 4.0 * w.delta_f_hz * norm;
         if !(sigma_sq > 0.0 && sigma_sq.is_finite()) {
             if let Some(index) = template_band.iter().position(|c| !(c.re.is_finite() && c.im.is_finite())) {
@@ -501,31 +478,9 @@ impl SignalFilter {
         Ok(sigma_sq)
     }
 
-    /// Index and |ẑ|² of the largest sample of the buffer: a branch-free lane-wise maximum per
-    /// chunk (vectorises), then the index is looked up only in chunks that raise the maximum.
+    /// Index and |ẑ|² of the largest sample of the buffer.
     fn peak_index(&self) -> (usize, f64) {
-        const CHUNK: usize = 64;
-        let norm = |z: &Complex64| z.re * z.re + z.im * z.im;
-        let mut best = (0usize, -1.0f64);
-        for (c, chunk) in self.buffer.chunks(CHUNK).enumerate() {
-            let mut lanes = [0.0f64; 4];
-            let main = chunk.len() / 4 * 4;
-            for z4 in chunk[..main].chunks_exact(4) {
-                for l in 0..4 {
-                    let v = norm(&z4[l]);
-                    lanes[l] = if v > lanes[l] { v } else { lanes[l] };
-                }
-            }
-            let mut m = lanes[0].max(lanes[1]).max(lanes[2].max(lanes[3]));
-            for z in &chunk[main..] {
-                m = m.max(norm(z));
-            }
-            if m > best.1 {
-                let i = chunk.iter().position(|z| norm(z) == m).unwrap_or(0);
-                best = (c * CHUNK + i, m);
-            }
-        }
-        best
+        kernels::peak(&self.buffer)
     }
 
     fn lag_to_time(&self, lag: f64) -> f64 {
@@ -667,6 +622,107 @@ fn wrap_phase(a: f64) -> f64 {
         x -= two_pi;
     }
     x
+}
+
+/// The two per-template loops of the filter, compiled twice — for the baseline target and with
+/// AVX2 — and chosen at run time. The summation order is fixed by the code (four partial sums), not
+/// by the vector width, so both versions give bit-identical results.
+mod kernels {
+    use num_complex::Complex64;
+
+    /// out_k = conj(t_k) s_k; returns Σ |t_k|² w_k.
+    #[inline(always)]
+    fn product_body(out: &mut [Complex64], template: &[Complex64], signal: &[Complex64], inv_psd: &[f64]) -> f64 {
+        let mut norm = [0.0f64; 4];
+        let n_main = out.len() / 4 * 4;
+        for (((o4, t4), s4), w4) in out[..n_main]
+            .chunks_exact_mut(4)
+            .zip(template[..n_main].chunks_exact(4))
+            .zip(signal[..n_main].chunks_exact(4))
+            .zip(inv_psd[..n_main].chunks_exact(4))
+        {
+            for l in 0..4 {
+                let (t, s) = (t4[l], s4[l]);
+                norm[l] += (t.re * t.re + t.im * t.im) * w4[l];
+                o4[l] = Complex64::new(t.re * s.re + t.im * s.im, t.re * s.im - t.im * s.re);
+            }
+        }
+        for k in n_main..out.len() {
+            let (t, s) = (template[k], signal[k]);
+            norm[0] += (t.re * t.re + t.im * t.im) * inv_psd[k];
+            out[k] = Complex64::new(t.re * s.re + t.im * s.im, t.re * s.im - t.im * s.re);
+        }
+        (norm[0] + norm[1]) + (norm[2] + norm[3])
+    }
+
+    /// A branch-free lane-wise maximum of |z|² per chunk (vectorises); the index is looked up only
+    /// in chunks that raise the maximum.
+    #[inline(always)]
+    fn peak_body(buffer: &[Complex64]) -> (usize, f64) {
+        const CHUNK: usize = 64;
+        let norm = |z: &Complex64| z.re * z.re + z.im * z.im;
+        let mut best = (0usize, -1.0f64);
+        for (c, chunk) in buffer.chunks(CHUNK).enumerate() {
+            let mut lanes = [0.0f64; 4];
+            let main = chunk.len() / 4 * 4;
+            for z4 in chunk[..main].chunks_exact(4) {
+                for l in 0..4 {
+                    let v = norm(&z4[l]);
+                    lanes[l] = if v > lanes[l] { v } else { lanes[l] };
+                }
+            }
+            let mut m = lanes[0].max(lanes[1]).max(lanes[2].max(lanes[3]));
+            for z in &chunk[main..] {
+                m = m.max(norm(z));
+            }
+            if m > best.1 {
+                let i = chunk.iter().position(|z| norm(z) == m).unwrap_or(0);
+                best = (c * CHUNK + i, m);
+            }
+        }
+        best
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn product_avx2(out: &mut [Complex64], t: &[Complex64], s: &[Complex64], w: &[f64]) -> f64 {
+        product_body(out, t, s, w)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn peak_avx2(buffer: &[Complex64]) -> (usize, f64) {
+        peak_body(buffer)
+    }
+
+    fn has_avx2() -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+            *AVX2.get_or_init(|| std::is_x86_feature_detected!("avx2"))
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        false
+    }
+
+    pub(super) fn product(out: &mut [Complex64], template: &[Complex64], signal: &[Complex64], inv_psd: &[f64]) -> f64 {
+        assert!(template.len() == out.len() && signal.len() == out.len() && inv_psd.len() == out.len());
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time).
+            return unsafe { product_avx2(out, template, signal, inv_psd) };
+        }
+        product_body(out, template, signal, inv_psd)
+    }
+
+    pub(super) fn peak(buffer: &[Complex64]) -> (usize, f64) {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time).
+            return unsafe { peak_avx2(buffer) };
+        }
+        peak_body(buffer)
+    }
 }
 
 #[cfg(test)]
