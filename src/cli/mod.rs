@@ -40,8 +40,9 @@ pub enum Command {
 /// Which PSD: a model name, or a two-column file.
 #[derive(Args, Debug, Clone)]
 pub struct PsdArgs {
-    /// PSD model: aLIGOZeroDetHighPower (LAL's analytic model) or aLIGOZeroDetHighPowerTable
-    /// (the LIGO-T0900288-v3 table, as LAL's ...GWINC reads it).
+    /// PSD model: aLIGOZeroDetHighPower (LAL's analytic model), aLIGOZeroDetHighPowerTable (the
+    /// LIGO-T0900288-v3 table, as LAL's ...GWINC reads it), aLIGOMidHighSensitivityP1200087 or
+    /// aLIGOMidLowSensitivityP1200087 (the "mid aLIGO" curves).
     #[arg(long = "psd", visible_alias = "model", default_value = "aLIGOZeroDetHighPower")]
     pub psd: String,
     /// Read the PSD from a two-column text file `f value` instead (log-log interpolation).

@@ -3,7 +3,8 @@
 //! - [`ZdhpPsd`]: LAL's analytic aLIGO Zero-Detuned High-Power model (`aLIGOZeroDetHighPower`).
 //! - [`TabulatedPsd`]: the LIGO-T0900288-v3 ZDHP design table shipped in `data/` (read as LAL's
 //!   `aLIGOZeroDetHighPowerGWINC` does), the LIGO-P1200087-v18 "mid aLIGO" curves of the seed
-//!   paper's Fig. nice_fig (right panel), and user PSD/ASD files.
+//!   paper's Fig. nice_fig (right panel; the paper does not say whether the high or low curve, so
+//!   both are offered), and user PSD/ASD files.
 //!
 //! The analytic model and the table are **not interchangeable**: the table/analytic ratio is 2.86
 //! at 10 Hz, 0.84 at 15 Hz and ≈ 1.07 above 100 Hz (quasicircular-models.md §6.3), which moves
@@ -64,6 +65,13 @@ pub trait PsdModel: Send + Sync {
 /// lalsuite wheel (md5 99345f63e07233a22a9659fb6a472c48).
 pub const ZDHP_TABLE_T0900288: &str = include_str!("../../data/LIGO-T0900288-v3-ZERO_DET_high_P.txt");
 
+/// LIGO-P1200087-v18 `aLIGO_MID_HIGH.txt` (ASD, 9–8000 Hz): the "mid aLIGO" (2016–17) high curve of
+/// the observing-scenarios paper (Living Rev. Rel. 19, 1 (2016)) that the seed's Fig. nice_fig (right
+/// panel) uses as an O2/O3 proxy, as shipped in the lalsuite wheel.
+pub const MID_HIGH_TABLE_P1200087: &str = include_str!("../../data/LIGO-P1200087-v18-aLIGO_MID_HIGH.txt");
+/// LIGO-P1200087-v18 `aLIGO_MID_LOW.txt` (ASD, 9–8000 Hz): the "mid aLIGO" low curve.
+pub const MID_LOW_TABLE_P1200087: &str = include_str!("../../data/LIGO-P1200087-v18-aLIGO_MID_LOW.txt");
+
 /// Which PSD to use, as named on the command line and recorded in run metadata.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum PsdSpec {
@@ -71,12 +79,22 @@ pub enum PsdSpec {
     AligoZeroDetHighPower,
     /// The T0900288-v3 table, interpolated as LAL's `aLIGOZeroDetHighPowerGWINC`.
     AligoZeroDetHighPowerTable,
+    /// LAL's `aLIGOMidHighSensitivityP1200087` (the P1200087 mid-high table, LAL's interpolation).
+    AligoMidHighSensitivityP1200087,
+    /// LAL's `aLIGOMidLowSensitivityP1200087`.
+    AligoMidLowSensitivityP1200087,
     /// A two-column file; `is_asd` when its second column is the ASD.
     File { path: PathBuf, is_asd: bool },
 }
 
 /// Names accepted by [`PsdSpec::from_name`].
-pub const PSD_NAMES: &[&str] = &["aLIGOZeroDetHighPower", "aLIGOZeroDetHighPowerTable", "aLIGOZeroDetHighPowerGWINC"];
+pub const PSD_NAMES: &[&str] = &[
+    "aLIGOZeroDetHighPower",
+    "aLIGOZeroDetHighPowerTable",
+    "aLIGOZeroDetHighPowerGWINC",
+    "aLIGOMidHighSensitivityP1200087",
+    "aLIGOMidLowSensitivityP1200087",
+];
 
 impl PsdSpec {
     /// Parse a model name (LAL/PyCBC spelling).
@@ -84,6 +102,8 @@ impl PsdSpec {
         match name {
             "aLIGOZeroDetHighPower" => Ok(Self::AligoZeroDetHighPower),
             "aLIGOZeroDetHighPowerTable" | "aLIGOZeroDetHighPowerGWINC" => Ok(Self::AligoZeroDetHighPowerTable),
+            "aLIGOMidHighSensitivityP1200087" => Ok(Self::AligoMidHighSensitivityP1200087),
+            "aLIGOMidLowSensitivityP1200087" => Ok(Self::AligoMidLowSensitivityP1200087),
             other => Err(PsdError::UnknownModel(other.to_string(), PSD_NAMES.join(", "))),
         }
     }
@@ -93,6 +113,8 @@ impl PsdSpec {
         match self {
             Self::AligoZeroDetHighPower => "aLIGOZeroDetHighPower".into(),
             Self::AligoZeroDetHighPowerTable => "aLIGOZeroDetHighPowerTable".into(),
+            Self::AligoMidHighSensitivityP1200087 => "aLIGOMidHighSensitivityP1200087".into(),
+            Self::AligoMidLowSensitivityP1200087 => "aLIGOMidLowSensitivityP1200087".into(),
             Self::File { path, is_asd } => format!("{}:{}", if *is_asd { "asd" } else { "psd" }, path.display()),
         }
     }
@@ -104,6 +126,18 @@ impl PsdSpec {
             Self::AligoZeroDetHighPowerTable => Arc::new(TabulatedPsd::parse(
                 ZDHP_TABLE_T0900288,
                 "aLIGOZeroDetHighPowerTable (LIGO-T0900288-v3)",
+                true,
+                Interpolation::LalLinearFrequencyLogAsd,
+            )?),
+            Self::AligoMidHighSensitivityP1200087 => Arc::new(TabulatedPsd::parse(
+                MID_HIGH_TABLE_P1200087,
+                "aLIGOMidHighSensitivityP1200087 (LIGO-P1200087-v18)",
+                true,
+                Interpolation::LalLinearFrequencyLogAsd,
+            )?),
+            Self::AligoMidLowSensitivityP1200087 => Arc::new(TabulatedPsd::parse(
+                MID_LOW_TABLE_P1200087,
+                "aLIGOMidLowSensitivityP1200087 (LIGO-P1200087-v18)",
                 true,
                 Interpolation::LalLinearFrequencyLogAsd,
             )?),

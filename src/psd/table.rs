@@ -137,8 +137,16 @@ impl PsdModel for TabulatedPsd {
     fn name(&self) -> String {
         self.name.clone()
     }
+    /// [f_0, f_last] for log-log tables. For LAL-interpolated tables [f_1, f_last]: LAL's row
+    /// search never uses row 0 and extrapolates below f_1 from rows 1 and 2 (measured against LAL,
+    /// tests/fixtures/psd_lal.json `mid_interpolation_note`), so only f ≥ f_1 agrees with both the
+    /// table and LAL.
     fn frequency_range_hz(&self) -> (f64, f64) {
-        (self.f_hz[0], *self.f_hz.last().expect("≥ 2 rows"))
+        let first = match self.interpolation {
+            Interpolation::LogLog => self.f_hz[0],
+            Interpolation::LalLinearFrequencyLogAsd => self.f_hz[1],
+        };
+        (first, *self.f_hz.last().expect("≥ 2 rows"))
     }
     fn psd_unchecked(&self, f_hz: f64) -> f64 {
         (2.0 * self.ln_asd_at(f_hz)).exp()
