@@ -1,8 +1,10 @@
 //! Command definitions (clap) with PyCBC/LAL parameter names.
 
 mod bench;
+mod matching;
 mod overlap;
 mod psd;
+mod waveform;
 
 use std::path::PathBuf;
 
@@ -33,6 +35,10 @@ pub enum Command {
     Psd(psd::PsdCmd),
     /// Overlap of two time series (`t h` text files), maximised over t_c and phi_c.
     Overlap(overlap::OverlapCmd),
+    /// Generate a waveform: frequency-domain columns `f re_hp im_hp re_hc im_hc`, or `t hp hc`.
+    Waveform(waveform::WaveformCmd),
+    /// Overlap of a signal and a template, maximised over t_c and phi_c.
+    Match(matching::MatchCmd),
     /// Performance comparisons against a baseline measured in the same run.
     Bench(bench::BenchCmd),
 }
@@ -79,6 +85,8 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Psd(c) => psd::run(c, out),
         Command::Overlap(c) => overlap::run(c, out),
+        Command::Waveform(c) => waveform::run(c, out),
+        Command::Match(c) => matching::run(c, out),
         Command::Bench(c) => bench::run(c, out),
     }
 }

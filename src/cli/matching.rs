@@ -1,0 +1,70 @@
+use anyhow::{Context, Result};
+use clap::Args;
+use fitfactor::detector::AntennaPattern;
+use fitfactor::filter::{MatchedFilter, NoiseWeighting, PeakRefinement};
+use fitfactor::waveform::conditioning::{analysis_grid, duration_estimate_s, strain_band};
+use fitfactor::waveform::quasicircular::FdGrid;
+use fitfactor::waveform::BinaryParams;
+
+use super::{Output, PsdArgs};
+
+#[derive(Args, Debug)]
+pub struct MatchCmd {
+    /// The signal: "approximant=ax,mass1=10,mass2=10,eccentricity=0.1,f_ecc=14" (keys as in PyCBC).
+    #[arg(long)]
+    pub signal: String,
+    /// The template: "approximant=IMRPhenomD,mass1=10,mass2=10,spin1z=0.1".
+    #[arg(long)]
+    pub template: String,
+    #[command(flatten)]
+    pub psd: PsdArgs,
+    /// Lower frequency cutoff of the overlap integral in Hz (also the waveforms' default f_lower).
+    #[arg(long, default_value_t = 15.0)]
+    pub f_lower: f64,
+    /// Upper cutoff in Hz (default: Nyquist).
+    #[arg(long)]
+    pub f_upper: Option<f64>,
+    /// Sample rate in Hz; fixes the grid's Nyquist frequency.
+    #[arg(long, default_value_t = 8192.0)]
+    pub sample_rate: f64,
+}
+
+fn parse(s: &str, f_lower: f64) -> Result<(fitfactor::waveform::Approximant, BinaryParams)> {
+    let has = |k: &str| s.split(',').any(|kv| kv.trim().starts_with(&format!("{k}=")));
+    let (a, mut p) = BinaryParams::parse_kv(s).with_context(|| format!("in '{s}'"))?;
+    if !has("f_lower") && !has("f_min") {
+        p.f_lower = f_lower;
+    }
+    if !has("f_ref") {
+        p.f_ref = p.f_lower;
+    }
+    Ok((a, p))
+}
+
+pub fn run(c: MatchCmd, out: Output) -> Result<()> {
+    let (sa, sp) = parse(&c.signal, c.f_lower)?;
+    let (ta, tp) = parse(&c.template, c.f_lower)?;
+    let duration = duration_estimate_s(&sp).max(duration_estimate_s(&tp));
+    let (delta_f, n_bins) = analysis_grid(duration, c.sample_rate);
+    let (_, model) = c.psd.load()?;
+    let weighting = NoiseWeighting::new(model.as_ref(), delta_f, n_bins, c.f_lower, c.f_upper)?;
+    let grid = FdGrid::from_weighting(&weighting);
+    let signal = strain_band(sa, &sp, &grid, AntennaPattern::OPTIMAL).context("generating the signal")?;
+    let template = strain_band(ta, &tp, &grid, AntennaPattern::OPTIMAL).context("generating the template")?;
+    let mf = MatchedFilter::new(weighting);
+    let mut sf = mf.with_signal_band(&signal)?;
+    let o = sf.overlap_band(&template, PeakRefinement::Exact)?;
+    if out.json {
+        println!(
+            "{}",
+            serde_json::json!({"match": o.overlap, "t_c_s": o.t_c_s, "phi_c_rad": o.phi_c_rad,
+                "sigma_signal": sf.sigma_sq_signal().sqrt(), "sigma_template": o.sigma_sq_template.sqrt(),
+                "delta_f_hz": delta_f, "n_bins": n_bins, "psd": c.psd.spec()?.label(), "f_lower_hz": c.f_lower})
+        );
+    } else if !out.quiet {
+        println!("match   {:.10}", o.overlap);
+        println!("t_c     {:.9} s", o.t_c_s);
+        println!("phi_c   {:.9} rad", o.phi_c_rad);
+    }
+    Ok(())
+}

@@ -1,0 +1,147 @@
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::Args;
+use fitfactor::filter::cutoff_bins;
+use fitfactor::io::text::write_columns;
+use fitfactor::waveform::conditioning::taylort4_params;
+use fitfactor::waveform::quasicircular::{FdGrid, QuasiCircularGenerator};
+use fitfactor::waveform::taylort4::taylort4_polarizations;
+use fitfactor::waveform::{Approximant, BinaryParams};
+
+use super::Output;
+
+/// Source parameters with LAL/PyCBC names and defaults.
+#[derive(Args, Debug, Clone)]
+pub struct SourceArgs {
+    /// LAL approximant name: IMRPhenomD, IMRPhenomXAS, TaylorF2, TaylorT4, ax.
+    #[arg(long, default_value = "IMRPhenomD")]
+    pub approximant: String,
+    /// Mass of the first component in solar masses.
+    #[arg(long)]
+    pub mass1: f64,
+    /// Mass of the second component in solar masses.
+    #[arg(long)]
+    pub mass2: f64,
+    /// Dimensionless spin of the first component along L.
+    #[arg(long, default_value_t = 0.0)]
+    pub spin1z: f64,
+    /// Dimensionless spin of the second component along L.
+    #[arg(long, default_value_t = 0.0)]
+    pub spin2z: f64,
+    /// Luminosity distance in Mpc.
+    #[arg(long, default_value_t = 1.0)]
+    pub distance: f64,
+    /// Inclination in rad.
+    #[arg(long, default_value_t = 0.0)]
+    pub inclination: f64,
+    /// Orbital reference phase in rad.
+    #[arg(long, default_value_t = 0.0)]
+    pub coa_phase: f64,
+    /// Starting GW frequency in Hz.
+    #[arg(long, default_value_t = 15.0)]
+    pub f_lower: f64,
+    /// Reference frequency in Hz (default: f_lower).
+    #[arg(long)]
+    pub f_ref: Option<f64>,
+    /// Orbital eccentricity at f_ecc (ax only).
+    #[arg(long, default_value_t = 0.0)]
+    pub eccentricity: f64,
+    /// GW frequency at which the eccentricity is given, in Hz (ax only).
+    #[arg(long, default_value_t = 14.0)]
+    pub f_ecc: f64,
+    /// Mean anomaly at f_ecc in rad (ax only).
+    #[arg(long, default_value_t = 0.0)]
+    pub mean_anomaly: f64,
+}
+
+impl SourceArgs {
+    pub fn params(&self) -> Result<(Approximant, BinaryParams)> {
+        let approximant: Approximant = self.approximant.parse()?;
+        let mut p = BinaryParams::new(self.mass1, self.mass2);
+        p.spin1z = self.spin1z;
+        p.spin2z = self.spin2z;
+        p.distance = self.distance;
+        p.inclination = self.inclination;
+        p.coa_phase = self.coa_phase;
+        p.f_lower = self.f_lower;
+        p.f_ref = self.f_ref.unwrap_or(self.f_lower);
+        p.eccentricity = self.eccentricity;
+        p.f_ecc = self.f_ecc;
+        p.mean_anomaly = self.mean_anomaly;
+        Ok((approximant, p))
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct WaveformCmd {
+    #[command(flatten)]
+    pub source: SourceArgs,
+    /// Frequency spacing in Hz (frequency-domain approximants).
+    #[arg(long, default_value_t = 0.0625)]
+    pub delta_f: f64,
+    /// Highest frequency in Hz (frequency-domain approximants).
+    #[arg(long, default_value_t = 4096.0)]
+    pub f_upper: f64,
+    /// Sample rate in Hz (time-domain approximants).
+    #[arg(long, default_value_t = 8192.0)]
+    pub sample_rate: f64,
+    /// Write the columns here instead of standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
+    let (approximant, p) = c.source.params()?;
+    let start = std::time::Instant::now();
+    match approximant {
+        Approximant::IMRPhenomD | Approximant::IMRPhenomXAS | Approximant::TaylorF2 => {
+            if !(c.delta_f > 0.0) {
+                bail!("--delta-f must be positive");
+            }
+            let n_bins = (c.f_upper / c.delta_f).floor() as usize + 2;
+            let band = cutoff_bins(p.f_lower, Some(c.f_upper), c.delta_f, n_bins)?;
+            let grid = FdGrid::new(c.delta_f, n_bins, fitfactor::filter::Band { k_upper: band.k_upper + 1, ..band })?;
+            let generator = QuasiCircularGenerator::new(approximant, &grid)?;
+            let (hp, hc) = generator.generate_full(&p)?;
+            let generation_s = start.elapsed().as_secs_f64();
+            let rows = grid
+                .band
+                .range()
+                .map(|k| vec![k as f64 * c.delta_f, hp.data[k].re, hp.data[k].im, hc.data[k].re, hc.data[k].im]);
+            if out.json && c.out.is_none() {
+                println!(
+                    "{}",
+                    serde_json::json!({"approximant": approximant.name(), "domain": "frequency",
+                        "delta_f_hz": c.delta_f, "n_bins": grid.band.len(), "generation_s": generation_s})
+                );
+                return Ok(());
+            }
+            write_columns(c.out.as_deref(), "f [Hz]  re(h+)  im(h+)  re(hx)  im(hx)  [strain/Hz]", rows)?;
+            if out.json {
+                println!(
+                    "{}",
+                    serde_json::json!({"approximant": approximant.name(), "domain": "frequency",
+                        "delta_f_hz": c.delta_f, "n_bins": grid.band.len(), "generation_s": generation_s})
+                );
+            }
+        }
+        Approximant::TaylorT4 => {
+            let (hp, hc) = taylort4_polarizations(&taylort4_params(&p, 1.0 / c.sample_rate))?;
+            let generation_s = start.elapsed().as_secs_f64();
+            let rows = (0..hp.data.len()).map(|j| vec![hp.time_s(j), hp.data[j], hc.data[j]]);
+            if !(out.json && c.out.is_none()) {
+                write_columns(c.out.as_deref(), "t [s]  h+  hx", rows)?;
+            }
+            if out.json {
+                println!(
+                    "{}",
+                    serde_json::json!({"approximant": approximant.name(), "domain": "time",
+                        "generation_s": generation_s, "duration_s": hp.duration_s(), "n_samples": hp.data.len()})
+                );
+            }
+        }
+        Approximant::Ax => bail!("the ax model is not wired into `fitfactor waveform` yet"),
+    }
+    Ok(())
+}

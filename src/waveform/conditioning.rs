@@ -1,0 +1,133 @@
+//! From any approximant to the filter's frequency grid: the one place where time-domain models are
+//! tapered and Fourier transformed, frequency-domain models are evaluated on the band bins, and the
+//! polarisations are combined into the detector strain H = F₊h₊ + F×h× (seed Eq. strain).
+
+use num_complex::Complex64;
+
+use crate::constants::MTSUN_SI;
+use crate::detector::AntennaPattern;
+use crate::error::WaveformError;
+use crate::series::{taper_start, ForwardFft, Taper, TimeSeries};
+
+use super::params::{eta, total_mass, Approximant, BinaryParams};
+use super::quasicircular::{FdGrid, QuasiCircularGenerator};
+use super::taylort4::{taylort4_polarizations, TaylorT4Params};
+
+/// Leading-order (Newtonian) time to coalescence from GW frequency f, in s:
+/// τ₀ = 5/(256 π f η) (π M_s f)^{−5/3} (Sathyaprakash & Dhurandhar 1991, Eq. 3.3 at 0PN).
+pub fn newtonian_chirp_time_s(mass1_msun: f64, mass2_msun: f64, f_hz: f64) -> f64 {
+    let m_s = total_mass(mass1_msun, mass2_msun) * MTSUN_SI;
+    let eta = eta(mass1_msun, mass2_msun);
+    5.0 / (256.0 * std::f64::consts::PI * f_hz * eta) * (std::f64::consts::PI * m_s * f_hz).powf(-5.0 / 3.0)
+}
+
+/// The analysis grid for signals lasting up to `duration_s` (plus a 25 % and 2 s margin for the
+/// merger, ringdown and taper), sampled at `sample_rate_hz`: a power-of-two length N, Δf = 1/(NΔt),
+/// one-sided length N/2 + 1.
+pub fn analysis_grid(duration_s: f64, sample_rate_hz: f64) -> (f64, usize) {
+    let seconds = (1.25 * duration_s + 2.0).max(1.0);
+    let n = ((seconds * sample_rate_hz).ceil() as usize).next_power_of_two();
+    (sample_rate_hz / n as f64, n / 2 + 1)
+}
+
+/// Taper length used on the abrupt start of time-domain signals: a Planck edge over the first
+/// 0.25 s (or a tenth of the signal when shorter). Quasi-circular signals at f_lower ≥ 10 Hz spend
+/// ≥ 2 cycles in it; the start is below f_lower, where the filter does not look.
+pub fn start_taper_samples(n_samples: usize, sample_rate_hz: f64) -> usize {
+    ((0.25 * sample_rate_hz) as usize).min(n_samples / 10)
+}
+
+/// Detector strain of a time-domain model on the band bins of `grid`: H = F₊h₊ + F×h×, Planck-
+/// tapered at its start, zero-padded to 2(n_bins − 1) samples, Fourier transformed.
+pub fn time_domain_to_band(
+    hp: &TimeSeries,
+    hc: &TimeSeries,
+    antenna: AntennaPattern,
+    grid: &FdGrid,
+) -> Result<Vec<Complex64>, WaveformError> {
+    let mut h = antenna.strain(&hp.data, &hc.data);
+    let n_taper = start_taper_samples(h.len(), hp.sample_rate_hz());
+    taper_start(&mut h, n_taper, Taper::Planck);
+    let n_fft = 2 * (grid.n_bins - 1);
+    let ts = TimeSeries::new(h, hp.delta_t_s, hp.epoch_s)?;
+    let mut fft = ForwardFft::new(n_fft, hp.delta_t_s)?;
+    if (fft.delta_f_hz() - grid.delta_f_hz).abs() > 1e-9 * grid.delta_f_hz {
+        return Err(WaveformError::Invalid {
+            model: "conditioning",
+            message: format!(
+                "sample rate {} Hz and grid Δf {} Hz need {} samples, not {n_fft}",
+                hp.sample_rate_hz(),
+                grid.delta_f_hz,
+                1.0 / (grid.delta_f_hz * hp.delta_t_s)
+            ),
+        });
+    }
+    let fs = fft.transform(&ts)?;
+    Ok(fs.data[grid.band.range()].to_vec())
+}
+
+/// The detector strain h̃ of any approximant on the band bins of `grid` (time-domain models sampled
+/// at 2(n_bins − 1)Δf = the grid's sample rate).
+pub fn strain_band(
+    approximant: Approximant,
+    p: &BinaryParams,
+    grid: &FdGrid,
+    antenna: AntennaPattern,
+) -> Result<Vec<Complex64>, WaveformError> {
+    let sample_rate = 2.0 * (grid.n_bins - 1) as f64 * grid.delta_f_hz;
+    match approximant {
+        Approximant::IMRPhenomD | Approximant::IMRPhenomXAS | Approximant::TaylorF2 => {
+            let generator = QuasiCircularGenerator::new(approximant, grid)?;
+            let n = grid.band.len();
+            let mut hp = vec![Complex64::new(0.0, 0.0); n];
+            let mut hc = vec![Complex64::new(0.0, 0.0); n];
+            generator.generate_band(p, &mut hp, &mut hc)?;
+            Ok(antenna.strain(&hp, &hc))
+        }
+        Approximant::TaylorT4 => {
+            let (hp, hc) = taylort4_polarizations(&taylort4_params(p, 1.0 / sample_rate))?;
+            time_domain_to_band(&hp, &hc, antenna, grid)
+        }
+        Approximant::Ax => Err(WaveformError::Invalid {
+            model: "ax",
+            message: "the ax model is not available through strain_band yet".into(),
+        }),
+    }
+}
+
+/// TaylorT4 parameters from the shared parameter set (restricted amplitude, 3.5PN phase).
+pub fn taylort4_params(p: &BinaryParams, delta_t_s: f64) -> TaylorT4Params {
+    let mut t = TaylorT4Params::new(p.mass1, p.mass2, p.f_lower, delta_t_s);
+    t.distance_mpc = p.distance;
+    t.inclination_rad = p.inclination;
+    t.coa_phase_rad = p.coa_phase;
+    t.f_ref_hz = p.f_ref;
+    t
+}
+
+/// Rough duration in s of a signal from f_lower (Newtonian chirp time; for eccentric signals the
+/// quasi-circular value, an upper bound since eccentricity shortens the inspiral).
+pub fn duration_estimate_s(p: &BinaryParams) -> f64 {
+    newtonian_chirp_time_s(p.mass1, p.mass2, p.f_lower.min(if p.f_ecc > 0.0 { p.f_ecc } else { p.f_lower }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chirp_time_of_a_binary_neutron_star() {
+        // 1.4 + 1.4 from 40 Hz: τ₀ ≈ 25 s (the TaylorT4 spot case of quasicircular-models.md
+        // §9.3 lasts 25.38 s, the Newtonian estimate a little more)
+        let t = newtonian_chirp_time_s(1.4, 1.4, 40.0);
+        assert!((t - 25.0).abs() < 1.5, "{t}");
+    }
+
+    #[test]
+    fn analysis_grid_is_a_power_of_two() {
+        let (df, n_bins) = analysis_grid(40.0, 8192.0);
+        let n = 2 * (n_bins - 1);
+        assert!(n.is_power_of_two() && n as f64 / 8192.0 >= 52.0);
+        assert!((df * n as f64 - 8192.0).abs() < 1e-9);
+    }
+}
