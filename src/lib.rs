@@ -6,10 +6,12 @@
 //!
 //! Data flows one way: parameters → [`waveform`] → [`filter`] (with a [`psd`]) → campaign → report.
 
+pub mod campaign;
 pub mod constants;
 pub mod detector;
 pub mod error;
 pub mod filter;
+pub mod injection;
 pub mod io;
 pub mod psd;
 pub mod series;

@@ -1,0 +1,140 @@
+//! Campaigns: every injection of a set against a quasi-circular bank, each yielding its fitting
+//! factor (seed Eq. ff), the best template and its χ_eff (seed Eq. chi_eff), t_c, φ_c and σ — with
+//! checkpoints that survive any interruption, deterministic shards, and exact merges.
+//!
+//! - [`scan`]: the engine ([`scan::run_scan`]).
+//! - [`checkpoint`]: the append-only, checksummed record log.
+//! - [`results`]: result records, the results table (CSV), summary statistics and the merge.
+
+pub mod checkpoint;
+pub mod results;
+pub mod scan;
+
+use serde::{Deserialize, Serialize};
+
+use crate::psd::PsdSpec;
+use crate::waveform::Approximant;
+
+/// One quasi-circular template (aligned spins), masses in M☉.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Template {
+    pub mass1: f64,
+    pub mass2: f64,
+    pub spin1z: f64,
+    pub spin2z: f64,
+}
+
+/// A deterministic partition of the injections: shard `index` of `count` takes injections i with
+/// i mod count = index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    pub index: usize,
+    pub count: usize,
+}
+
+impl Shard {
+    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
+
+    /// Parse `K/N` (0 ≤ K < N).
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let (k, n) = s.split_once('/').ok_or_else(|| format!("shard '{s}' is not of the form K/N"))?;
+        let index: usize = k.trim().parse().map_err(|_| format!("shard index '{k}' is not an integer"))?;
+        let count: usize = n.trim().parse().map_err(|_| format!("shard count '{n}' is not an integer"))?;
+        if count == 0 || index >= count {
+            return Err(format!("shard {index}/{count}: need 0 ≤ K < N"));
+        }
+        Ok(Self { index, count })
+    }
+
+    pub fn contains(&self, injection_index: usize) -> bool {
+        injection_index % self.count == self.index
+    }
+}
+
+/// Everything that determines a scan's numbers (recorded in checkpoints and results; merges refuse
+/// to combine runs whose settings differ).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScanSettings {
+    pub psd: PsdSpec,
+    /// Lower cutoff of the overlap integral in Hz.
+    pub f_lower_hz: f64,
+    /// Upper cutoff in Hz (`None`: Nyquist).
+    pub f_upper_hz: Option<f64>,
+    /// Sample rate of the analysis grid in Hz.
+    pub sample_rate_hz: f64,
+    /// Template approximant.
+    pub template_approximant: Approximant,
+    /// Pre-filter: candidates have |𝓜_t/𝓜_s − 1| ≤ this (widened ×2 until a candidate is found).
+    pub mchirp_window: f64,
+    /// Filter the whole bank (no pre-filter).
+    pub exhaustive: bool,
+    /// Number of best screened candidates re-evaluated with the exact peak refinement.
+    pub exact_top: usize,
+    /// Continue from the best templates with a continuous maximisation over (m₁, m₂, χ₁, χ₂).
+    pub refine: bool,
+}
+
+impl Default for ScanSettings {
+    fn default() -> Self {
+        Self {
+            psd: PsdSpec::AligoZeroDetHighPower,
+            f_lower_hz: 15.0,
+            f_upper_hz: None,
+            sample_rate_hz: 8192.0,
+            template_approximant: Approximant::IMRPhenomD,
+            mchirp_window: 0.3,
+            exhaustive: false,
+            exact_top: 4,
+            refine: false,
+        }
+    }
+}
+
+/// The identity of a run: its settings and the content hashes of its inputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunIdentity {
+    pub settings: ScanSettings,
+    /// FNV-1a 64-bit hash of the encoded bank templates, hex.
+    pub bank_hash: String,
+    /// FNV-1a 64-bit hash of the encoded injection set, hex.
+    pub injections_hash: String,
+    pub n_templates: usize,
+    pub n_injections: usize,
+    pub shard: Shard,
+    pub code_version: String,
+}
+
+/// FNV-1a, 64 bit (Fowler–Noll–Vo): a stable content hash for run identities.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01B3);
+    }
+    h
+}
+
+/// Hex content hash of any serialisable value (through the native payload encoding).
+pub fn content_hash<T: Serialize>(value: &T) -> String {
+    let bytes = crate::io::native::encode_payload(value).expect("in-memory encoding cannot fail");
+    format!("{:016x}", fnv1a64(&bytes))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_partition_the_injections() {
+        let shards: Vec<Shard> = (0..4).map(|k| Shard::parse(&format!("{k}/4")).unwrap()).collect();
+        for i in 0..100 {
+            assert_eq!(shards.iter().filter(|s| s.contains(i)).count(), 1);
+        }
+        assert!(Shard::parse("4/4").is_err() && Shard::parse("1/0").is_err() && Shard::parse("x").is_err());
+    }
+
+    #[test]
+    fn fnv_reference_value() {
+        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
+    }
+}

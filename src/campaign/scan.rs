@@ -1,0 +1,355 @@
+//! The scan engine: for each injection, generate the signal once, FFT, whiten and normalise it;
+//! choose candidates with a chirp-mass window (widened until non-empty, never a silent FF of 0);
+//! screen every candidate in parallel with the parabolic peak; re-evaluate the best few with the
+//! exact peak refinement; append the result to the checkpoint before moving on.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use num_complex::Complex64;
+use rayon::prelude::*;
+
+use super::checkpoint::CheckpointLog;
+use super::results::{InjectionResult, Outcome, Recovery, ScanResults, Summary};
+use super::{content_hash, RunIdentity, ScanSettings, Shard, Template};
+use crate::error::FormatError;
+use crate::filter::{MatchedFilter, NoiseWeighting, PeakRefinement, SignalFilter};
+use crate::injection::{Injection, InjectionSet};
+use crate::psd::PsdModel;
+use crate::waveform::conditioning::{analysis_grid, duration_estimate_s, newtonian_chirp_time_s, strain_band};
+use crate::waveform::quasicircular::{FdGrid, QuasiCircularGenerator};
+use crate::waveform::{chi_eff_mass_weighted, chi_eff_seed, Approximant, BinaryParams};
+
+/// Faults that stop a scan (as opposed to a skipped injection, which is recorded).
+#[derive(Debug, thiserror::Error)]
+pub enum ScanError {
+    #[error(transparent)]
+    Format(#[from] FormatError),
+    #[error("{0}")]
+    Setup(String),
+}
+
+/// How a scan ended.
+#[derive(Debug)]
+pub enum ScanEnd {
+    /// Every injection of the shard is done; the results are written.
+    Finished { results: ScanResults, wall_time_s: f64, pairs_per_s: f64 },
+    /// Stopped early (SIGINT, `--max-time`); everything finished so far is in the checkpoint.
+    Interrupted { done: usize, remaining: usize },
+}
+
+/// Run-time controls that do not change the numbers.
+#[derive(Clone)]
+pub struct ScanControl {
+    /// Continue from an existing checkpoint in the output directory.
+    pub resume: bool,
+    /// Stop starting new injections after this long.
+    pub max_time: Option<Duration>,
+    /// Set (e.g. by a SIGINT handler) to stop after the injection in progress.
+    pub stop: Arc<AtomicBool>,
+    /// Stop after this many new injections (a checkpoint-sized unit of work for batch systems).
+    pub max_injections: Option<usize>,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+impl Default for ScanControl {
+    fn default() -> Self {
+        Self {
+            resume: false,
+            max_time: None,
+            stop: Arc::new(AtomicBool::new(false)),
+            max_injections: None,
+            progress: false,
+        }
+    }
+}
+
+/// File names inside a run directory.
+pub const CHECKPOINT_FILE: &str = "checkpoint.ckpt";
+pub const RESULTS_FILE: &str = "results.ffr";
+pub const RESULTS_CSV: &str = "results.csv";
+pub const SUMMARY_JSON: &str = "summary.json";
+
+/// The identity of a scan of `templates` × `injections`.
+pub fn run_identity(
+    templates: &[Template],
+    injections: &InjectionSet,
+    settings: &ScanSettings,
+    shard: Shard,
+) -> RunIdentity {
+    RunIdentity {
+        settings: settings.clone(),
+        bank_hash: content_hash(&templates),
+        injections_hash: content_hash(injections),
+        n_templates: templates.len(),
+        n_injections: injections.len(),
+        shard,
+        code_version: env!("CARGO_PKG_VERSION").to_string(),
+    }
+}
+
+/// One analysis grid's filter and template generator, shared by all injections that use it.
+struct GridTools {
+    filter: MatchedFilter,
+    generator: QuasiCircularGenerator,
+    grid: FdGrid,
+}
+
+/// The scan state shared across injections.
+struct Engine<'a> {
+    templates: &'a [Template],
+    template_mchirp: Vec<f64>,
+    settings: &'a ScanSettings,
+    psd: Arc<dyn PsdModel>,
+    signal_approximant: Approximant,
+    grids: Mutex<HashMap<usize, Arc<GridTools>>>,
+}
+
+fn chirp_mass(m1: f64, m2: f64) -> f64 {
+    crate::waveform::params::chirp_mass(m1, m2)
+}
+
+impl<'a> Engine<'a> {
+    fn grid_tools(&self, duration_s: f64) -> Result<Arc<GridTools>, String> {
+        let (delta_f, n_bins) = analysis_grid(duration_s, self.settings.sample_rate_hz);
+        let mut cache = self.grids.lock().expect("grid cache lock");
+        if let Some(t) = cache.get(&n_bins) {
+            return Ok(t.clone());
+        }
+        let w =
+            NoiseWeighting::new(self.psd.as_ref(), delta_f, n_bins, self.settings.f_lower_hz, self.settings.f_upper_hz)
+                .map_err(|e| e.to_string())?;
+        let grid = FdGrid::from_weighting(&w);
+        let generator =
+            QuasiCircularGenerator::new(self.settings.template_approximant, &grid).map_err(|e| e.to_string())?;
+        let tools = Arc::new(GridTools { filter: MatchedFilter::new(w), generator, grid });
+        cache.insert(n_bins, tools.clone());
+        Ok(tools)
+    }
+
+    /// Candidate template indices, and the window used (`None`: whole bank).
+    fn candidates(&self, mchirp_signal: f64) -> (Vec<usize>, Option<f64>, bool) {
+        if self.settings.exhaustive {
+            return ((0..self.templates.len()).collect(), None, false);
+        }
+        let mut window = self.settings.mchirp_window;
+        let mut widened = false;
+        loop {
+            let c: Vec<usize> = (0..self.templates.len())
+                .filter(|&i| (self.template_mchirp[i] / mchirp_signal - 1.0).abs() <= window)
+                .collect();
+            if !c.is_empty() || window > 1e3 {
+                return (c, Some(window), widened);
+            }
+            window *= 2.0;
+            widened = true;
+        }
+    }
+
+    fn template_params(&self, t: &Template) -> BinaryParams {
+        let mut p = BinaryParams::new(t.mass1, t.mass2).with_spins(t.spin1z, t.spin2z);
+        p.f_lower = self.settings.f_lower_hz;
+        p
+    }
+
+    fn overlap_of(
+        &self,
+        tools: &GridTools,
+        sf: &mut SignalFilter,
+        buf: &mut [Complex64],
+        index: usize,
+        refinement: PeakRefinement,
+    ) -> Option<crate::filter::Overlap> {
+        let p = self.template_params(&self.templates[index]);
+        tools.generator.plus_band(&p, buf).ok()?;
+        sf.overlap_band(buf, refinement).ok()
+    }
+
+    fn scan_one(&self, index: usize, inj: &Injection, set: &InjectionSet) -> InjectionResult {
+        let mut result = InjectionResult {
+            injection_index: index,
+            mass1: inj.mass1,
+            mass2: inj.mass2,
+            eccentricity: inj.eccentricity,
+            mean_per_ano: inj.mean_per_ano,
+            outcome: Outcome::Skipped { reason: String::new() },
+            n_overlaps: 0,
+        };
+        let skip = |mut r: InjectionResult, reason: String| {
+            r.outcome = Outcome::Skipped { reason };
+            r
+        };
+        let params = inj.binary_params(&set.meta);
+        let (candidates, window, widened) = self.candidates(chirp_mass(inj.mass1, inj.mass2));
+        if candidates.is_empty() {
+            return skip(result, "the bank is empty".into());
+        }
+        let longest_template = candidates
+            .iter()
+            .map(|&i| {
+                newtonian_chirp_time_s(self.templates[i].mass1, self.templates[i].mass2, self.settings.f_lower_hz)
+            })
+            .fold(0.0, f64::max);
+        let tools = match self.grid_tools(duration_estimate_s(&params).max(longest_template)) {
+            Ok(t) => t,
+            Err(e) => return skip(result, e),
+        };
+        let signal = match strain_band(self.signal_approximant, &params, &tools.grid, inj.antenna()) {
+            Ok(s) => s,
+            Err(e) => return skip(result, e.to_string()),
+        };
+        let sf = match tools.filter.with_signal_band(&signal) {
+            Ok(s) => s,
+            Err(e) => return skip(result, e.to_string()),
+        };
+        let band_len = tools.grid.band.len();
+        let screen = |refinement: PeakRefinement, list: &[usize]| -> Vec<(usize, crate::filter::Overlap)> {
+            list.par_iter()
+                .map_init(
+                    || (sf.clone(), vec![Complex64::new(0.0, 0.0); band_len]),
+                    |(sf, buf), &i| self.overlap_of(&tools, sf, buf, i, refinement).map(|o| (i, o)),
+                )
+                .flatten()
+                .collect()
+        };
+        let mut screened = screen(PeakRefinement::Quadratic, &candidates);
+        // best first; ties by template index, so the order never depends on thread scheduling
+        screened.sort_by(|a, b| b.1.overlap.total_cmp(&a.1.overlap).then(a.0.cmp(&b.0)));
+        let top: Vec<usize> = screened.iter().take(self.settings.exact_top.max(1)).map(|x| x.0).collect();
+        let mut exact = screen(PeakRefinement::Exact, &top);
+        exact.sort_by(|a, b| b.1.overlap.total_cmp(&a.1.overlap).then(a.0.cmp(&b.0)));
+        result.n_overlaps = screened.len() + exact.len();
+        let Some(&(best_index, best)) = exact.first() else {
+            return skip(result, format!("no template of the {} candidates could be generated", candidates.len()));
+        };
+        let runner_up = exact.get(1).map(|x| x.1.overlap).or_else(|| screened.get(1).map(|x| x.1.overlap));
+        let t = self.templates[best_index];
+        result.outcome = Outcome::Recovered(Recovery {
+            fitting_factor: best.overlap,
+            template_index: best_index,
+            template: t,
+            chi_eff: chi_eff_mass_weighted(t.mass1, t.mass2, t.spin1z, t.spin2z),
+            chi_eff_seed: chi_eff_seed(t.mass1, t.mass2, t.spin1z, t.spin2z),
+            t_c_s: best.t_c_s,
+            phi_c_rad: best.phi_c_rad,
+            sigma_signal: sf.sigma_sq_signal().sqrt(),
+            runner_up_overlap: runner_up.unwrap_or(0.0),
+            n_candidates: candidates.len(),
+            mchirp_window_used: window,
+            widened,
+            fitting_factor_refined: None,
+            template_refined: None,
+        });
+        result
+    }
+}
+
+/// Write the finished run's files: native results, CSV table, summary JSON.
+fn write_outputs(out_dir: &Path, results: &ScanResults, wall_time_s: f64, pairs_per_s: f64) -> Result<(), FormatError> {
+    results.write(&out_dir.join(RESULTS_FILE))?;
+    crate::io::native::write_atomic(&out_dir.join(RESULTS_CSV), results.to_csv().as_bytes())?;
+    let summary = Summary::of(&results.results);
+    let json = serde_json::json!({
+        "identity": results.identity,
+        "summary": summary,
+        "wall_time_s": wall_time_s,
+        "pairs_per_s": pairs_per_s,
+    });
+    crate::io::native::write_atomic(
+        &out_dir.join(SUMMARY_JSON),
+        serde_json::to_string_pretty(&json).expect("JSON of plain data").as_bytes(),
+    )
+}
+
+/// Scan `templates` × the injections of `shard`, writing into `out_dir`.
+pub fn run_scan(
+    templates: &[Template],
+    injections: &InjectionSet,
+    settings: &ScanSettings,
+    shard: Shard,
+    out_dir: &Path,
+    control: &ScanControl,
+) -> Result<ScanEnd, ScanError> {
+    let start = Instant::now();
+    std::fs::create_dir_all(out_dir)
+        .map_err(|source| FormatError::Io { path: out_dir.display().to_string(), source })?;
+    let identity = run_identity(templates, injections, settings, shard);
+    let ckpt_path: PathBuf = out_dir.join(CHECKPOINT_FILE);
+    let (mut log, mut done): (CheckpointLog, Vec<InjectionResult>) = if ckpt_path.exists() {
+        if !control.resume {
+            return Err(ScanError::Setup(format!(
+                "{} exists: pass --resume to continue that run, or choose another --out",
+                ckpt_path.display()
+            )));
+        }
+        let (log, rec) = CheckpointLog::open(&ckpt_path, &identity)?;
+        if rec.truncated_bytes > 0 && control.progress {
+            eprintln!("checkpoint: cut a damaged tail of {} bytes; that injection is redone", rec.truncated_bytes);
+        }
+        (log, rec.records)
+    } else {
+        (CheckpointLog::create(&ckpt_path, &identity)?, Vec::new())
+    };
+    let psd = settings.psd.load().map_err(|e| ScanError::Setup(e.to_string()))?;
+    let signal_approximant: Approximant =
+        injections.meta.approximant.parse().map_err(|e: crate::WaveformError| ScanError::Setup(e.to_string()))?;
+    let engine = Engine {
+        templates,
+        template_mchirp: templates.iter().map(|t| chirp_mass(t.mass1, t.mass2)).collect(),
+        settings,
+        psd,
+        signal_approximant,
+        grids: Mutex::new(HashMap::new()),
+    };
+    let done_set: std::collections::HashSet<usize> = done.iter().map(|r| r.injection_index).collect();
+    let todo: Vec<usize> = (0..injections.len()).filter(|&i| shard.contains(i) && !done_set.contains(&i)).collect();
+    let bar = if control.progress {
+        let b = indicatif::ProgressBar::new(todo.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} injections  {msg}  ETA {eta}")
+                .expect("static template"),
+        );
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let mut pairs = 0usize;
+    let mut n_new = 0usize;
+    for &i in &todo {
+        if control.stop.load(Ordering::SeqCst)
+            || control.max_time.is_some_and(|t| start.elapsed() >= t)
+            || control.max_injections.is_some_and(|m| n_new >= m)
+        {
+            bar.finish_and_clear();
+            return Ok(ScanEnd::Interrupted { done: done.len(), remaining: todo.len() - n_new });
+        }
+        let r = engine.scan_one(i, &injections.injections[i], injections);
+        log.append(&r)?;
+        pairs += r.n_overlaps;
+        n_new += 1;
+        done.push(r);
+        bar.inc(1);
+        bar.set_message(format!("{:.0} pairs/s", pairs as f64 / start.elapsed().as_secs_f64()));
+    }
+    bar.finish_and_clear();
+    done.sort_by_key(|r| r.injection_index);
+    let results = ScanResults { identity, results: done };
+    let wall = start.elapsed().as_secs_f64();
+    let pairs_per_s = pairs as f64 / wall.max(1e-9);
+    write_outputs(out_dir, &results, wall, pairs_per_s)?;
+    Ok(ScanEnd::Finished { results, wall_time_s: wall, pairs_per_s })
+}
+
+/// Merge the results files of a run's shards into `out_dir` (native, CSV, summary).
+pub fn merge_runs(parts: &[PathBuf], out_dir: &Path) -> Result<ScanResults, ScanError> {
+    let loaded: Result<Vec<ScanResults>, FormatError> = parts.iter().map(|p| ScanResults::read(p)).collect();
+    let merged = ScanResults::merge(loaded?).map_err(ScanError::Setup)?;
+    std::fs::create_dir_all(out_dir)
+        .map_err(|source| FormatError::Io { path: out_dir.display().to_string(), source })?;
+    write_outputs(out_dir, &merged, f64::NAN, f64::NAN)?;
+    Ok(merged)
+}

@@ -1,0 +1,134 @@
+//! The scan engine (issue "Campaigns"): fitting factors, pre-filter vs exhaustive, resume after an
+//! interruption bit for bit, damaged checkpoints, shards and merges. Quasi-circular injections keep
+//! these tests fast; the eccentric ones run through the same code.
+
+use std::path::PathBuf;
+
+use fitfactor::campaign::results::{Outcome, ScanResults};
+use fitfactor::campaign::scan::{
+    merge_runs, run_scan, ScanControl, ScanEnd, CHECKPOINT_FILE, RESULTS_CSV, RESULTS_FILE,
+};
+use fitfactor::campaign::{ScanSettings, Shard, Template};
+use fitfactor::injection::InjectionSet;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ff-campaign-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn bank() -> Vec<Template> {
+    let mut t = Vec::new();
+    for &m1 in &[14.0, 16.0, 18.0, 20.0, 24.0] {
+        for &m2 in &[12.0, 14.0, 16.0] {
+            for &s in &[-0.2, 0.0, 0.2] {
+                if m1 >= m2 {
+                    t.push(Template { mass1: m1, mass2: m2, spin1z: s, spin2z: s });
+                }
+            }
+        }
+    }
+    t
+}
+
+fn injections() -> InjectionSet {
+    let mut s = InjectionSet::grid(&[16.0, 19.0, 23.0], &[14.0, 15.0], &[0.0], 20.0, 14.0);
+    s.meta.approximant = "IMRPhenomD".into();
+    s
+}
+
+fn settings() -> ScanSettings {
+    ScanSettings { f_lower_hz: 20.0, sample_rate_hz: 2048.0, mchirp_window: 0.15, ..ScanSettings::default() }
+}
+
+fn finished(end: ScanEnd) -> ScanResults {
+    match end {
+        ScanEnd::Finished { results, .. } => results,
+        other => panic!("expected a finished scan, got {other:?}"),
+    }
+}
+
+#[test]
+fn injection_on_a_template_has_ff_one_and_prefilter_loses_nothing() {
+    let (bank, inj, set) = (bank(), injections(), settings());
+    let a = finished(run_scan(&bank, &inj, &set, Shard::WHOLE, &tmp("a"), &ScanControl::default()).unwrap());
+    let ex = ScanSettings { exhaustive: true, ..set.clone() };
+    let b = finished(run_scan(&bank, &inj, &ex, Shard::WHOLE, &tmp("b"), &ScanControl::default()).unwrap());
+    assert_eq!(a.results.len(), inj.len());
+    for (ra, rb) in a.results.iter().zip(&b.results) {
+        let (xa, xb) = (ra.recovery().unwrap(), rb.recovery().unwrap());
+        assert_eq!(xa.fitting_factor, xb.fitting_factor, "pre-filter vs exhaustive, injection {}", ra.injection_index);
+        assert_eq!(xa.template_index, xb.template_index);
+        assert!(xb.n_candidates == bank.len() && xa.n_candidates < bank.len());
+        // (16, 14, 0) is a bank template: FF = 1 and that template wins
+        if ra.mass1 == 16.0 && ra.mass2 == 14.0 {
+            assert!((xa.fitting_factor - 1.0).abs() < 1e-9, "FF {}", xa.fitting_factor);
+            assert_eq!((xa.template.mass1, xa.template.mass2, xa.template.spin1z), (16.0, 14.0, 0.0));
+            assert!(xa.t_c_s.abs() < 1e-6 && xa.phi_c_rad.abs() < 1e-6);
+        }
+        assert!(xa.fitting_factor > 0.9 && xa.fitting_factor <= 1.0 + 1e-12);
+        assert!(xa.runner_up_overlap <= xa.fitting_factor);
+    }
+}
+
+#[test]
+fn resumed_run_is_bit_identical_and_damaged_tail_is_redone() {
+    let (bank, inj, set) = (bank(), injections(), settings());
+    let whole = tmp("whole");
+    finished(run_scan(&bank, &inj, &set, Shard::WHOLE, &whole, &ScanControl::default()).unwrap());
+    let want = std::fs::read(whole.join(RESULTS_CSV)).unwrap();
+
+    let part = tmp("part");
+    for stop_after in [2, 1] {
+        let c = ScanControl { resume: true, max_injections: Some(stop_after), ..ScanControl::default() };
+        match run_scan(&bank, &inj, &set, Shard::WHOLE, &part, &c).unwrap() {
+            ScanEnd::Interrupted { .. } => {}
+            other => panic!("expected an interruption, got {other:?}"),
+        }
+    }
+    // damage the last record (a torn write)
+    let ck = part.join(CHECKPOINT_FILE);
+    let mut bytes = std::fs::read(&ck).unwrap();
+    let n = bytes.len();
+    bytes.truncate(n - 5);
+    std::fs::write(&ck, &bytes).unwrap();
+    // without --resume an existing checkpoint is never overwritten
+    assert!(run_scan(&bank, &inj, &set, Shard::WHOLE, &part, &ScanControl::default()).is_err());
+    let c = ScanControl { resume: true, ..ScanControl::default() };
+    finished(run_scan(&bank, &inj, &set, Shard::WHOLE, &part, &c).unwrap());
+    assert_eq!(std::fs::read(part.join(RESULTS_CSV)).unwrap(), want, "resumed results differ");
+
+    // a checkpoint from another run (different bank) is refused
+    let mut other_bank = bank.clone();
+    other_bank.pop();
+    assert!(run_scan(&other_bank, &inj, &set, Shard::WHOLE, &part, &c).is_err());
+}
+
+#[test]
+fn shards_merge_to_the_single_process_result() {
+    let (bank, inj, set) = (bank(), injections(), settings());
+    let whole = tmp("single");
+    finished(run_scan(&bank, &inj, &set, Shard::WHOLE, &whole, &ScanControl::default()).unwrap());
+    let mut parts = Vec::new();
+    for k in 0..3 {
+        let d = tmp(&format!("shard{k}"));
+        finished(run_scan(&bank, &inj, &set, Shard { index: k, count: 3 }, &d, &ScanControl::default()).unwrap());
+        parts.push(d.join(RESULTS_FILE));
+    }
+    let merged_dir = tmp("merged");
+    assert!(merge_runs(&parts[..2], &merged_dir).is_err(), "an incomplete set of shards is refused");
+    merge_runs(&parts, &merged_dir).unwrap();
+    assert_eq!(std::fs::read(merged_dir.join(RESULTS_CSV)).unwrap(), std::fs::read(whole.join(RESULTS_CSV)).unwrap());
+}
+
+#[test]
+fn an_ungeneratable_signal_is_skipped_with_its_reason() {
+    let (bank, set) = (bank(), settings());
+    let mut inj = injections();
+    inj.injections[0].mass1 = 400.0; // q = 28.6: beyond IMRPhenomD's q ≤ 18
+    let r = finished(run_scan(&bank, &inj, &set, Shard::WHOLE, &tmp("skip"), &ScanControl::default()).unwrap());
+    match &r.results[0].outcome {
+        Outcome::Skipped { reason } => assert!(!reason.is_empty(), "a reason is recorded"),
+        other => panic!("expected a skip, got {other:?}"),
+    }
+}
