@@ -1,6 +1,7 @@
 //! Command definitions (clap) with PyCBC/LAL parameter names.
 
 mod bench;
+mod campaign;
 mod matching;
 mod overlap;
 mod psd;
@@ -39,6 +40,12 @@ pub enum Command {
     Waveform(waveform::WaveformCmd),
     /// Overlap of a signal and a template, maximised over t_c and phi_c.
     Match(matching::MatchCmd),
+    /// Write an injection set (eccentric ax signals by default).
+    Inject(campaign::InjectCmd),
+    /// Fitting factors of every injection against a bank (resumable, shardable).
+    Scan(campaign::ScanCmd),
+    /// Combine the results of a run's shards exactly.
+    Merge(campaign::MergeCmd),
     /// Performance comparisons against a baseline measured in the same run.
     Bench(bench::BenchCmd),
 }
@@ -80,6 +87,11 @@ pub struct Output {
     pub json: bool,
 }
 
+/// Templates of a native bank file (the bank module's format).
+pub fn bank_templates(path: &std::path::Path) -> Result<Vec<fitfactor::campaign::Template>> {
+    anyhow::bail!("{}: native bank files are read once the bank module lands; use a CSV bank", path.display())
+}
+
 pub fn run(cli: Cli) -> Result<()> {
     let out = Output { quiet: cli.quiet, json: cli.json };
     match cli.command {
@@ -87,6 +99,9 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Overlap(c) => overlap::run(c, out),
         Command::Waveform(c) => waveform::run(c, out),
         Command::Match(c) => matching::run(c, out),
+        Command::Inject(c) => campaign::run_inject(c, out),
+        Command::Scan(c) => campaign::run_scan_cmd(c, out),
+        Command::Merge(c) => campaign::run_merge(c, out),
         Command::Bench(c) => bench::run(c, out),
     }
 }

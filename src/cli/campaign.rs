@@ -1,0 +1,320 @@
+//! `inject`, `scan` and `merge`.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use fitfactor::campaign::scan::{merge_runs, run_scan, ScanControl, ScanEnd, RESULTS_FILE};
+use fitfactor::campaign::{ScanSettings, Shard, Template};
+use fitfactor::injection::{InjectionSet, RandomSpec};
+
+use super::{Output, PsdArgs};
+
+#[derive(Args, Debug)]
+pub struct InjectCmd {
+    #[command(subcommand)]
+    pub how: InjectHow,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct InjectCommon {
+    /// Signal approximant (ax for eccentric injections).
+    #[arg(long, default_value = "ax")]
+    pub approximant: String,
+    /// GW frequency at which eccentricity and mean anomaly are given, Hz.
+    #[arg(long, default_value_t = 14.0)]
+    pub f_ecc: f64,
+    /// Starting GW frequency of the signals, Hz.
+    #[arg(long, default_value_t = 15.0)]
+    pub f_lower: f64,
+    /// Output file: `.csv` for CSV, anything else for the native format.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum InjectHow {
+    /// Every (mass1, mass2, eccentricity) combination with mass1 ≥ mass2, optimally oriented.
+    Grid {
+        /// Component masses of body 1, M☉, comma-separated.
+        #[arg(long, value_delimiter = ',', required = true)]
+        mass1: Vec<f64>,
+        /// Component masses of body 2, M☉, comma-separated.
+        #[arg(long, value_delimiter = ',', required = true)]
+        mass2: Vec<f64>,
+        /// Eccentricities at f_ecc, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "0")]
+        eccentricity: Vec<f64>,
+        #[command(flatten)]
+        common: InjectCommon,
+    },
+    /// Seeded random draws.
+    Random {
+        #[arg(long)]
+        n: usize,
+        #[arg(long, default_value_t = 5.0)]
+        mass1_min: f64,
+        #[arg(long, default_value_t = 50.0)]
+        mass1_max: f64,
+        #[arg(long, default_value_t = 5.0)]
+        mass2_min: f64,
+        #[arg(long, default_value_t = 50.0)]
+        mass2_max: f64,
+        #[arg(long, default_value_t = 0.0)]
+        mtotal_min: f64,
+        #[arg(long, default_value_t = 1e9)]
+        mtotal_max: f64,
+        #[arg(long, default_value_t = 1e9)]
+        mratio_max: f64,
+        /// Draw uniformly in total mass and mass ratio instead of in the component masses.
+        #[arg(long)]
+        uniform_in_mtotal_q: bool,
+        #[arg(long, default_value_t = 0.0)]
+        eccentricity_min: f64,
+        #[arg(long, default_value_t = 0.2)]
+        eccentricity_max: f64,
+        /// Uniform mean anomaly in [0, 2π) (default 0).
+        #[arg(long)]
+        random_mean_anomaly: bool,
+        /// Isotropic orientation and sky position (default: optimally oriented, F+ = 1).
+        #[arg(long)]
+        random_orientation: bool,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        #[command(flatten)]
+        common: InjectCommon,
+    },
+}
+
+fn write_set(mut set: InjectionSet, common: &InjectCommon, out: Output) -> Result<()> {
+    set.meta.approximant = common.approximant.clone();
+    let _: fitfactor::waveform::Approximant = common.approximant.parse()?;
+    if common.out.extension().is_some_and(|e| e == "csv") {
+        set.write_csv(&common.out)?;
+    } else {
+        set.write(&common.out)?;
+    }
+    if out.json {
+        println!("{}", serde_json::json!({"n_injections": set.len(), "out": common.out}));
+    } else if !out.quiet {
+        eprintln!("wrote {} injections to {}", set.len(), common.out.display());
+    }
+    Ok(())
+}
+
+pub fn run_inject(c: InjectCmd, out: Output) -> Result<()> {
+    match c.how {
+        InjectHow::Grid { mass1, mass2, eccentricity, common } => {
+            let set = InjectionSet::grid(&mass1, &mass2, &eccentricity, common.f_lower, common.f_ecc);
+            if set.is_empty() {
+                bail!("the grid is empty: every mass2 exceeds every mass1");
+            }
+            write_set(set, &common, out)
+        }
+        InjectHow::Random {
+            n,
+            mass1_min,
+            mass1_max,
+            mass2_min,
+            mass2_max,
+            mtotal_min,
+            mtotal_max,
+            mratio_max,
+            uniform_in_mtotal_q,
+            eccentricity_min,
+            eccentricity_max,
+            random_mean_anomaly,
+            random_orientation,
+            seed,
+            common,
+        } => {
+            let spec = RandomSpec {
+                n,
+                mass1_min,
+                mass1_max,
+                mass2_min,
+                mass2_max,
+                uniform_in_mtotal_q,
+                mtotal_min,
+                mtotal_max: if uniform_in_mtotal_q && mtotal_max >= 1e9 { mass1_max + mass2_max } else { mtotal_max },
+                q_max: if uniform_in_mtotal_q && mratio_max >= 1e9 { mass1_max / mass2_min } else { mratio_max },
+                eccentricity_min,
+                eccentricity_max,
+                random_mean_anomaly,
+                random_orientation,
+            };
+            let set = InjectionSet::random(&spec, seed, common.f_lower, common.f_ecc).map_err(anyhow::Error::msg)?;
+            write_set(set, &common, out)
+        }
+    }
+}
+
+/// Read a bank: the native bank format, or a CSV with the header `mass1,mass2,spin1z,spin2z`.
+pub fn load_templates(path: &Path) -> Result<Vec<Template>> {
+    if path.extension().is_some_and(|e| e == "csv") {
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let mut lines = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
+        let header: Vec<&str> = lines.next().context("empty bank file")?.split(',').map(str::trim).collect();
+        let col = |name: &str| header.iter().position(|h| *h == name);
+        let (Some(i1), Some(i2)) = (col("mass1"), col("mass2")) else {
+            bail!("{}: the CSV header needs mass1 and mass2 columns", path.display());
+        };
+        let (s1, s2) = (col("spin1z"), col("spin2z"));
+        let mut out = Vec::new();
+        for (n, line) in lines.enumerate() {
+            let v: Vec<&str> = line.split(',').map(str::trim).collect();
+            let num = |i: Option<usize>| -> Result<f64> {
+                match i {
+                    None => Ok(0.0),
+                    Some(i) => v
+                        .get(i)
+                        .context("missing column")?
+                        .parse::<f64>()
+                        .with_context(|| format!("{}: row {}", path.display(), n + 2)),
+                }
+            };
+            out.push(Template { mass1: num(Some(i1))?, mass2: num(Some(i2))?, spin1z: num(s1)?, spin2z: num(s2)? });
+        }
+        return Ok(out);
+    }
+    super::bank_templates(path)
+}
+
+#[derive(Args, Debug)]
+pub struct ScanCmd {
+    /// Template bank (native bank file, or CSV with mass1,mass2,spin1z,spin2z).
+    #[arg(long)]
+    pub bank: PathBuf,
+    /// Injection set (native, or CSV).
+    #[arg(long)]
+    pub injections: PathBuf,
+    /// Run directory (results.csv, results.ffr, summary.json, checkpoint.ckpt).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Continue an interrupted run from its checkpoint.
+    #[arg(long)]
+    pub resume: bool,
+    /// Filter the whole bank (no chirp-mass pre-filter).
+    #[arg(long)]
+    pub exhaustive: bool,
+    /// Deterministic partition K/N of the injections (for job arrays).
+    #[arg(long, default_value = "0/1")]
+    pub shard: String,
+    /// Candidates have |Mc_template/Mc_signal − 1| ≤ this (widened ×2 until non-empty).
+    #[arg(long, default_value_t = 0.3)]
+    pub mchirp_window: f64,
+    /// Best screened candidates re-evaluated with the exact peak refinement.
+    #[arg(long, default_value_t = 4)]
+    pub exact_top: usize,
+    #[command(flatten)]
+    pub psd: PsdArgs,
+    /// Lower cutoff of the overlap integral, Hz.
+    #[arg(long, default_value_t = 15.0)]
+    pub f_lower: f64,
+    /// Upper cutoff, Hz (default: Nyquist).
+    #[arg(long)]
+    pub f_upper: Option<f64>,
+    /// Sample rate of the analysis grid, Hz.
+    #[arg(long, default_value_t = 8192.0)]
+    pub sample_rate: f64,
+    /// Template approximant.
+    #[arg(long, default_value = "IMRPhenomD")]
+    pub template_approximant: String,
+    /// Stop starting new injections after this many seconds (then exit with --checkpoint-exit-code).
+    #[arg(long)]
+    pub max_time: Option<f64>,
+    /// Exit code after a --max-time or signal stop (HTCondor self-checkpointing uses 85).
+    #[arg(long, default_value_t = 0)]
+    pub checkpoint_exit_code: i32,
+    /// Stop after this many new injections.
+    #[arg(long)]
+    pub max_injections: Option<usize>,
+}
+
+/// Install a SIGINT/SIGTERM handler that asks the scan to stop after the injection in progress.
+pub fn stop_flag() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    let _ = ctrlc::set_handler(move || {
+        if s.swap(true, Ordering::SeqCst) {
+            std::process::exit(130); // a second signal: give up at once
+        }
+        eprintln!("stopping after the injection in progress (finished work is checkpointed)...");
+    });
+    stop
+}
+
+pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<()> {
+    let templates = load_templates(&c.bank)?;
+    let injections = InjectionSet::read(&c.injections)?;
+    let settings = ScanSettings {
+        psd: c.psd.spec()?,
+        f_lower_hz: c.f_lower,
+        f_upper_hz: c.f_upper,
+        sample_rate_hz: c.sample_rate,
+        template_approximant: c.template_approximant.parse()?,
+        mchirp_window: c.mchirp_window,
+        exhaustive: c.exhaustive,
+        exact_top: c.exact_top,
+        refine: false,
+    };
+    let shard = Shard::parse(&c.shard).map_err(anyhow::Error::msg)?;
+    let control = ScanControl {
+        resume: c.resume,
+        max_time: c.max_time.map(std::time::Duration::from_secs_f64),
+        stop: stop_flag(),
+        max_injections: c.max_injections,
+        progress: !out.quiet && !out.json,
+    };
+    match run_scan(&templates, &injections, &settings, shard, &c.out, &control)? {
+        ScanEnd::Finished { results, wall_time_s, pairs_per_s } => {
+            let s = fitfactor::campaign::results::Summary::of(&results.results);
+            if out.json {
+                println!(
+                    "{}",
+                    serde_json::json!({"finished": true, "summary": s, "wall_time_s": wall_time_s,
+                        "pairs_per_s": pairs_per_s, "out": c.out})
+                );
+            } else if !out.quiet {
+                println!(
+                    "{} injections ({} skipped): FF min {:.4}, median {:.4}; effective FF {:.4}; {:.1} s, {:.0} pairs/s",
+                    s.n_injections, s.n_skipped, s.ff_min, s.ff_median, s.effective_ff, wall_time_s, pairs_per_s
+                );
+                println!("results in {}", c.out.display());
+            }
+            Ok(())
+        }
+        ScanEnd::Interrupted { done, remaining } => {
+            if out.json {
+                println!("{}", serde_json::json!({"finished": false, "done": done, "remaining": remaining}));
+            } else if !out.quiet {
+                eprintln!("checkpointed {done} injections, {remaining} to go: rerun with --resume");
+            }
+            std::process::exit(c.checkpoint_exit_code)
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct MergeCmd {
+    /// Shard run directories (or their results.ffr files).
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// Directory for the merged results.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run_merge(c: MergeCmd, out: Output) -> Result<()> {
+    let files: Vec<PathBuf> =
+        c.parts.iter().map(|p| if p.is_dir() { p.join(RESULTS_FILE) } else { p.clone() }).collect();
+    let merged = merge_runs(&files, &c.out)?;
+    if out.json {
+        println!("{}", serde_json::json!({"n_injections": merged.results.len(), "out": c.out}));
+    } else if !out.quiet {
+        println!("merged {} shards, {} injections, into {}", files.len(), merged.results.len(), c.out.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,32 @@
+//! The eccentric IMR "ax" model of Huerta et al. 2017 (arXiv:1609.05933, PRD 95, 024038; "the
+//! seed", `../shared/reference/huerta2017-ax-model.tex`), with the equations the seed only cites
+//! taken from `../shared/reference/ax-model-equations.md` ("the reference"), which is the
+//! authority where it records a typo of the seed (its §8).
+//!
+//! Inspiral (this module's files):
+//! - [`orbit`]: the conservative 3PN quasi-Keplerian orbit in MH coordinates — Mn(x, e), the 3PN
+//!   Kepler equation and its solver, r(u), M φ̇(u), dr/dt, e_φ and the true anomaly;
+//! - [`radiation`]: M ẋ (0–3PN instantaneous + hereditary, the quasi-circular 3.5PN term and the
+//!   4–6PN terms) and M ė (0–3PN + hereditary), with the two ė variants of reference §3.3–3.5;
+//! - [`enhancement`]: the eccentricity enhancement functions of the hereditary terms (seed fits and
+//!   the Bessel-series definitions of φ, φ̃);
+//! - [`inspiral`]: the integration of (x, e, l, φ) and the polarisations h₊, h× (t = 0 at f_lower,
+//!   the seed's convention).
+//!
+//! Units: geometric (G = c = M = 1) inside; M☉, Hz, s, Mpc and rad at the edges (in field names).
+//!
+//! Typos of the seed fixed here (reference §8): the η in the x² e⁴ term of Eq. `xhi_of_n`; the
+//! sign of the 1PN term of Eq. `ldot` (−3x); 91945 → 91495 in Eq. `def_35pn`; the seed's ẋ_3PN
+//! carries the gauge inconsistency Δ₃ of reference §3.3 (kept in [`EdotVariant::Published`],
+//! removed in the default [`EdotVariant::Corrected`]).
+pub mod enhancement;
+pub mod inspiral;
+pub mod orbit;
+pub mod radiation;
+
+pub use inspiral::{ax_inspiral, isco_frequency_hz, x_of_frequency, AxInspiral, AxParams, AxSample, AxStep, StopReason};
+pub use orbit::{
+    beta_phi, dl_du, dr_du, e_phi, kepler_l, kepler_u, mn, phi_dot, r_dot, separation, true_anomaly, v_minus_u,
+    EtaOrbit, KeplerPoint, OrbitCoefficients,
+};
+pub use radiation::{e_dot, x_dot, EdotVariant, QuasiCircularCorrections, RadiationReaction};

@@ -1,0 +1,99 @@
+//! Kill tests through the real binary (issue "Campaigns", item 2): SIGKILL a scan at several
+//! points, resume, and compare with an uninterrupted run — identical bytes in the results table.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_fitfactor");
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ff-scancli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn setup(dir: &Path) {
+    let mut bank = String::from("mass1,mass2,spin1z,spin2z\n");
+    for m1 in [12.0, 13.0, 14.0, 15.0, 16.0, 17.0] {
+        for m2 in [11.0, 12.0, 13.0] {
+            if m1 >= m2 {
+                bank.push_str(&format!("{m1},{m2},0,0\n"));
+            }
+        }
+    }
+    std::fs::write(dir.join("bank.csv"), bank).unwrap();
+    let st = Command::new(BIN)
+        .args(["--quiet", "inject", "grid", "--mass1", "12.5,13.5,14.5,15.5,16.5", "--mass2", "11.5,12.5"])
+        .args(["--approximant", "IMRPhenomD", "--f-lower", "20", "--out"])
+        .arg(dir.join("inj.csv"))
+        .status()
+        .unwrap();
+    assert!(st.success());
+}
+
+fn scan(dir: &Path, out: &str, resume: bool) -> Command {
+    let mut c = Command::new(BIN);
+    c.args(["--quiet", "scan", "--bank"]).arg(dir.join("bank.csv")).arg("--injections").arg(dir.join("inj.csv"));
+    c.args(["--f-lower", "20", "--sample-rate", "2048", "--out"]).arg(dir.join(out));
+    if resume {
+        c.arg("--resume");
+    }
+    c
+}
+
+fn checkpoint_len(p: &Path) -> u64 {
+    std::fs::metadata(p).map(|m| m.len()).unwrap_or(0)
+}
+
+#[test]
+fn sigkill_at_several_points_then_resume_gives_identical_bytes() {
+    let dir = tmp("kill");
+    setup(&dir);
+    assert!(scan(&dir, "whole", false).status().unwrap().success());
+    let want = std::fs::read(dir.join("whole/results.csv")).unwrap();
+
+    let ckpt = dir.join("killed/checkpoint.ckpt");
+    let mut kills = 0;
+    for round in 0..6 {
+        let before = checkpoint_len(&ckpt);
+        let mut child = scan(&dir, "killed", round > 0).spawn().unwrap();
+        // wait until at least one more record lands (or the run ends), then SIGKILL
+        let t0 = Instant::now();
+        loop {
+            if child.try_wait().unwrap().is_some() {
+                break;
+            }
+            if checkpoint_len(&ckpt) > before && t0.elapsed() > Duration::from_millis(50 * round as u64) {
+                child.kill().unwrap(); // SIGKILL
+                let _ = child.wait();
+                kills += 1;
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        if dir.join("killed/results.csv").exists() {
+            break;
+        }
+    }
+    if !dir.join("killed/results.csv").exists() {
+        assert!(scan(&dir, "killed", true).status().unwrap().success());
+    }
+    assert!(kills >= 1, "the scan was never killed mid-run");
+    assert_eq!(std::fs::read(dir.join("killed/results.csv")).unwrap(), want);
+}
+
+#[test]
+fn max_time_exits_with_the_checkpoint_code_and_resumes() {
+    let dir = tmp("maxtime");
+    setup(&dir);
+    let st = scan(&dir, "run", false).args(["--max-injections", "3", "--checkpoint-exit-code", "85"]).status().unwrap();
+    assert_eq!(st.code(), Some(85));
+    assert!(scan(&dir, "run", true).status().unwrap().success());
+    assert!(scan(&dir, "whole", false).status().unwrap().success());
+    assert_eq!(
+        std::fs::read(dir.join("run/results.csv")).unwrap(),
+        std::fs::read(dir.join("whole/results.csv")).unwrap()
+    );
+}
