@@ -156,17 +156,25 @@ impl<'a> Engine<'a> {
         p
     }
 
-    fn overlap_of(
+    /// Screen one candidate: the generator writes the template straight into the filter's FFT
+    /// buffer (no copy), parabolic peak.
+    fn screen_one(&self, tools: &GridTools, sf: &mut SignalFilter, index: usize) -> Option<crate::filter::Overlap> {
+        let p = self.template_params(&self.templates[index]);
+        tools.generator.plus_band(&p, sf.template_slot()).ok()?;
+        sf.overlap_slot().ok()
+    }
+
+    /// Re-evaluate one candidate with the exact peak refinement.
+    fn exact_one(
         &self,
         tools: &GridTools,
         sf: &mut SignalFilter,
         buf: &mut [Complex64],
         index: usize,
-        refinement: PeakRefinement,
     ) -> Option<crate::filter::Overlap> {
         let p = self.template_params(&self.templates[index]);
         tools.generator.plus_band(&p, buf).ok()?;
-        sf.overlap_band(buf, refinement).ok()
+        sf.overlap_band(buf, PeakRefinement::Exact).ok()
     }
 
     fn scan_one(&self, index: usize, inj: &Injection, set: &InjectionSet) -> InjectionResult {
@@ -207,20 +215,22 @@ impl<'a> Engine<'a> {
             Err(e) => return skip(result, e.to_string()),
         };
         let band_len = tools.grid.band.len();
-        let screen = |refinement: PeakRefinement, list: &[usize]| -> Vec<(usize, crate::filter::Overlap)> {
-            list.par_iter()
-                .map_init(
-                    || (sf.clone(), vec![Complex64::new(0.0, 0.0); band_len]),
-                    |(sf, buf), &i| self.overlap_of(&tools, sf, buf, i, refinement).map(|o| (i, o)),
-                )
-                .flatten()
-                .collect()
-        };
-        let mut screened = screen(PeakRefinement::Quadratic, &candidates);
+        let mut screened: Vec<(usize, crate::filter::Overlap)> = candidates
+            .par_iter()
+            .map_init(|| sf.clone(), |sf, &i| self.screen_one(&tools, sf, i).map(|o| (i, o)))
+            .flatten()
+            .collect();
         // best first; ties by template index, so the order never depends on thread scheduling
         screened.sort_by(|a, b| b.1.overlap.total_cmp(&a.1.overlap).then(a.0.cmp(&b.0)));
         let top: Vec<usize> = screened.iter().take(self.settings.exact_top.max(1)).map(|x| x.0).collect();
-        let mut exact = screen(PeakRefinement::Exact, &top);
+        let mut exact: Vec<(usize, crate::filter::Overlap)> = top
+            .par_iter()
+            .map_init(
+                || (sf.clone(), vec![Complex64::new(0.0, 0.0); band_len]),
+                |(sf, buf), &i| self.exact_one(&tools, sf, buf, i).map(|o| (i, o)),
+            )
+            .flatten()
+            .collect();
         exact.sort_by(|a, b| b.1.overlap.total_cmp(&a.1.overlap).then(a.0.cmp(&b.0)));
         result.n_overlaps = screened.len() + exact.len();
         let Some(&(best_index, best)) = exact.first() else {

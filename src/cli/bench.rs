@@ -62,9 +62,18 @@ pub fn run(c: BenchCmd, out: Output) -> Result<()> {
                 let w = NoiseWeighting::new(&ZdhpPsd, delta_f, n + 1, 15.0, Some(4096.0))?;
                 let mf = MatchedFilter::new(w);
                 let mut sf = mf.with_signal(&signal)?;
+                let band = mf.weighting().band();
                 let t_overlap = median_seconds(
                     || {
                         std::hint::black_box(sf.overlap(&template, PeakRefinement::Quadratic).unwrap());
+                    },
+                    repeats,
+                );
+                // as a scan does it: the generator writes the template into the filter's buffer
+                let t_slot = median_seconds(
+                    || {
+                        sf.template_slot().copy_from_slice(&template[band.range()]);
+                        std::hint::black_box(sf.overlap_slot().unwrap());
                     },
                     repeats,
                 );
@@ -78,21 +87,34 @@ pub fn run(c: BenchCmd, out: Output) -> Result<()> {
                 let mut buf = vec![Complex64::new(0.0, 0.0); n];
                 let mut scratch = vec![Complex64::new(0.0, 0.0); ifft.get_inplace_scratch_len()];
                 let t_ifft = median_seconds(|| ifft.process_with_scratch(&mut buf, &mut scratch), repeats);
-                rows.push((n, t_overlap, t_ifft, t_exact));
+                rows.push((n, t_overlap, t_slot, t_ifft, t_exact));
             }
             if out.json {
                 let v: Vec<_> = rows
                     .iter()
-                    .map(|(n, o, i, e)| serde_json::json!({"n": n, "overlap_s": o, "bare_ifft_s": i, "ratio": o / i, "overlap_exact_s": e}))
+                    .map(|(n, o, sl, i, e)| {
+                        serde_json::json!({"n": n, "overlap_s": o, "overlap_slot_s": sl, "bare_ifft_s": i,
+                            "ratio": o / i, "ratio_slot": sl / i, "overlap_exact_s": e})
+                    })
                     .collect();
                 println!("{}", serde_json::Value::Array(v));
             } else if !out.quiet {
+                println!("N = inverse-FFT length; the data it filters have 2N samples (8192 Hz, band 15-4096 Hz)");
                 println!(
-                    "{:>8} {:>14} {:>14} {:>8} {:>18}",
-                    "N", "overlap [ms]", "bare IFFT [ms]", "ratio", "overlap+exact [ms]"
+                    "{:>8} {:>13} {:>8} {:>16} {:>8} {:>15} {:>17}",
+                    "N", "overlap [ms]", "ratio", "in-slot [ms]", "ratio", "bare IFFT [ms]", "+exact peak [ms]"
                 );
-                for (n, o, i, e) in rows {
-                    println!("{:>8} {:>14.3} {:>14.3} {:>8.3} {:>18.3}", n, o * 1e3, i * 1e3, o / i, e * 1e3);
+                for (n, o, sl, i, e) in rows {
+                    println!(
+                        "{:>8} {:>13.3} {:>8.3} {:>16.3} {:>8.3} {:>15.3} {:>17.3}",
+                        n,
+                        o * 1e3,
+                        o / i,
+                        sl * 1e3,
+                        sl / i,
+                        i * 1e3,
+                        e * 1e3
+                    );
                 }
             }
             Ok(())

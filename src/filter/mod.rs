@@ -456,16 +456,31 @@ impl SignalFilter {
     /// Fill the buffer with the normalised correlation ẑ_j = z(t_j)/(σ_a σ_s) at lags
     /// t_j = j/(n_fft Δf); returns σ_a².
     fn correlate(&mut self, template_band: &[Complex64]) -> Result<f64, FilterError> {
+        self.weighting.check_band(template_band)?;
+        self.template_slot().copy_from_slice(template_band);
+        self.correlate_slot()
+    }
+
+    /// The band bins of the internal FFT buffer: a template generator can write a template here
+    /// directly (then call [`Self::overlap_slot`]), which saves a pass over memory per template.
+    pub fn template_slot(&mut self) -> &mut [Complex64] {
+        let band = self.weighting.band;
+        &mut self.buffer[band.range()]
+    }
+
+    /// Turn the template in the slot into ẑ(t_j) in place (product with the whitened signal,
+    /// zero outside the band, inverse FFT); returns σ_a².
+    fn correlate_slot(&mut self) -> Result<f64, FilterError> {
         let w = &*self.weighting;
-        w.check_band(template_band)?;
         let band = w.band;
         let n = self.buffer.len();
         self.buffer[..band.k_lower].fill(Complex64::new(0.0, 0.0));
         self.buffer[band.k_upper..n].fill(Complex64::new(0.0, 0.0));
-        let norm = kernels::product(&mut self.buffer[band.range()], template_band, &self.signal_weighted, &w.inv_psd);
+        let norm = kernels::product_in_place(&mut self.buffer[band.range()], &self.signal_weighted, &w.inv_psd);
         let sigma_sq = 4.0 * w.delta_f_hz * norm;
         if !(sigma_sq > 0.0 && sigma_sq.is_finite()) {
-            if let Some(index) = template_band.iter().position(|c| !(c.re.is_finite() && c.im.is_finite())) {
+            if let Some(index) = self.buffer[band.range()].iter().position(|c| !(c.re.is_finite() && c.im.is_finite()))
+            {
                 return Err(FilterError::NonFinite { which: "template", index: index + band.k_lower });
             }
             return Err(FilterError::ZeroNorm {
@@ -546,6 +561,23 @@ impl SignalFilter {
         refinement: PeakRefinement,
     ) -> Result<Overlap, FilterError> {
         let sigma_sq_template = self.correlate(template_band)?;
+        let mut result = self.peak_of_correlation(sigma_sq_template);
+        if refinement == PeakRefinement::Exact {
+            self.refine_exact(template_band, sigma_sq_template, &mut result);
+        }
+        Ok(result)
+    }
+
+    /// Overlap (parabolic peak, [`PeakRefinement::Quadratic`]) of the template a generator wrote
+    /// into [`Self::template_slot`]; the slot's content is consumed. For the exact refinement,
+    /// keep a copy of the template and use [`Self::overlap_band`].
+    pub fn overlap_slot(&mut self) -> Result<Overlap, FilterError> {
+        let sigma_sq_template = self.correlate_slot()?;
+        Ok(self.peak_of_correlation(sigma_sq_template))
+    }
+
+    /// Locate the peak of |ẑ| in the buffer and refine it with a parabola.
+    fn peak_of_correlation(&self, sigma_sq_template: f64) -> Overlap {
         let inv_sigma = 1.0 / sigma_sq_template.sqrt();
         let n = self.buffer.len();
         let (j, _) = self.peak_index();
@@ -573,16 +605,12 @@ impl SignalFilter {
         let (am, ap) = (unwrap(zm.arg()), unwrap(zp.arg()));
         let phase = a0 + 0.5 * (ap - am) * delta + 0.5 * (ap + am) * delta * delta;
         let peak = peak.exp();
-        let mut result = Overlap {
+        Overlap {
             overlap: peak,
             t_c_s: self.lag_to_time(j as f64 + delta),
             phi_c_rad: wrap_phase(phase),
             sigma_sq_template,
-        };
-        if refinement == PeakRefinement::Exact {
-            self.refine_exact(template_band, sigma_sq_template, &mut result);
         }
-        Ok(result)
     }
 
     /// Overlap maximised over t_c and φ_c against a full one-sided template.
@@ -630,27 +658,27 @@ fn wrap_phase(a: f64) -> f64 {
 mod kernels {
     use num_complex::Complex64;
 
-    /// out_k = conj(t_k) s_k; returns Σ |t_k|² w_k.
+    /// buf_k ← conj(buf_k) s_k in place (in place: no write-allocate traffic for a second
+    /// buffer); returns Σ |buf_k|² w_k of the template it held.
     #[inline(always)]
-    fn product_body(out: &mut [Complex64], template: &[Complex64], signal: &[Complex64], inv_psd: &[f64]) -> f64 {
+    fn product_body(buf: &mut [Complex64], signal: &[Complex64], inv_psd: &[f64]) -> f64 {
         let mut norm = [0.0f64; 4];
-        let n_main = out.len() / 4 * 4;
-        for (((o4, t4), s4), w4) in out[..n_main]
+        let n_main = buf.len() / 4 * 4;
+        for ((b4, s4), w4) in buf[..n_main]
             .chunks_exact_mut(4)
-            .zip(template[..n_main].chunks_exact(4))
             .zip(signal[..n_main].chunks_exact(4))
             .zip(inv_psd[..n_main].chunks_exact(4))
         {
             for l in 0..4 {
-                let (t, s) = (t4[l], s4[l]);
+                let (t, s) = (b4[l], s4[l]);
                 norm[l] += (t.re * t.re + t.im * t.im) * w4[l];
-                o4[l] = Complex64::new(t.re * s.re + t.im * s.im, t.re * s.im - t.im * s.re);
+                b4[l] = Complex64::new(t.re * s.re + t.im * s.im, t.re * s.im - t.im * s.re);
             }
         }
-        for k in n_main..out.len() {
-            let (t, s) = (template[k], signal[k]);
+        for k in n_main..buf.len() {
+            let (t, s) = (buf[k], signal[k]);
             norm[0] += (t.re * t.re + t.im * t.im) * inv_psd[k];
-            out[k] = Complex64::new(t.re * s.re + t.im * s.im, t.re * s.im - t.im * s.re);
+            buf[k] = Complex64::new(t.re * s.re + t.im * s.im, t.re * s.im - t.im * s.re);
         }
         (norm[0] + norm[1]) + (norm[2] + norm[3])
     }
@@ -685,8 +713,8 @@ mod kernels {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn product_avx2(out: &mut [Complex64], t: &[Complex64], s: &[Complex64], w: &[f64]) -> f64 {
-        product_body(out, t, s, w)
+    unsafe fn product_avx2(buf: &mut [Complex64], s: &[Complex64], w: &[f64]) -> f64 {
+        product_body(buf, s, w)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -705,14 +733,14 @@ mod kernels {
         false
     }
 
-    pub(super) fn product(out: &mut [Complex64], template: &[Complex64], signal: &[Complex64], inv_psd: &[f64]) -> f64 {
-        assert!(template.len() == out.len() && signal.len() == out.len() && inv_psd.len() == out.len());
+    pub(super) fn product_in_place(buf: &mut [Complex64], signal: &[Complex64], inv_psd: &[f64]) -> f64 {
+        assert!(signal.len() == buf.len() && inv_psd.len() == buf.len());
         #[cfg(target_arch = "x86_64")]
         if has_avx2() {
             // SAFETY: the CPU supports AVX2 (checked at run time).
-            return unsafe { product_avx2(out, template, signal, inv_psd) };
+            return unsafe { product_avx2(buf, signal, inv_psd) };
         }
-        product_body(out, template, signal, inv_psd)
+        product_body(buf, signal, inv_psd)
     }
 
     pub(super) fn peak(buffer: &[Complex64]) -> (usize, f64) {

@@ -516,6 +516,12 @@ mod tests {
     }
 
     #[test]
+    fn generator_is_shareable_between_threads() {
+        fn assert_send_sync<T: Send + Sync>() {}
+        assert_send_sync::<QuasiCircularGenerator>();
+    }
+
+    #[test]
     fn lal_gps_rounding() {
         // lal.LIGOTimeGPS(0) + (-1/0.3) is (-3 s, -333333333 ns) in lal 8.0.1.1
         assert_eq!(lal_gps_rounded_s(-1.0 / 0.3), -3.0 + 1e-9 * -333333333.0);
