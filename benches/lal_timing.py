@@ -90,6 +90,9 @@ def main():
     ap.add_argument("--json", action="store_true", help="also print one JSON object")
     ap.add_argument("--ecc0-timeout", type=float, default=60.0,
                     help="seconds to wait for EccentricTD with e = 0.0 (0 skips it)")
+    ap.add_argument("--fitfactor", metavar="BIN",
+                    help="also run `BIN --json bench templates` on the same grids in this run and "
+                         "print LAL/fitfactor time ratios (e.g. target/release/fitfactor)")
     args = ap.parse_args()
 
     print(f"lal {lal.__version__}  lalsimulation {ls.__version__}  reps={args.reps} (median)")
@@ -144,6 +147,20 @@ def main():
     print(f"{'case':{w}s}  {'median_s':>10s}  {'min_s':>10s}  notes")
     for k, med, mn, note in rows:
         print(f"{k:{w}s}  {med:10.5f}  {mn:10.5f}  {note}")
+    if args.fitfactor:
+        import subprocess
+        grids = []
+        for (m1, m2) in ((10.0, 10.0), (36.0, 29.0), (8.75, 1.25)):
+            df, _ = fd_grid(m1, m2)
+            grids += ["--grid", f"{m1:g}:{m2:g}:{df!r}"]
+        cmd = [args.fitfactor, "--json", "bench", "templates", "--repeats", str(args.reps)] + grids
+        ff = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+        print(f"\n{'case':{w}s}  {'LAL_s':>10s}  {'fitfactor_s':>11s}  {'LAL/fitfactor':>13s}")
+        for k, t_ff in ff.items():
+            t_lal = res.get(k)
+            if t_lal:
+                print(f"{k:{w}s}  {t_lal:10.5f}  {t_ff:11.5f}  {t_lal / t_ff:13.2f}")
+        res["fitfactor"] = ff
     if args.json:
         print(json.dumps(res))
 

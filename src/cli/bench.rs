@@ -25,6 +25,16 @@ pub enum BenchWhat {
         #[arg(long, default_value_t = 30)]
         repeats: usize,
     },
+    /// Template generation per template (both polarisations) on the grid a matched filter at
+    /// 8192 Hz uses, for comparison with LALSimulation (`benches/lal_timing.py --fitfactor`).
+    Templates {
+        /// Cases `mass1:mass2:delta_f` (non-spinning, f_lower 15 Hz, f_max 4096 Hz).
+        #[arg(long = "grid", value_delimiter = ' ', default_values = ["10:10:0.0625", "36:29:0.25", "8.75:1.25:0.0078125"])]
+        grids: Vec<String>,
+        /// Repetitions per measurement (the median is reported).
+        #[arg(long, default_value_t = 7)]
+        repeats: usize,
+    },
 }
 
 fn median_seconds(mut f: impl FnMut(), repeats: usize) -> f64 {
@@ -50,8 +60,54 @@ fn test_chirp(n_bins: usize, delta_f: f64, total_mass_msun: f64) -> Vec<Complex6
         .collect()
 }
 
+fn bench_templates(grids: &[String], repeats: usize, out: Output) -> Result<()> {
+    use fitfactor::filter::Band;
+    use fitfactor::waveform::conditioning::taylort4_params;
+    use fitfactor::waveform::quasicircular::{FdGrid, QuasiCircularGenerator};
+    use fitfactor::waveform::taylort4::taylort4_polarizations;
+    use fitfactor::waveform::{Approximant, BinaryParams};
+    let mut res = serde_json::Map::new();
+    let mut rows = Vec::new();
+    for g in grids {
+        let v: Vec<f64> = g.split(':').map(str::parse).collect::<Result<_, _>>()?;
+        anyhow::ensure!(v.len() == 3, "--grid takes mass1:mass2:delta_f, got '{g}'");
+        let (m1, m2, df) = (v[0], v[1], v[2]);
+        let k_top = (4096.0 / df).floor() as usize;
+        let grid = FdGrid::new(df, k_top + 1, Band { k_lower: (15.0 / df).floor() as usize, k_upper: k_top + 1 })?;
+        for a in [Approximant::IMRPhenomD, Approximant::IMRPhenomXAS, Approximant::TaylorF2] {
+            let generator = QuasiCircularGenerator::new(a, &grid)?.with_f_max(4096.0)?;
+            let mut p = BinaryParams::new(m1, m2);
+            p.f_ref = 15.0;
+            let n = grid.band.len();
+            let (mut hp, mut hc) = (vec![Complex64::new(0.0, 0.0); n], vec![Complex64::new(0.0, 0.0); n]);
+            let t = median_seconds(|| generator.generate_band(&p, &mut hp, &mut hc).unwrap(), repeats);
+            let key = format!("fd_{}_{}_{}", a.name(), m1, m2);
+            rows.push((key.clone(), t, format!("df={df} Hz, {n} bins")));
+            res.insert(key, t.into());
+        }
+    }
+    let p = BinaryParams::new(5.0, 5.0);
+    let t = median_seconds(
+        || {
+            std::hint::black_box(taylort4_polarizations(&taylort4_params(&p, 1.0 / 8192.0)).unwrap());
+        },
+        repeats,
+    );
+    rows.push(("td_TaylorT4_5_5".into(), t, "dt=1/8192 s".into()));
+    res.insert("td_TaylorT4_5_5".into(), t.into());
+    if out.json {
+        println!("{}", serde_json::Value::Object(res));
+    } else if !out.quiet {
+        for (k, t, note) in rows {
+            println!("{k:28} {:10.3} ms  {note}", t * 1e3);
+        }
+    }
+    Ok(())
+}
+
 pub fn run(c: BenchCmd, out: Output) -> Result<()> {
     match c.what {
+        BenchWhat::Templates { grids, repeats } => bench_templates(&grids, repeats, out),
         BenchWhat::Filter { log2n, repeats } => {
             let mut rows = Vec::new();
             for l in log2n {
