@@ -132,3 +132,25 @@ fn an_ungeneratable_signal_is_skipped_with_its_reason() {
         other => panic!("expected a skip, got {other:?}"),
     }
 }
+
+#[test]
+fn refine_never_loses_and_reaches_one_off_grid() {
+    let (set, mut inj) = (ScanSettings { refine: true, ..settings() }, injections());
+    // off-grid quasi-circular signals between the templates
+    for (i, x) in inj.injections.iter_mut().enumerate() {
+        x.mass1 += 0.37 + 0.1 * i as f64;
+        x.mass2 -= 0.21;
+    }
+    let r = finished(run_scan(&bank(), &inj, &set, Shard::WHOLE, &tmp("refine"), &ScanControl::default()).unwrap());
+    for res in &r.results {
+        let x = res.recovery().unwrap();
+        let refined = x.fitting_factor_refined.unwrap();
+        assert!(refined >= x.fitting_factor, "refined {refined} < bank {}", x.fitting_factor);
+        assert!(
+            refined >= 0.999,
+            "injection {}: refined FF {refined} (bank {})",
+            res.injection_index,
+            x.fitting_factor
+        );
+    }
+}

@@ -4,9 +4,11 @@
 //!
 //! - [`scan`]: the engine ([`scan::run_scan`]).
 //! - [`checkpoint`]: the append-only, checksummed record log.
+//! - [`refine`]: the continuous maximisation beyond the bank (`--refine`).
 //! - [`results`]: result records, the results table (CSV), summary statistics and the merge.
 
 pub mod checkpoint;
+pub mod refine;
 pub mod results;
 pub mod scan;
 

@@ -107,6 +107,8 @@ struct Engine<'a> {
     psd: Arc<dyn PsdModel>,
     signal_approximant: Approximant,
     grids: Mutex<HashMap<usize, Arc<GridTools>>>,
+    /// Any template has a spin: `--refine` then searches the spins too.
+    bank_has_spins: bool,
 }
 
 fn chirp_mass(m1: f64, m2: f64) -> f64 {
@@ -238,6 +240,25 @@ impl<'a> Engine<'a> {
         };
         let runner_up = exact.get(1).map(|x| x.1.overlap).or_else(|| screened.get(1).map(|x| x.1.overlap));
         let t = self.templates[best_index];
+        let refined = if self.settings.refine {
+            let starts: Vec<(Template, f64)> =
+                exact.iter().take(2).map(|&(i, o)| (self.templates[i], o.overlap)).collect();
+            let mut sf_r = sf.clone();
+            let r = super::refine::refine(
+                &starts,
+                &tools.generator,
+                &mut sf_r,
+                self.settings.f_lower_hz,
+                0.99,
+                self.bank_has_spins,
+            );
+            if let Some(r) = &r {
+                result.n_overlaps += r.evaluations;
+            }
+            r
+        } else {
+            None
+        };
         result.outcome = Outcome::Recovered(Recovery {
             fitting_factor: best.overlap,
             template_index: best_index,
@@ -251,8 +272,8 @@ impl<'a> Engine<'a> {
             n_candidates: candidates.len(),
             mchirp_window_used: window,
             widened,
-            fitting_factor_refined: None,
-            template_refined: None,
+            fitting_factor_refined: refined.as_ref().map(|r| r.fitting_factor),
+            template_refined: refined.as_ref().map(|r| r.template),
         });
         result
     }
@@ -314,6 +335,7 @@ pub fn run_scan(
         psd,
         signal_approximant,
         grids: Mutex::new(HashMap::new()),
+        bank_has_spins: templates.iter().any(|t| t.spin1z != 0.0 || t.spin2z != 0.0),
     };
     let done_set: std::collections::HashSet<usize> = done.iter().map(|r| r.injection_index).collect();
     let todo: Vec<usize> = (0..injections.len()).filter(|&i| shard.contains(i) && !done_set.contains(&i)).collect();

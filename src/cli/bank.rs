@@ -778,7 +778,7 @@ fn run_import(c: ImportCmd, out: Output) -> Result<()> {
     settings.sample_rate_hz = c.sample_rate;
     settings.f_upper_hz = c.f_upper;
     settings.psd = c.psd.spec()?;
-    if !c.force && table.approximant.is_none() && c.approximant.is_none() {
+    if !c.force && table.metadata.is_none() && table.approximant.is_none() && c.approximant.is_none() {
         bail!("{} has no approximant column: give --approximant", c.file.display());
     }
     if !c.force && table.f_lower_hz.is_none() && c.f_lower.is_none() && table.metadata.is_none() {

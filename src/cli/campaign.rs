@@ -205,6 +205,10 @@ pub struct ScanCmd {
     /// Candidates have |Mc_template/Mc_signal − 1| ≤ this (widened ×2 until non-empty).
     #[arg(long, default_value_t = 0.3)]
     pub mchirp_window: f64,
+    /// Continue from the best two bank templates with a continuous (Nelder–Mead) maximisation over
+    /// the template masses (and spins, for a spinning bank): the bank-independent FF.
+    #[arg(long)]
+    pub refine: bool,
     /// Best screened candidates re-evaluated with the exact peak refinement.
     #[arg(long, default_value_t = 4)]
     pub exact_top: usize,
@@ -258,7 +262,7 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<()> {
         mchirp_window: c.mchirp_window,
         exhaustive: c.exhaustive,
         exact_top: c.exact_top,
-        refine: false,
+        refine: c.refine,
     };
     let shard = Shard::parse(&c.shard).map_err(anyhow::Error::msg)?;
     let control = ScanControl {

@@ -1,5 +1,6 @@
 //! Command definitions (clap) with PyCBC/LAL parameter names.
 
+mod bank;
 mod bench;
 mod campaign;
 mod matching;
@@ -46,6 +47,8 @@ pub enum Command {
     Scan(campaign::ScanCmd),
     /// Combine the results of a run's shards exactly.
     Merge(campaign::MergeCmd),
+    /// Template banks: grid and stochastic (sbank-style) builders, verification, info, export/import.
+    Bank(bank::BankCmd),
     /// Performance comparisons against a baseline measured in the same run.
     Bench(bench::BenchCmd),
 }
@@ -102,6 +105,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Inject(c) => campaign::run_inject(c, out),
         Command::Scan(c) => campaign::run_scan_cmd(c, out),
         Command::Merge(c) => campaign::run_merge(c, out),
+        Command::Bank(c) => bank::run(c, out),
         Command::Bench(c) => bench::run(c, out),
     }
 }
