@@ -14,8 +14,8 @@ use fitfactor::bank::format::{bank_from_table, read_csv, write_csv, ImportOption
 use fitfactor::bank::grid::{Axis, GridSpec, MassAxes, Spacing};
 use fitfactor::bank::matcher::{Window, DEFAULT_TAU0_WINDOW_S, DEFAULT_TAU3_WINDOW_S};
 use fitfactor::bank::stochastic::{
-    build, BuildOptions, BuildOutcome, BuildProgress, Convergence, StochasticConfig, SBANK_DEFAULT_CONVERGENCE_THRESHOLD,
-    SBANK_DEFAULT_SEED,
+    build, BuildOptions, BuildOutcome, BuildProgress, Convergence, StochasticConfig,
+    SBANK_DEFAULT_CONVERGENCE_THRESHOLD, SBANK_DEFAULT_SEED,
 };
 use fitfactor::bank::verify::{verify, PointDistribution, VerifyConfig};
 use fitfactor::bank::{
@@ -100,8 +100,7 @@ pub struct RegionArgs {
 impl RegionArgs {
     pub fn region(&self) -> Result<Region> {
         let mass1 = Interval::new(self.mass1_min, self.mass1_max);
-        let mass2 =
-            Interval::new(self.mass2_min.unwrap_or(self.mass1_min), self.mass2_max.unwrap_or(self.mass1_max));
+        let mass2 = Interval::new(self.mass2_min.unwrap_or(self.mass1_min), self.mass2_max.unwrap_or(self.mass1_max));
         let spin1 = Interval::new(self.spin1z_min, self.spin1z_max);
         let spin2 = Interval::new(self.spin2z_min.unwrap_or(spin1.min), self.spin2z_max.unwrap_or(spin1.max));
         let mut r = Region::new(mass1, mass2, spin1, spin2);
@@ -109,10 +108,8 @@ impl RegionArgs {
         r.mratio = Limits { min: self.mratio_min, max: self.mratio_max };
         r.mchirp = Limits { min: self.mchirp_min, max: self.mchirp_max };
         if let (Some(m), Some(hi)) = (self.ns_bh_boundary_mass, self.ns_spin_max) {
-            r.ns_spins = Some(NeutronStarSpins {
-                boundary_mass: m,
-                spin: Interval::new(self.ns_spin_min.unwrap_or(-hi), hi),
-            });
+            r.ns_spins =
+                Some(NeutronStarSpins { boundary_mass: m, spin: Interval::new(self.ns_spin_min.unwrap_or(-hi), hi) });
         }
         r.validate()?;
         Ok(r)

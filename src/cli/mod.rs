@@ -6,6 +6,7 @@ mod campaign;
 mod matching;
 mod overlap;
 mod psd;
+mod submit;
 mod waveform;
 
 use std::path::PathBuf;
@@ -49,6 +50,8 @@ pub enum Command {
     Merge(campaign::MergeCmd),
     /// Template banks: grid and stochastic (sbank-style) builders, verification, info, export/import.
     Bank(bank::BankCmd),
+    /// Scale a scan out: a Slurm job array + merge, or an HTCondor DAG.
+    Submit(submit::SubmitCmd),
     /// Performance comparisons against a baseline measured in the same run.
     Bench(bench::BenchCmd),
 }
@@ -106,6 +109,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Scan(c) => campaign::run_scan_cmd(c, out),
         Command::Merge(c) => campaign::run_merge(c, out),
         Command::Bank(c) => bank::run(c, out),
+        Command::Submit(c) => submit::run(c, out),
         Command::Bench(c) => bench::run(c, out),
     }
 }
