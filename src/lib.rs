@@ -6,6 +6,7 @@
 //!
 //! Data flows one way: parameters → [`waveform`] → [`filter`] (with a [`psd`]) → campaign → report.
 
+pub mod bank;
 pub mod campaign;
 pub mod constants;
 pub mod detector;
@@ -14,6 +15,8 @@ pub mod filter;
 pub mod injection;
 pub mod io;
 pub mod psd;
+pub mod report;
+pub mod rng;
 pub mod series;
 pub mod waveform;
 

@@ -146,6 +146,20 @@ pub fn masses_from_mchirp_eta(mchirp: f64, eta: f64) -> Option<(f64, f64)> {
     masses_from_total_eta(mchirp / eta.powf(0.6), eta)
 }
 
+/// f_lower used where only mass extents are needed.
+const DEFAULT_F_LOWER_FOR_EXTENTS: f64 = 15.0;
+
+/// Ranges of derived mass coordinates over a region ([`Region::extents`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Extents {
+    pub mtotal: Interval,
+    pub mchirp: Interval,
+    pub eta: Interval,
+    /// s, at the f_lower asked for.
+    pub tau0: Interval,
+    pub tau3: Interval,
+}
+
 /// A closed interval [min, max].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Interval {
@@ -332,32 +346,44 @@ impl Region {
         pts
     }
 
-    /// A box [τ₀] × [τ₃] (s, at f_lower) containing the allowed masses, from the boundary samples,
-    /// widened by 1 % of its size on each side (proposals outside the region are rejected anyway).
-    pub fn chirp_time_box(&self, f_lower_hz: f64) -> (Interval, Interval) {
-        let pts = self.boundary_samples(2000);
-        let mut t0 = Interval::new(f64::INFINITY, f64::NEG_INFINITY);
-        let mut t3 = t0;
-        for (a, b) in pts {
-            let (x, y) = chirp_times(a, b, f_lower_hz);
-            t0 = Interval::new(t0.min.min(x), t0.max.max(x));
-            t3 = Interval::new(t3.min.min(y), t3.max.max(y));
+    /// Ranges of the derived mass coordinates over the allowed masses (from [`Self::boundary_samples`]).
+    pub fn extents(&self, f_lower_hz: f64) -> Extents {
+        let empty = Interval::new(f64::INFINITY, f64::NEG_INFINITY);
+        let mut e = Extents { mtotal: empty, mchirp: empty, eta: empty, tau0: empty, tau3: empty };
+        let grow = |iv: &mut Interval, x: f64| {
+            iv.min = iv.min.min(x);
+            iv.max = iv.max.max(x);
+        };
+        for (a, b) in self.boundary_samples(2000) {
+            let (t0, t3) = chirp_times(a, b, f_lower_hz);
+            grow(&mut e.mtotal, a + b);
+            grow(&mut e.mchirp, chirp_mass(a, b));
+            grow(&mut e.eta, eta(a, b));
+            grow(&mut e.tau0, t0);
+            grow(&mut e.tau3, t3);
         }
+        e
+    }
+
+    /// A box [τ₀] × [τ₃] (s, at f_lower) containing the allowed masses: their extents widened by 1 %
+    /// on each side (proposals outside the region are rejected anyway).
+    pub fn chirp_time_box(&self, f_lower_hz: f64) -> (Interval, Interval) {
+        let e = self.extents(f_lower_hz);
         let widen = |iv: Interval| {
             let d = 0.01 * iv.width().max(1e-6 * iv.max.abs());
             Interval::new((iv.min - d).max(0.0), iv.max + d)
         };
-        (widen(t0), widen(t3))
+        (widen(e.tau0), widen(e.tau3))
     }
 
     /// The longest Newtonian chirp time τ₀ (s) of the region at f_lower (its lightest chirp mass).
     pub fn longest_chirp_time_s(&self, f_lower_hz: f64) -> f64 {
-        self.boundary_samples(2000).iter().map(|&(a, b)| chirp_times(a, b, f_lower_hz).0).fold(0.0, f64::max)
+        self.extents(f_lower_hz).tau0.max
     }
 
     /// The smallest total mass of the region (M☉).
     pub fn min_total_mass(&self) -> f64 {
-        self.boundary_samples(2000).iter().map(|&(a, b)| a + b).fold(f64::INFINITY, f64::min)
+        self.extents(DEFAULT_F_LOWER_FOR_EXTENTS).mtotal.min
     }
 
     /// The bounding box of a set of templates, as a region (for imported banks).

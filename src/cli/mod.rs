@@ -1,11 +1,13 @@
 //! Command definitions (clap) with PyCBC/LAL parameter names.
 
 mod bank;
+mod ax;
 mod bench;
 mod campaign;
 mod matching;
 mod overlap;
 mod psd;
+mod report;
 mod submit;
 mod waveform;
 
@@ -52,6 +54,12 @@ pub enum Command {
     Bank(bank::BankCmd),
     /// Scale a scan out: a Slurm job array + merge, or an HTCondor DAG.
     Submit(submit::SubmitCmd),
+    /// HTML/Markdown report of a finished scan: FF and chi_eff maps, per-e0 tables, the seed's statements.
+    Report(report::ReportCmd),
+    /// Rebuild the ax model's attachment-point (t*_opt) map against IMRPhenomD.
+    AxAttachMap(ax::AttachMapCmd),
+    /// The ax model at zero eccentricity against IMRPhenomD over a mass grid.
+    AxValidate(ax::ValidateCmd),
     /// Performance comparisons against a baseline measured in the same run.
     Bench(bench::BenchCmd),
 }
@@ -110,6 +118,9 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Merge(c) => campaign::run_merge(c, out),
         Command::Bank(c) => bank::run(c, out),
         Command::Submit(c) => submit::run(c, out),
+        Command::Report(c) => report::run(c, out),
+        Command::AxAttachMap(c) => ax::run_map(c, out),
+        Command::AxValidate(c) => ax::run_validate(c, out),
         Command::Bench(c) => bench::run(c, out),
     }
 }

@@ -4,7 +4,9 @@ use anyhow::{bail, Result};
 use clap::Args;
 use fitfactor::filter::cutoff_bins;
 use fitfactor::io::text::write_columns;
-use fitfactor::waveform::conditioning::taylort4_params;
+use fitfactor::waveform::ax::imr::{ax_waveform, AxImrOptions};
+use fitfactor::waveform::ax::EdotVariant;
+use fitfactor::waveform::conditioning::{ax_params, taylort4_params};
 use fitfactor::waveform::quasicircular::{FdGrid, QuasiCircularGenerator};
 use fitfactor::waveform::taylort4::taylort4_polarizations;
 use fitfactor::waveform::{Approximant, BinaryParams};
@@ -89,6 +91,13 @@ pub struct WaveformCmd {
     /// Write the columns here instead of standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// ax: the eccentricity evolution, `corrected` (Variant C, default) or `published` (Variant P,
+    /// the ax code lineage that produced the seed's figures).
+    #[arg(long, default_value = "corrected")]
+    pub ecc_variant: String,
+    /// ax: the inspiral alone (no merger-ringdown, no e ≤ 0.05 condition at attachment).
+    #[arg(long)]
+    pub inspiral_only: bool,
 }
 
 pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
@@ -141,7 +150,38 @@ pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
                 );
             }
         }
-        Approximant::Ax => bail!("the ax model is not wired into `fitfactor waveform` yet"),
+        Approximant::Ax => {
+            let mut a = ax_params(&p, c.sample_rate);
+            a.edot_variant = match c.ecc_variant.as_str() {
+                "corrected" => EdotVariant::Corrected,
+                "published" => EdotVariant::Published,
+                other => bail!("--ecc-variant must be corrected or published, not '{other}'"),
+            };
+            let opts = AxImrOptions { inspiral_only: c.inspiral_only, ..AxImrOptions::default() };
+            let w = ax_waveform(&a, &opts)?;
+            let generation_s = start.elapsed().as_secs_f64();
+            let (hp, hc) = (&w.hplus, &w.hcross);
+            if !(out.json && c.out.is_none()) {
+                let rows = (0..hp.data.len()).map(|j| vec![hp.time_s(j), hp.data[j], hc.data[j]]);
+                write_columns(c.out.as_deref(), "t [s]  h+  hx  (ax; t = 0 at f_lower)", rows)?;
+            }
+            if !out.quiet {
+                for warning in &w.warnings {
+                    eprintln!("warning: {warning}");
+                }
+            }
+            if out.json {
+                println!(
+                    "{}",
+                    serde_json::json!({"approximant": "ax", "domain": "time", "generation_s": generation_s,
+                        "duration_s": hp.duration_s(), "n_samples": hp.data.len(),
+                        "eccentricity_at_attachment": w.attachment.map(|a| a.eccentricity),
+                        "time_at_attachment_s": w.attachment.map(|a| a.t_s),
+                        "r_attach_m": w.attachment.map(|a| a.r_over_m),
+                        "warnings": w.warnings})
+                );
+            }
+        }
     }
     Ok(())
 }

@@ -9,6 +9,8 @@ use crate::detector::AntennaPattern;
 use crate::error::WaveformError;
 use crate::series::{taper_start, ForwardFft, Taper, TimeSeries};
 
+use super::ax::imr::{ax_waveform, AxImrOptions};
+use super::ax::AxParams;
 use super::params::{eta, total_mass, Approximant, BinaryParams};
 use super::quasicircular::{FdGrid, QuasiCircularGenerator};
 use super::taylort4::{taylort4_polarizations, TaylorT4Params};
@@ -88,11 +90,25 @@ pub fn strain_band(
             let (hp, hc) = taylort4_polarizations(&taylort4_params(p, 1.0 / sample_rate))?;
             time_domain_to_band(&hp, &hc, antenna, grid)
         }
-        Approximant::Ax => Err(WaveformError::Invalid {
-            model: "ax",
-            message: "the ax model is not available through strain_band yet".into(),
-        }),
+        Approximant::Ax => {
+            let w = ax_waveform(&ax_params(p, sample_rate), &AxImrOptions::default())?;
+            time_domain_to_band(&w.hplus, &w.hcross, antenna, grid)
+        }
     }
+}
+
+/// ax-model parameters from the shared parameter set (defaults for everything the set does not
+/// name: corrected ė, 6PN quasi-circular terms, default tolerance).
+pub fn ax_params(p: &BinaryParams, sample_rate_hz: f64) -> AxParams {
+    let mut a = AxParams::new(p.mass1, p.mass2, p.eccentricity);
+    a.f_ecc_hz = p.f_ecc;
+    a.mean_anomaly_rad = p.mean_anomaly;
+    a.f_lower_hz = p.f_lower;
+    a.sample_rate_hz = sample_rate_hz;
+    a.distance_mpc = p.distance;
+    a.inclination_rad = p.inclination;
+    a.coa_phase_rad = p.coa_phase;
+    a
 }
 
 /// TaylorT4 parameters from the shared parameter set (restricted amplitude, 3.5PN phase).

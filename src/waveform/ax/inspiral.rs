@@ -35,15 +35,26 @@
 //!   orbit at the end (never needed at 8192 Hz above ~5 M☉). At e = 0, W ≡ 0. This is
 //!   mathematically φ = ∫φ̇ dt (the ODE of the x-model); tests compare it with φ integrated as a
 //!   fifth ODE component at tight tolerance.
-//! - On the sample grid, u comes from a warm-started Newton solve of the 3PN Kepler equation
-//!   (one sin/cos and one atan per sample, [`OrbitCoefficients::solve_kepler_near`]), then r, ṙ
-//!   (analytic, reference §2.5) and φ̇. No allocation per sample.
+//! - On the sample grid, u comes from a warm-started Halley/Newton solve of the 3PN Kepler equation
+//!   ([`OrbitCoefficients::solve_kepler_near`]): a third-order predictor from the previous sample,
+//!   cos u, sin u by rotation and V = v − u by the atan addition formula (no transcendental call
+//!   per sample; re-synchronised every 64 samples), typically one step; then r, ṙ (analytic,
+//!   reference §2.5) and φ̇. cos 2Φ, sin 2Φ for h₊, h× likewise come from a rotation by the phase
+//!   increment (re-synchronised every 128 samples). No allocation per sample.
+//! - The orbit coefficients (everything in r, φ̇ and the Kepler equation that depends on x and e
+//!   only) are evaluated exactly at nodes spaced by 4e-4 of the radiation-reaction time scale and
+//!   interpolated in time by cubic Lagrange polynomials in between (relative error ~1e-13; exact
+//!   evaluation at every sample once the node spacing would drop below 4 samples, i.e. in the
+//!   last few hundred orbits). Measured against exact evaluation at every sample, (5, 5) M☉,
+//!   e₀ = 0.4: max |Δφ| 2e-13 rad, max |Δh|/max|h| 5e-13.
+//! - Accuracy (tests): rtol → rtol/100 changes φ by ≤ 2e-7 rad (1 − overlap ~1e-14); φ = λ + W vs
+//!   φ as an ODE component at rtol 1e-12: ≤ 1e-8 rad; e₀ = 0 vs the TaylorT4 module: ≤ 2e-7 rad.
 
 use std::f64::consts::{PI, TAU};
 
 use num_complex::Complex64;
 
-use super::orbit::{EtaOrbit, OrbitCoefficients};
+use super::orbit::{small_angle_cos_sin, EtaOrbit, KeplerPoint, OrbitCoefficients, ORBIT_COEFFICIENT_COUNT};
 use super::radiation::{EdotVariant, QuasiCircularCorrections, RadiationReaction};
 use crate::constants::{MPC_SI, MRSUN_SI, MTSUN_SI};
 use crate::error::{Bound, WaveformError};
@@ -229,6 +240,8 @@ pub struct AxInspiral {
     pub hcross: TimeSeries,
     /// Orbital phase φ at every sample (rad).
     pub phi_rad: Vec<f64>,
+    /// Face-on h₊ − ih× when the observer is inclined (None face-on: it is then hplus − i hcross).
+    face_on: Option<Vec<Complex64>>,
     /// The accepted ODE steps (t, x, e, l, λ), starting at t = 0.
     pub steps: Vec<AxStep>,
     /// x, e and l at f_lower (t = 0).
@@ -308,12 +321,25 @@ impl AxInspiral {
         })
     }
 
-    /// The face-on complex strain h₊ − i h× at every sample (allocates; see [`AxSample`]).
+    /// The face-on complex strain h₊ − i h× (same distance and χ; reference §4.1, the (2,2)-like
+    /// strain used for attachment) at every sample: hplus − i·hcross for a face-on observer, else
+    /// the face-on values stored during generation. O(N), no recomputation.
     pub fn h_face_on(&self) -> Vec<Complex64> {
-        (0..self.len()).map(|k| self.sample(k).map_or(Complex64::new(0.0, 0.0), |s| s.h_face_on)).collect()
+        match &self.face_on {
+            Some(f) => f.clone(),
+            None => self.hplus.data.iter().zip(&self.hcross.data).map(|(&p, &c)| Complex64::new(p, -c)).collect(),
+        }
     }
 
-    /// r/M at every sample (allocates).
+    /// The face-on complex strain at sample k (see [`Self::h_face_on`]).
+    pub fn h_face_on_at(&self, k: usize) -> Option<Complex64> {
+        match &self.face_on {
+            Some(f) => f.get(k).copied(),
+            None => Some(Complex64::new(*self.hplus.data.get(k)?, -self.hcross.data[k])),
+        }
+    }
+
+    /// r/M at every sample (allocates; recomputes every sample with [`Self::sample`], ~1 µs each).
     pub fn separation_m(&self) -> Vec<f64> {
         (0..self.len()).map(|k| self.sample(k).map_or(f64::NAN, |s| s.r_over_m)).collect()
     }
@@ -472,6 +498,7 @@ enum Ended {
 /// callback stops it or the RHS breaks down. `rhs` returns None where the model is invalid.
 /// Error norm: RMS of err_i/(atol_i + rtol·max(|y_i|, |y_new,i|)) (Hairer's), step control with
 /// the PI stabilisation β = 0.04 of DOPRI5. Returns (how it ended, RHS evaluations).
+#[allow(clippy::too_many_arguments)] // the integrator's inputs; a struct would only rename them
 fn dopri5<const N: usize>(
     rhs: &mut impl FnMut(&[f64; N]) -> Option<[f64; N]>,
     t0: f64,
@@ -590,7 +617,7 @@ fn dopri5<const N: usize>(
 #[inline]
 fn slow_rhs(rr: &RadiationReaction, eo: &EtaOrbit, y: &[f64; 4]) -> Option<[f64; 4]> {
     let (x, e) = (y[0], y[1]);
-    if !(x > 0.0 && x < X_BREAKDOWN && e >= 0.0 && e < 0.95) {
+    if !(x > 0.0 && x < X_BREAKDOWN && (0.0..0.95).contains(&e)) {
         return None;
     }
     let xd = rr.x_dot(x, e);
@@ -616,43 +643,17 @@ fn interval_weights(offsets: &[f64]) -> Vec<f64> {
     for col in 0..n {
         let piv = (col..n).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs())).unwrap_or(col);
         a.swap(col, piv);
-        for r in 0..n {
+        let pivot_row = a[col].clone();
+        for (r, row) in a.iter_mut().enumerate() {
             if r != col {
-                let f = a[r][col] / a[col][col];
-                for c in col..=n {
-                    a[r][c] -= f * a[col][c];
+                let f = row[col] / pivot_row[col];
+                for (v, pv) in row[col..].iter_mut().zip(&pivot_row[col..]) {
+                    *v -= f * pv;
                 }
             }
         }
     }
     (0..n).map(|j| a[j][n] / a[j][j]).collect()
-}
-
-/// Cumulative W_k = ∫₀^{t_k} g dt of uniformly sampled g (spacing dt) with the composite rule of
-/// the module docs (6 points per interval, one-sided at the ends; fewer when g is shorter).
-fn cumulative_quadrature(g: &[f64], dt: f64, out: &mut Vec<f64>) {
-    out.clear();
-    out.push(0.0);
-    let n = g.len();
-    if n < 2 {
-        return;
-    }
-    let p = n.min(6);
-    // weights[s]: stencil start = k − s (s = 0 … p−1), for interval [k, k+1].
-    let weights: Vec<Vec<f64>> =
-        (0..p).map(|s| interval_weights(&(0..p).map(|j| j as f64 - s as f64).collect::<Vec<_>>())).collect();
-    let half = (p - 1) / 2; // 2 for p = 6
-    let mut w = 0.0;
-    for k in 0..n - 1 {
-        let start = k.saturating_sub(half).min(n - p);
-        let ws = &weights[k - start];
-        let mut s = 0.0;
-        for j in 0..p {
-            s += ws[j] * g[start + j];
-        }
-        w += dt * s;
-        out.push(w);
-    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -696,8 +697,11 @@ fn validate(p: &AxParams) -> Result<Vec<String>, WaveformError> {
     WaveformError::check_max(MODEL, "rtol", p.rtol, 1e-3, false)?;
     WaveformError::check_min(MODEL, "x0_log_constant", p.x0_log_constant, 0.0, true)?;
     WaveformError::check_min(MODEL, "r_end_m", p.r_end_m, 1.0 / X_BREAKDOWN, true)?;
-    for (name, v) in [("inclination_rad", p.inclination_rad), ("coa_phase_rad", p.coa_phase_rad), ("mean_anomaly_rad", p.mean_anomaly_rad)]
-    {
+    for (name, v) in [
+        ("inclination_rad", p.inclination_rad),
+        ("coa_phase_rad", p.coa_phase_rad),
+        ("mean_anomaly_rad", p.mean_anomaly_rad),
+    ] {
         if !v.is_finite() {
             return Err(WaveformError::Invalid { model: MODEL, message: format!("{name} = {v} is not finite") });
         }
@@ -761,7 +765,12 @@ fn evolve_between(
         }
     })?;
     if let Some(e) = e_too_large {
-        return Err(out_of_range("eccentricity at f_lower (evolved back from f_ecc)", e, MAX_EVOLVED_ECCENTRICITY, Bound::Above));
+        return Err(out_of_range(
+            "eccentricity at f_lower (evolved back from f_ecc)",
+            e,
+            MAX_EVOLVED_ECCENTRICITY,
+            Bound::Above,
+        ));
     }
     let Some(seg) = found else {
         return Err(WaveformError::Numerical {
@@ -787,7 +796,12 @@ fn evolve_between(
     }
     let y = seg.eval_theta(0.5 * (a + b));
     if y[1] > MAX_EVOLVED_ECCENTRICITY {
-        return Err(out_of_range("eccentricity at f_lower (evolved back from f_ecc)", y[1], MAX_EVOLVED_ECCENTRICITY, Bound::Above));
+        return Err(out_of_range(
+            "eccentricity at f_lower (evolved back from f_ecc)",
+            y[1],
+            MAX_EVOLVED_ECCENTRICITY,
+            Bound::Above,
+        ));
     }
     Ok((y[1].max(0.0), y[2], n))
 }
@@ -798,10 +812,29 @@ fn evolve_between(
 /// `OutOfRange` for masses ≤ 0, a mass ratio > 15, e₀ outside [0, 0.6], f_ecc or f_lower ≤ 0 or
 /// ≥ the seed's f_ISCO(e₀) (Eq. `final_gwf`), an eccentricity above 0.7 when evolving back from
 /// f_ecc to a lower f_lower (or f_lower ≥ f_ISCO at the evolved e), non-positive sample rate,
-/// distance, x₀, rtol outside [1e-15, 1e-3], r_end ≤ 3M, or a waveform longer than 2²⁷ samples;
+/// distance, x₀, rtol outside [1e-15, 1e-3], r_end ≤ 3M, a periastron at f_lower inside r_end, or
+/// a waveform longer than 2²⁷ samples;
 /// `Invalid` for non-finite angles; `Numerical` if the evolution fails to reach f_lower or breaks
 /// down before the first sample.
 pub fn ax_inspiral(p: &AxParams) -> Result<AxInspiral, WaveformError> {
+    ax_inspiral_with(p, &Internals::default())
+}
+
+/// Switches of the numerical method (for tests that check the method against slower variants).
+#[derive(Debug, Clone, Copy)]
+struct Internals {
+    /// Interpolate the orbit coefficients in time ([`CoefficientNodes`]) instead of evaluating them
+    /// at every sample.
+    interpolate_coefficients: bool,
+}
+
+impl Default for Internals {
+    fn default() -> Self {
+        Self { interpolate_coefficients: true }
+    }
+}
+
+fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, WaveformError> {
     let mut warnings = validate(p)?;
     let m = p.total_mass_msun();
     let eta = p.eta();
@@ -819,6 +852,22 @@ pub fn ax_inspiral(p: &AxParams) -> Result<AxInspiral, WaveformError> {
         "f_lower_hz (vs the seed's f_ISCO at the evolved e, Eq. final_gwf)",
         p.f_lower_hz,
         isco_frequency_hz(m, e_low),
+        true,
+    )?;
+    // The orbit must start outside the end radius (else the waveform would end at its first
+    // periastron passage, or at once).
+    let oc_low = OrbitCoefficients::new(&eo, x_low, e_low);
+    if !oc_low.is_valid() {
+        return Err(WaveformError::Numerical {
+            model: MODEL,
+            message: format!("the quasi-Keplerian orbit is invalid at f_lower (x = {x_low}, e = {e_low}, e_φ ≥ 1)"),
+        });
+    }
+    WaveformError::check_min(
+        MODEL,
+        "periastron separation r_p/M at f_lower (must exceed r_end_m)",
+        oc_low.periastron(),
+        p.r_end_m,
         true,
     )?;
     if e_low > SEED_VALIDATED_ECCENTRICITY && p.eccentricity <= SEED_VALIDATED_ECCENTRICITY {
@@ -839,14 +888,25 @@ pub fn ax_inspiral(p: &AxParams) -> Result<AxInspiral, WaveformError> {
     let mut segments: Vec<Segment<4>> = Vec::with_capacity(512);
     let mut steps = vec![AxStep { t_s: 0.0, x: x_low, e: e_low, l: l_low, lambda: 0.0 }];
     let r_end = p.r_end_m;
+    let dt_s = 1.0 / p.sample_rate_hz;
+    let dt_m = dt_s / m_s;
+    // Once the apastron is inside r_end, every later sample has r ≤ r_end: integrate one more
+    // sample interval so that the first such sample is covered by the dense output.
+    let mut stop_at: Option<f64> = None;
     let (ended, n) = dopri5(&mut rhs, 0.0, y0, h0, rtol, atol, 1_000_000, &mut |seg, y| {
         segments.push(*seg);
-        steps.push(AxStep { t_s: (seg.t0 + seg.h) * m_s, x: y[0], e: y[1], l: y[2], lambda: y[3] });
+        let t1 = seg.t0 + seg.h;
+        steps.push(AxStep { t_s: t1 * m_s, x: y[0], e: y[1], l: y[2], lambda: y[3] });
         let oc = OrbitCoefficients::new(&eo, y[0], y[1]);
-        if oc.apastron() <= r_end || !oc.is_valid() {
-            Control::Stop
-        } else {
-            Control::Continue
+        if !oc.is_valid() {
+            return Control::Stop;
+        }
+        if stop_at.is_none() && oc.apastron() <= r_end {
+            stop_at = Some(t1 + dt_m);
+        }
+        match stop_at {
+            Some(ts) if t1 >= ts => Control::Stop,
+            _ => Control::Continue,
         }
     })?;
     n_eval += n;
@@ -855,8 +915,6 @@ pub fn ax_inspiral(p: &AxParams) -> Result<AxInspiral, WaveformError> {
     let ode_reached_end = ended == Ended::Stopped;
 
     // --- the sample grid ---
-    let dt_s = 1.0 / p.sample_rate_hz;
-    let dt_m = dt_s / m_s;
     let x_max = steps.iter().map(|s| s.x).fold(x_low, f64::max);
     let f_orb_max_per_m = x_max * x_max.sqrt() / TAU; // orbital frequency × M (upper bound of n/2π)
     let refinement = ((MIN_POINTS_PER_ORBIT * f_orb_max_per_m * dt_m).ceil() as usize).max(1);
@@ -864,54 +922,34 @@ pub fn ax_inspiral(p: &AxParams) -> Result<AxInspiral, WaveformError> {
     let n_out_max = (t_end_m / dt_m).floor() as usize + 1;
     let n_int_max = (n_out_max - 1) * refinement + 1;
 
-    let sampled = sample_grid(&dense, &eo, e_low == 0.0, n_int_max, refinement, dti_m, r_end);
-    let SampledOrbit { n_out, g, r, r_dot, phi_dot, lambda, reached_end: sample_reached_end } = sampled;
-    if n_out == 0 {
+    let amplitude = eta * m * MRSUN_SI / (p.distance_mpc * MPC_SI);
+    let (si, ci) = p.inclination_rad.sin_cos();
+    let chi = p.coa_phase_rad;
+    let observer = Observer { amplitude, c2: 1.0 + ci * ci, s2: si * si, ci, chi };
+    let n_out_cap = (n_int_max - 1) / refinement + 1;
+    let mut out = Output::new(n_out_cap, observer);
+    let sample_reached_end = if e_low == 0.0 {
+        sample_circular(&dense, &eo, n_out_cap, dt_m, r_end, &mut out)
+    } else {
+        sample_eccentric(&dense, &eo, n_int_max, refinement, dti_m, r_end, opts.interpolate_coefficients, &mut out)
+    };
+    if out.phi.is_empty() {
         return Err(WaveformError::Numerical {
             model: MODEL,
             message: format!("the quasi-Keplerian orbit is invalid at f_lower (x = {x_low}, e = {e_low})"),
         });
     }
     let stop = if sample_reached_end && ode_reached_end { StopReason::EndRadius } else { StopReason::Breakdown };
-
-    // --- φ = λ + W ---
-    let mut phi = Vec::with_capacity(n_out);
-    if let Some(g) = &g {
-        let mut w = Vec::with_capacity(g.len());
-        cumulative_quadrature(g, dti_m, &mut w);
-        for j in 0..n_out {
-            phi.push(lambda[j] + w[j * refinement]);
-        }
-    } else {
-        phi.extend_from_slice(&lambda[..n_out]);
-    }
-
-    // --- polarisations (seed Eqs. h_plus, h_cross; reference §4.1) ---
-    let amplitude = eta * m * MRSUN_SI / (p.distance_mpc * MPC_SI);
-    let (si, ci) = p.inclination_rad.sin_cos();
-    let (c2, s2) = (1.0 + ci * ci, si * si);
-    let chi = p.coa_phase_rad;
-    let mut hp = Vec::with_capacity(n_out);
-    let mut hc = Vec::with_capacity(n_out);
-    for j in 0..n_out {
-        let (rj, rdj, pdj) = (r[j], r_dot.as_ref().map_or(0.0, |v| v[j]), phi_dot[j]);
-        let (sn, cs) = (2.0 * (phi[j] - chi)).sin_cos();
-        let r2p2 = rj * rj * pdj * pdj;
-        let a = -rdj * rdj + r2p2 + 1.0 / rj;
-        let b = 2.0 * rj * rdj * pdj;
-        let cc = -rdj * rdj - r2p2 + 1.0 / rj;
-        hp.push(-amplitude * (c2 * (a * cs + b * sn) + cc * s2));
-        hc.push(-2.0 * amplitude * ci * (a * sn - b * cs));
-    }
-    let hplus = TimeSeries::new(hp, dt_s, 0.0)
-        .map_err(|e| WaveformError::Numerical { model: MODEL, message: format!("h+: {e}") })?;
-    let hcross = TimeSeries::new(hc, dt_s, 0.0)
-        .map_err(|e| WaveformError::Numerical { model: MODEL, message: format!("h×: {e}") })?;
+    // Every value pushed is finite by construction (checked per sample).
+    let Output { phi, hp, hc, face_on, .. } = out;
+    let hplus = TimeSeries { data: hp, delta_t_s: dt_s, epoch_s: 0.0 };
+    let hcross = TimeSeries { data: hc, delta_t_s: dt_s, epoch_s: 0.0 };
 
     Ok(AxInspiral {
         hplus,
         hcross,
         phi_rad: phi,
+        face_on,
         initial: steps[0],
         steps,
         stop,
@@ -928,92 +966,378 @@ pub fn ax_inspiral(p: &AxParams) -> Result<AxInspiral, WaveformError> {
     })
 }
 
-/// Per-sample orbit on the internal grid (see [`sample_grid`]).
-struct SampledOrbit {
-    /// Number of output samples.
-    n_out: usize,
-    /// φ̇ − x^{3/2} on the internal grid up to the last output sample (None at e ≡ 0).
-    g: Option<Vec<f64>>,
-    /// r/M at the output samples.
-    r: Vec<f64>,
-    /// dr/dt at the output samples (None at e ≡ 0, where it is 0).
-    r_dot: Option<Vec<f64>>,
-    /// M φ̇ at the output samples.
-    phi_dot: Vec<f64>,
-    /// λ at the output samples.
-    lambda: Vec<f64>,
-    /// Whether r ≤ r_end was reached.
-    reached_end: bool,
+/// Observer geometry of seed Eqs. `h_plus`, `h_cross` (reference §4.1).
+#[derive(Debug, Clone, Copy)]
+struct Observer {
+    /// η G M/(c² R) (strain).
+    amplitude: f64,
+    /// 1 + cos²ι.
+    c2: f64,
+    /// sin²ι.
+    s2: f64,
+    /// cos ι.
+    ci: f64,
+    /// Observer azimuth χ.
+    chi: f64,
 }
 
-/// Evaluate the orbit on the internal grid t_k = k·dti (k < n_int_max) until the first output
-/// sample (every `refinement`-th) with r ≤ r_end, or the first invalid point.
-fn sample_grid(
+impl Observer {
+    /// (h₊, h×) from r/M, dr/dt, M φ̇ and cos 2Φ, sin 2Φ (Φ = φ − χ).
+    #[inline(always)]
+    fn polarisations(&self, r: f64, rd: f64, pd: f64, cos2: f64, sin2: f64) -> (f64, f64) {
+        let r2p2 = r * r * pd * pd;
+        let ir = 1.0 / r;
+        let a = -rd * rd + r2p2 + ir;
+        let b = 2.0 * r * rd * pd;
+        let cc = -rd * rd - r2p2 + ir;
+        let hp = -self.amplitude * (self.c2 * (a * cos2 + b * sin2) + cc * self.s2);
+        let hc = -2.0 * self.amplitude * self.ci * (a * sin2 - b * cos2);
+        (hp, hc)
+    }
+}
+
+/// cos and sin of a slowly advancing angle: rotation by the increment δ (Taylor series of cos δ
+/// to δ¹⁴ and sin δ to δ¹³, exact to rounding for |δ| < 0.5), re-synchronised with `sin_cos`
+/// every 128 calls or when |δ| ≥ 0.5.
+#[derive(Debug, Clone, Copy)]
+struct Rotor {
+    last: f64,
+    c: f64,
+    s: f64,
+    count: u32,
+}
+
+impl Rotor {
+    fn new() -> Self {
+        Self { last: f64::NAN, c: 1.0, s: 0.0, count: u32::MAX }
+    }
+
+    #[inline(always)]
+    fn at(&mut self, a: f64) -> (f64, f64) {
+        let d = a - self.last;
+        if self.count >= 128 || !(d.abs() < 0.5) {
+            let (s, c) = a.sin_cos();
+            self.c = c;
+            self.s = s;
+            self.count = 0;
+        } else {
+            let (cd, sd) = small_angle_cos_sin(d);
+            let (c, s) = (self.c * cd - self.s * sd, self.s * cd + self.c * sd);
+            self.c = c;
+            self.s = s;
+            self.count += 1;
+        }
+        self.last = a;
+        (self.c, self.s)
+    }
+}
+
+/// The per-sample outputs being filled.
+struct Output {
+    phi: Vec<f64>,
+    hp: Vec<f64>,
+    hc: Vec<f64>,
+    /// The face-on h₊ − ih×, kept only for an inclined observer (face-on it is (hp, −hc)).
+    face_on: Option<Vec<Complex64>>,
+    face_on_observer: Observer,
+    rotor: Rotor,
+    observer: Observer,
+}
+
+impl Output {
+    fn new(capacity: usize, observer: Observer) -> Self {
+        let face_on_observer = Observer { c2: 2.0, s2: 0.0, ci: 1.0, ..observer };
+        let inclined = observer.ci != 1.0 || observer.s2 != 0.0;
+        Self {
+            phi: Vec::with_capacity(capacity),
+            hp: Vec::with_capacity(capacity),
+            hc: Vec::with_capacity(capacity),
+            face_on: inclined.then(|| Vec::with_capacity(capacity)),
+            face_on_observer,
+            rotor: Rotor::new(),
+            observer,
+        }
+    }
+
+    /// Append one sample; false (nothing appended) if it is not finite.
+    #[inline(always)]
+    fn push(&mut self, phi: f64, r: f64, rd: f64, pd: f64) -> bool {
+        let (c2, s2) = self.rotor.at(2.0 * (phi - self.observer.chi));
+        let (hp, hc) = self.observer.polarisations(r, rd, pd, c2, s2);
+        if !(hp.is_finite() && hc.is_finite() && phi.is_finite()) {
+            return false;
+        }
+        self.phi.push(phi);
+        self.hp.push(hp);
+        self.hc.push(hc);
+        if let Some(f) = &mut self.face_on {
+            let (fp, fc) = self.face_on_observer.polarisations(r, rd, pd, c2, s2);
+            f.push(Complex64::new(fp, -fc));
+        }
+        true
+    }
+}
+
+/// e ≡ 0: r = 1/x + c₀ + c₁x + c₂x², M φ̇ = x^{3/2}, ṙ = 0, φ = λ (W ≡ 0). Fills `out` up to the
+/// first sample with r ≤ r_end; returns whether that was reached.
+fn sample_circular(dense: &Dense<4>, eo: &EtaOrbit, n_out_cap: usize, dt_m: f64, r_end: f64, out: &mut Output) -> bool {
+    let [c0, c1, c2] = eo.circular_separation();
+    let segs = &dense.segments;
+    let mut seg_idx = 0usize;
+    let mut ih = 1.0 / segs[0].h;
+    for j in 0..n_out_cap {
+        let t = j as f64 * dt_m;
+        while seg_idx + 1 < segs.len() && t > segs[seg_idx].t0 + segs[seg_idx].h {
+            seg_idx += 1;
+            ih = 1.0 / segs[seg_idx].h;
+        }
+        let sg = &segs[seg_idx];
+        let th = (t - sg.t0) * ih;
+        let om = 1.0 - th;
+        let cx = |i: usize| sg.c[0][i] + th * (sg.c[1][i] + om * (sg.c[2][i] + th * (sg.c[3][i] + om * sg.c[4][i])));
+        let (x, lambda) = (cx(0), cx(3));
+        if !(x > 0.0) {
+            return false;
+        }
+        let r = 1.0 / x + c0 + x * (c1 + x * c2);
+        if !out.push(lambda, r, 0.0, x * x.sqrt()) {
+            return false;
+        }
+        if r <= r_end {
+            return true;
+        }
+    }
+    false
+}
+
+/// Smallest node spacing (internal samples) for which the orbit coefficients are interpolated;
+/// below it they are evaluated exactly at every sample.
+const MIN_NODE_SPACING: usize = 4;
+/// Largest node spacing.
+const MAX_NODE_SPACING: usize = 256;
+/// Node spacing as a fraction of the radiation-reaction time scale τ (see [`CoefficientNodes`]).
+const NODE_FRACTION: f64 = 4e-4;
+
+/// The orbit coefficients along the inspiral by cubic Lagrange interpolation in time between
+/// exact evaluations at nodes spaced by Δ = NODE_FRACTION·τ (τ = e/|ė| or x/ẋ at Newtonian order,
+/// the shorter, with a safety factor 1.5): the interpolation error is ~(Δ/τ)⁴ ≈ 1e-13 relative.
+/// Where Δ would be shorter than [`MIN_NODE_SPACING`] samples (the last few hundred orbits) every
+/// sample is evaluated exactly.
+struct CoefficientNodes<'a> {
+    dense: &'a Dense<4>,
+    eo: &'a EtaOrbit,
+    dti_m: f64,
+    t_max: f64,
+    /// Internal sample index of the four nodes in use.
+    node_k: [f64; 4],
+    /// Their coefficients.
+    node_c: [[f64; ORBIT_COEFFICIENT_COUNT]; 4],
+    /// 1/Π_{m≠j}(k_j − k_m).
+    inv_den: [f64; 4],
+    /// Spacing from the last node to the next one.
+    next_spacing: usize,
+    exact: bool,
+}
+
+impl<'a> CoefficientNodes<'a> {
+    fn new(dense: &'a Dense<4>, eo: &'a EtaOrbit, dti_m: f64, enabled: bool) -> Self {
+        let t_max = dense.segments.last().map_or(0.0, |s| s.t0 + s.h);
+        let mut me = Self {
+            dense,
+            eo,
+            dti_m,
+            t_max,
+            node_k: [0.0; 4],
+            node_c: [[0.0; ORBIT_COEFFICIENT_COUNT]; 4],
+            inv_den: [0.0; 4],
+            next_spacing: 0,
+            exact: !enabled,
+        };
+        if enabled {
+            let mut k = 0.0;
+            for j in 0..4 {
+                match me.node_at(k) {
+                    Some((c, spacing)) => {
+                        me.node_k[j] = k;
+                        me.node_c[j] = c;
+                        me.next_spacing = spacing;
+                        k += spacing as f64;
+                    }
+                    None => {
+                        me.exact = true;
+                        break;
+                    }
+                }
+            }
+            me.update_denominators();
+        }
+        me
+    }
+
+    /// Exact coefficients at internal sample k and the spacing to the next node (None: switch to
+    /// exact evaluation).
+    fn node_at(&self, k: f64) -> Option<([f64; ORBIT_COEFFICIENT_COUNT], usize)> {
+        let t = k * self.dti_m;
+        if !(t <= self.t_max) {
+            return None;
+        }
+        let y = self.dense.eval(t)?;
+        let (x, e) = (y[0], y[1].max(0.0));
+        let oc = OrbitCoefficients::new(self.eo, x, e);
+        if !oc.is_valid() {
+            return None;
+        }
+        let eta = self.eo.eta;
+        let om = 1.0 - e * e;
+        let x4 = x * x * x * x;
+        let rate_x =
+            64.0 / 5.0 * eta * x4 * (1.0 + 73.0 / 24.0 * e * e + 37.0 / 96.0 * e.powi(4)) / (om.powi(3) * om.sqrt());
+        let rate_e = 304.0 / 15.0 * eta * x4 * (1.0 + 121.0 / 304.0 * e * e) / (om * om * om.sqrt());
+        let tau = 1.0 / (1.5 * rate_x.max(rate_e));
+        let spacing = (NODE_FRACTION * tau / self.dti_m).floor();
+        if !(spacing >= MIN_NODE_SPACING as f64) {
+            return None;
+        }
+        Some((oc.to_array(), (spacing as usize).min(MAX_NODE_SPACING)))
+    }
+
+    fn update_denominators(&mut self) {
+        for j in 0..4 {
+            let mut d = 1.0;
+            for m in 0..4 {
+                if m != j {
+                    d *= self.node_k[j] - self.node_k[m];
+                }
+            }
+            self.inv_den[j] = 1.0 / d;
+        }
+    }
+
+    /// The coefficients at internal sample k (called with non-decreasing k) whose slow state is y.
+    #[inline]
+    fn at(&mut self, k: usize, y: &[f64; 4]) -> OrbitCoefficients {
+        let kf = k as f64;
+        while !self.exact && kf >= self.node_k[2] {
+            // Shift: drop the oldest node, append the next one.
+            let k4 = self.node_k[3] + self.next_spacing as f64;
+            match self.node_at(k4) {
+                Some((c, spacing)) => {
+                    self.node_k = [self.node_k[1], self.node_k[2], self.node_k[3], k4];
+                    self.node_c = [self.node_c[1], self.node_c[2], self.node_c[3], c];
+                    self.next_spacing = spacing;
+                    self.update_denominators();
+                }
+                None => self.exact = true,
+            }
+        }
+        if self.exact {
+            return OrbitCoefficients::new(self.eo, y[0], y[1].max(0.0));
+        }
+        let t = [kf - self.node_k[0], kf - self.node_k[1], kf - self.node_k[2], kf - self.node_k[3]];
+        let w = [
+            t[1] * t[2] * t[3] * self.inv_den[0],
+            t[0] * t[2] * t[3] * self.inv_den[1],
+            t[0] * t[1] * t[3] * self.inv_den[2],
+            t[0] * t[1] * t[2] * self.inv_den[3],
+        ];
+        let [c0, c1, c2, c3] = &self.node_c;
+        let mut a = [0.0; ORBIT_COEFFICIENT_COUNT];
+        for i in 0..ORBIT_COEFFICIENT_COUNT {
+            a[i] = w[0] * c0[i] + w[1] * c1[i] + w[2] * c2[i] + w[3] * c3[i];
+        }
+        OrbitCoefficients::from_array(&a)
+    }
+}
+
+/// Ring-buffer size of the streaming quadrature (≥ the 6-point stencil + lag).
+const RING: usize = 8;
+
+/// e > 0: on the internal grid t_k = k·dti (k < n_int_max), solve the Kepler equation, evaluate
+/// r, ṙ, φ̇ and g = φ̇ − x^{3/2}; integrate W = ∫g dt with the six-point rule as soon as each
+/// interval's stencil is complete (lag of three samples; one-sided stencils at both ends), and
+/// emit every `refinement`-th sample with φ = λ + W. Stops at the first output sample with
+/// r ≤ r_end (returns true) or at the first invalid point (returns false).
+#[allow(clippy::too_many_arguments)] // private kernel; its inputs are the grid and the orbit
+fn sample_eccentric(
     dense: &Dense<4>,
     eo: &EtaOrbit,
-    circular: bool,
     n_int_max: usize,
     refinement: usize,
     dti_m: f64,
     r_end: f64,
-) -> SampledOrbit {
-    let n_out_cap = (n_int_max - 1) / refinement + 1;
-    let mut r = Vec::with_capacity(n_out_cap);
-    let mut phi_dot = Vec::with_capacity(n_out_cap);
-    let mut lambda = Vec::with_capacity(n_out_cap);
-    let mut seg_idx = 0usize;
+    interpolate: bool,
+    out: &mut Output,
+) -> bool {
     let segs = &dense.segments;
-    let mut reached_end = false;
-    if circular {
-        // e ≡ 0: r = 1/x + c₀ + c₁x + c₂x², φ̇ = x^{3/2}, ṙ = 0, W = 0.
-        let [c0, c1, c2] = eo.circular_separation();
-        for j in 0..n_out_cap {
-            let t = (j * refinement) as f64 * dti_m;
-            while seg_idx + 1 < segs.len() && t > segs[seg_idx].t0 + segs[seg_idx].h {
-                seg_idx += 1;
-            }
-            let s = &segs[seg_idx];
-            let y = s.eval_theta((t - s.t0) / s.h);
-            let x = y[0];
-            let rj = 1.0 / x + c0 + x * (c1 + x * c2);
-            if !(rj.is_finite() && x > 0.0) {
-                break;
-            }
-            r.push(rj);
-            phi_dot.push(x * x.sqrt());
-            lambda.push(y[3]);
-            if rj <= r_end {
-                reached_end = true;
-                break;
-            }
-        }
-        let n_out = r.len();
-        return SampledOrbit { n_out, g: None, r, r_dot: None, phi_dot, lambda, reached_end };
+    let mut seg_idx = 0usize;
+    let mut ih = 1.0 / segs[0].h;
+    let mut coefs = CoefficientNodes::new(dense, eo, dti_m, interpolate);
+    // Interval weights for stencil starts s = 0 … 5 samples before the interval.
+    let mut wts = [[0.0; 6]; 6];
+    for (sft, w) in wts.iter_mut().enumerate() {
+        let offs: Vec<f64> = (0..6).map(|j| j as f64 - sft as f64).collect();
+        w.copy_from_slice(&interval_weights(&offs));
     }
-    let mut g = Vec::with_capacity(n_int_max);
-    let mut r_dot = Vec::with_capacity(n_out_cap);
-    // Warm start of the Kepler solve.
-    let mut prev: Option<(f64, f64, f64, f64)> = None; // (l, u unreduced, dl/du, e sin u)
+    let mut ring_g = [0.0; RING];
+    let mut ring_o = [[0.0; 4]; RING]; // r, ṙ, φ̇, λ of output samples
+    let mut w_next = 0usize; // next interval [w_next, w_next + 1] to integrate
+    let mut w_val = 0.0; // W at w_next
+    let mut reached = false;
+    let mut n_valid = 0usize;
+    let mut failed_emit = false;
+    let mut prev: Option<(f64, KeplerPoint, f64)> = None; // (l, reduced solution, β_φ) of the previous sample
+    let mut kr = 0.0_f64; // 2π branch of l at the current sample
+    let mut kr_prev = 0.0_f64;
+    let mut ring_is_out = [false; RING];
+    let mut out_countdown = 0usize; // internal samples until the next output sample
+    let emit = |i: usize, w: f64, ring_o: &[[f64; 4]; RING], ring_is_out: &[bool; RING], out: &mut Output| -> bool {
+        if !ring_is_out[i % RING] {
+            return true;
+        }
+        let [r, rd, pd, lam] = ring_o[i % RING];
+        out.push(lam + w, r, rd, pd)
+    };
     for k in 0..n_int_max {
         let t = k as f64 * dti_m;
         while seg_idx + 1 < segs.len() && t > segs[seg_idx].t0 + segs[seg_idx].h {
             seg_idx += 1;
+            ih = 1.0 / segs[seg_idx].h;
         }
-        let s = &segs[seg_idx];
-        let y = s.eval_theta((t - s.t0) / s.h);
-        let (x, e, l) = (y[0], y[1].max(0.0), y[2]);
-        let oc = OrbitCoefficients::new(eo, x, e);
+        let sg = &segs[seg_idx];
+        let y = sg.eval_theta((t - sg.t0) * ih);
+        let l = y[2];
+        let oc = coefs.at(k, &y);
         if !oc.is_valid() {
             break;
         }
-        let kr = (l / TAU).round();
-        let lr = l - kr * TAU;
-        let kp = match prev {
-            Some((lp, up, dlp, esp)) => {
-                // Second-order predictor: du/dl = 1/l', d²u/dl² = −l''/l'³ with l'' ≈ e sin u.
+        let (x32, e) = (oc.x32(), oc.e);
+        // 2π branch of l (l increases slowly: adjust the previous branch instead of rounding).
+        let mut lr = l - kr * TAU;
+        while lr > PI {
+            kr += 1.0;
+            lr -= TAU;
+        }
+        while lr < -PI {
+            kr -= 1.0;
+            lr += TAU;
+        }
+        let kp = match &prev {
+            Some((lp, kpp, bp)) => {
+                // Third-order predictor from the previous sample: u' = 1/l', u'' = −l''/l'³,
+                // u''' = (3l''² − l'l''')/l'⁵, with the Newtonian l'' ≈ e sin u, l''' ≈ e cos u.
+                // kpp.u is the previous reduced u; shift it into the current 2π branch.
                 let dl = l - lp;
-                let ug = up + dl / dlp - 0.5 * esp * dl * dl / (dlp * dlp * dlp) - kr * TAU;
-                oc.solve_kepler_near(lr, ug)
+                let (dlp, esp, ecp) = (kpp.dl_du, e * kpp.sin_u, e * kpp.cos_u);
+                let i1 = kpp.inv_dl_du;
+                let i3 = i1 * i1 * i1;
+                let u2 = -esp * i3;
+                let u3 = (3.0 * esp * esp - dlp * ecp) * i3 * i1 * i1;
+                let du = dl * (i1 + dl * (0.5 * u2 + dl * (1.0 / 6.0) * u3));
+                let mut base = *kpp;
+                base.u -= (kr - kr_prev) * TAU;
+                // Re-synchronise the rotated cos/sin/V with direct evaluations every 64 samples.
+                let guess = if k % 64 == 0 { oc.guess_at(base.u + du) } else { oc.guess_from(&base, *bp, du) };
+                oc.solve_kepler_near(lr, &guess)
             }
             None => oc.solve_kepler(lr),
         };
@@ -1021,54 +1345,574 @@ fn sample_grid(
         if !(kp.dl_du > 0.0) {
             break;
         }
-        prev = Some((l, kp.u + kr * TAU, kp.dl_du, e * kp.sin_u));
-        let pd = oc.phi_dot(kp.cos_u);
-        g.push(pd - x * x.sqrt());
-        if k % refinement == 0 {
-            let rk = oc.separation(kp.cos_u);
-            r.push(rk);
-            r_dot.push(oc.r_dot(&kp));
-            phi_dot.push(pd);
-            lambda.push(y[3]);
-            if rk <= r_end {
-                reached_end = true;
+        prev = Some((l, kp, oc.beta_phi));
+        kr_prev = kr;
+        let pd = oc.phi_dot_at(&kp);
+        ring_g[k % RING] = pd - x32;
+        n_valid = k + 1;
+        let is_out = out_countdown == 0;
+        out_countdown = if is_out { refinement - 1 } else { out_countdown - 1 };
+        ring_is_out[k % RING] = is_out;
+        let mut rk = f64::INFINITY;
+        if is_out {
+            rk = oc.separation(kp.cos_u);
+            ring_o[k % RING] = [rk, oc.r_dot(&kp), pd, y[3]];
+        }
+        if k == 0 && !emit(0, 0.0, &ring_o, &ring_is_out, out) {
+            failed_emit = true;
+            break;
+        }
+        // Intervals whose interior stencil (j−2 … j+3, or 0 … 5 for j < 2) is complete.
+        while k >= 5 && w_next + 3 <= k {
+            let j = w_next;
+            let st = j.saturating_sub(2);
+            let ws = &wts[j - st];
+            let mut acc = 0.0;
+            for q in 0..6 {
+                acc += ws[q] * ring_g[(st + q) % RING];
+            }
+            w_val += dti_m * acc;
+            w_next += 1;
+            if !emit(w_next, w_val, &ring_o, &ring_is_out, out) {
+                failed_emit = true;
                 break;
             }
         }
+        if failed_emit {
+            break;
+        }
+        if is_out && rk <= r_end {
+            reached = true;
+            break;
+        }
     }
-    let n_out = r.len();
-    // Keep g only up to the last output sample.
-    if n_out > 0 {
-        g.truncate((n_out - 1) * refinement + 1);
+    if failed_emit || n_valid == 0 {
+        return false;
     }
-    SampledOrbit { n_out, g: Some(g), r, r_dot: Some(r_dot), phi_dot, lambda, reached_end }
+    // Flush: the remaining intervals up to the last output sample, with one-sided stencils.
+    let last_out = (n_valid - 1) / refinement * refinement;
+    if w_next < last_out {
+        let p = n_valid.min(6);
+        let tail_w: Vec<Vec<f64>> =
+            (0..p).map(|sft| interval_weights(&(0..p).map(|j| j as f64 - sft as f64).collect::<Vec<_>>())).collect();
+        for j in w_next..last_out {
+            let st = j.saturating_sub(2).min(n_valid - p);
+            let ws = &tail_w[j - st];
+            let mut acc = 0.0;
+            for q in 0..p {
+                acc += ws[q] * ring_g[(st + q) % RING];
+            }
+            w_val += dti_m * acc;
+            if !emit(j + 1, w_val, &ring_o, &ring_is_out, out) {
+                return false;
+            }
+        }
+    }
+    reached
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::waveform::taylort4::{taylort4_orbit, TaylorT4Params};
 
+    /// Normalised zero-lag overlap Σab/√(Σa²Σb²) over the common length.
+    fn overlap(a: &[f64], b: &[f64]) -> f64 {
+        let n = a.len().min(b.len());
+        let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+        for k in 0..n {
+            ab += a[k] * b[k];
+            aa += a[k] * a[k];
+            bb += b[k] * b[k];
+        }
+        ab / (aa * bb).sqrt()
+    }
+
+    fn params(m1: f64, m2: f64, e0: f64) -> AxParams {
+        AxParams::new(m1, m2, e0)
+    }
+
+    /// The DOPRI5 dense output is of order 4: on y' = y it interpolates with error ∝ h⁵, and it
+    /// reproduces polynomial solutions of degree ≤ 4 exactly.
     #[test]
-    fn explore() {
-        for &(m1, m2, e0) in &[(5.0, 5.0, 0.4), (5.0, 5.0, 0.0), (50.0, 50.0, 0.4), (5.0, 50.0, 0.4)] {
-            let mut p = AxParams::new(m1, m2, e0);
-            p.f_ecc_hz = 15.0;
-            let t = std::time::Instant::now();
-            let w = ax_inspiral(&p).unwrap();
-            let el = t.elapsed();
+    fn dopri5_dense_output_order() {
+        // y' = (4t³, …) written autonomously: y = (t, t⁴), y' = (1, 4 y0³).
+        let mut rhs = |y: &[f64; 2]| Some([1.0, 4.0 * y[0] * y[0] * y[0]]);
+        let mut segs = Vec::new();
+        let _ = dopri5(&mut rhs, 0.0, [0.0, 0.0], 0.3, 1e-6, [1e-6; 2], 100, &mut |s, y| {
+            segs.push(*s);
+            if y[0] >= 2.0 {
+                Control::Stop
+            } else {
+                Control::Continue
+            }
+        })
+        .unwrap();
+        let d = Dense { segments: segs };
+        for k in 0..200 {
+            let t = 0.01 * k as f64;
+            let y = d.eval(t).unwrap();
+            assert!((y[0] - t).abs() < 1e-13 && (y[1] - t.powi(4)).abs() < 1e-12, "t={t}: {y:?}");
+        }
+        // y' = −y: interpolation error at mid-step scales as h⁵.
+        let err_for = |h: f64| {
+            let mut rhs = |y: &[f64; 1]| Some([-y[0]]);
+            let mut seg = None;
+            let _ = dopri5(&mut rhs, 0.0, [1.0], h, 1.0, [1.0], 1, &mut |s, _| {
+                seg = Some(*s);
+                Control::Stop
+            });
+            let s = seg.unwrap();
+            (s.eval_theta(0.5)[0] - (-0.5 * h).exp()).abs()
+        };
+        let ratio = err_for(0.2) / err_for(0.1);
+        assert!((ratio - 32.0).abs() < 6.0, "dense output error ratio {ratio} (order 4 ⇒ 32)");
+    }
+
+    /// The interval weights of the six-point rule are (11, −93, 802, 802, −93, 11)/1440 and the
+    /// composite rule is exact for quintics, one-sided ends included.
+    #[test]
+    fn quadrature_weights_and_exactness() {
+        let w = interval_weights(&[-2.0, -1.0, 0.0, 1.0, 2.0, 3.0]);
+        let want = [11.0, -93.0, 802.0, 802.0, -93.0, 11.0].map(|v| v / 1440.0);
+        for k in 0..6 {
+            assert!((w[k] - want[k]).abs() < 1e-15, "{w:?}");
+        }
+        let dt = 0.1;
+        let g: Vec<f64> = (0..40)
+            .map(|k| {
+                let t = k as f64 * dt;
+                1.0 - 2.0 * t + 0.3 * t.powi(3) - 0.01 * t.powi(5)
+            })
+            .collect();
+        let mut out = Vec::new();
+        cumulative_quadrature(&g, dt, &mut out);
+        for (k, &v) in out.iter().enumerate() {
+            let t = k as f64 * dt;
+            let exact = t - t * t + 0.075 * t.powi(4) - 0.01 / 6.0 * t.powi(6);
+            assert!((v - exact).abs() < 1e-12, "k={k}: {v} vs {exact}");
+        }
+    }
+
+    /// Brief item 1: e0 = 0 is TaylorT4 3.5PN (seed Eqs. dxdtT4 + def_35pn, 91495/1512, M φ̇ =
+    /// x^{3/2}): the orbit agrees with the independent TaylorT4 module (LAL-style fixed-step RK4)
+    /// sample by sample.
+    #[test]
+    fn circular_limit_matches_taylort4_orbit() {
+        let (m1, m2) = (10.0, 10.0);
+        let mut p = params(m1, m2, 0.0);
+        p.qc_corrections = QuasiCircularCorrections::ThreePointFivePn;
+        p.f_ecc_hz = p.f_lower_hz;
+        p.sample_rate_hz = 4096.0;
+        let w = ax_inspiral(&p).unwrap();
+        let t4 = taylort4_orbit(&TaylorT4Params::new(m1, m2, p.f_lower_hz, 1.0 / 4096.0)).unwrap();
+        let n = t4.len().min(w.len());
+        assert!(n > 10_000, "{n}");
+        let (mut dphi, mut dx) = (0.0_f64, 0.0_f64);
+        for k in 0..n {
+            let st = w.state_at_time_s(w.time_s(k)).unwrap();
+            dx = dx.max((st.x / (t4.v[k] * t4.v[k]) - 1.0).abs());
+            dphi = dphi.max((w.phi_rad[k] - (t4.phi_orb_rad[k] - t4.phi_orb_rad[0])).abs());
+            assert!((w.phi_rad[k] - st.lambda).abs() < 1e-9);
+        }
+        eprintln!("ax(e0=0) vs TaylorT4 over {n} samples: max |Δφ| = {dphi:.2e} rad, max |Δx/x| = {dx:.2e}");
+        assert!(dphi < 1e-5 && dx < 1e-7, "Δφ {dphi}, Δx/x {dx}");
+    }
+
+    /// Brief item 1: x₀ cancels — the waveform is the same for x₀ = 1 and x₀ = 7.3.
+    #[test]
+    fn x0_does_not_change_the_evolution() {
+        for e0 in [0.0, 0.3] {
+            let mut p = params(20.0, 12.0, e0);
+            let a = ax_inspiral(&p).unwrap();
+            p.x0_log_constant = 7.3;
+            let b = ax_inspiral(&p).unwrap();
+            assert_eq!(a.len(), b.len());
+            let scale = a.hplus.data.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let d = a.hplus.data.iter().zip(&b.hplus.data).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+            let dphi = a.phi_rad.iter().zip(&b.phi_rad).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+            eprintln!("x0 = 1 vs 7.3, e0 = {e0}: max |Δh+|/max|h+| = {:.1e}, max |Δφ| = {dphi:.1e}", d / scale);
+            assert!(d / scale < 1e-9 && dphi < 1e-8, "{} {dphi}", d / scale);
+        }
+    }
+
+    /// Brief item 3: tightening rtol 100× changes the waveform negligibly.
+    #[test]
+    fn convergence_in_rtol() {
+        for e0 in [0.0, 0.4] {
+            let mut p = params(10.0, 10.0, e0);
+            let a = ax_inspiral(&p).unwrap();
+            p.rtol = DEFAULT_RTOL / 100.0;
+            let b = ax_inspiral(&p).unwrap();
+            let ov = overlap(&a.hplus.data, &b.hplus.data);
+            let dphi = a.phi_rad.iter().zip(&b.phi_rad).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
             eprintln!(
-                "({m1},{m2}) e0={e0}: {:?}, n={} ({:.2} s), steps={}, rhs={}, refine={}, stop={:?}, e@6M={:?}, e@isco={:?}, last r={:?}",
-                el,
-                w.len(),
-                w.len() as f64 / p.sample_rate_hz,
-                w.steps.len(),
-                w.rhs_evaluations,
-                w.refinement,
-                w.stop,
-                w.eccentricity_at_radius(6.0),
-                w.eccentricity_at_isco(),
-                w.sample(w.len() - 1).map(|s| (s.r_over_m, s.x, s.e))
+                "rtol {DEFAULT_RTOL:e} vs {:e}, e0 = {e0}: overlap 1 − {:.2e}, max |Δφ| = {dphi:.2e} rad, lengths {} / {}",
+                DEFAULT_RTOL / 100.0,
+                1.0 - ov,
+                a.len(),
+                b.len()
             );
+            assert!(ov > 1.0 - 1e-6, "overlap {ov}");
+            assert!(dphi < 1e-3);
+        }
+    }
+
+    /// The time interpolation of the orbit coefficients changes nothing measurable.
+    #[test]
+    fn coefficient_interpolation_is_exact_enough() {
+        let p = params(10.0, 10.0, 0.4);
+        let a = ax_inspiral(&p).unwrap();
+        let b = ax_inspiral_with(&p, &Internals { interpolate_coefficients: false }).unwrap();
+        assert_eq!(a.len(), b.len());
+        let ov = overlap(&a.hplus.data, &b.hplus.data);
+        let dphi = a.phi_rad.iter().zip(&b.phi_rad).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+        let scale = b.hplus.data.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let dh = a.hplus.data.iter().zip(&b.hplus.data).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs())) / scale;
+        eprintln!("interpolated vs exact coefficients: 1 − overlap = {:.1e}, max |Δφ| = {dphi:.1e}, max |Δh|/max|h| = {dh:.1e}", 1.0 - ov);
+        assert!(dphi < 1e-7 && dh < 1e-8, "{dphi} {dh}");
+    }
+
+    /// φ = λ + W (W by the six-point rule on the sample grid) equals φ integrated as a fifth ODE
+    /// component, M φ̇(x, e, u(l)), at tight tolerance.
+    #[test]
+    fn phase_split_matches_direct_phase_ode() {
+        let p = params(20.0, 20.0, 0.4);
+        let w = ax_inspiral(&p).unwrap();
+        let eta = p.eta();
+        let rr = RadiationReaction::new(eta, p.edot_variant, p.qc_corrections, p.x0_log_constant);
+        let eo = EtaOrbit::new(eta);
+        let mut rhs = |y: &[f64; 5]| {
+            let s4 = slow_rhs(&rr, &eo, &[y[0], y[1], y[2], y[3]])?;
+            let oc = OrbitCoefficients::new(&eo, y[0], y[1]);
+            let kp = oc.solve_kepler(y[2])?;
+            Some([s4[0], s4[1], s4[2], s4[3], oc.phi_dot(kp.cos_u)])
+        };
+        let y0 = [w.initial.x, w.initial.e, w.initial.l, 0.0, 0.0];
+        let t_end = (w.len() - 1) as f64 * w.hplus.delta_t_s / w.total_mass_s();
+        let mut segs = Vec::new();
+        let _ = dopri5(&mut rhs, 0.0, y0, 1.0, 1e-12, [0.0, 1e-24, 1e-12, 1e-12, 1e-12], 10_000_000, &mut |s, _| {
+            segs.push(*s);
+            if s.t0 + s.h > t_end {
+                Control::Stop
+            } else {
+                Control::Continue
+            }
+        })
+        .unwrap();
+        let d = Dense { segments: segs };
+        let mut worst = 0.0_f64;
+        for k in 0..w.len() {
+            let y = d.eval(k as f64 * w.hplus.delta_t_s / w.total_mass_s()).unwrap();
+            worst = worst.max((y[4] - w.phi_rad[k]).abs());
+        }
+        eprintln!(
+            "φ = λ + W vs φ as an ODE component over {} samples ({} steps): max |Δφ| = {worst:.2e} rad",
+            w.len(),
+            d.segments.len()
+        );
+        assert!(worst < 1e-6, "{worst}");
+    }
+
+    /// A low output rate refines the internal grid; φ agrees with the 8192 Hz run.
+    #[test]
+    fn low_sample_rate_uses_a_refined_grid() {
+        let mut p = params(5.0, 5.0, 0.3);
+        p.f_lower_hz = 30.0;
+        p.f_ecc_hz = 30.0;
+        let fine = ax_inspiral(&p).unwrap();
+        p.sample_rate_hz = 512.0;
+        let coarse = ax_inspiral(&p).unwrap();
+        assert!(coarse.refinement > 1, "refinement {}", coarse.refinement);
+        let mut worst = 0.0_f64;
+        for (k, phi) in coarse.phi_rad.iter().enumerate() {
+            if 16 * k < fine.len() {
+                worst = worst.max((phi - fine.phi_rad[16 * k]).abs());
+            }
+        }
+        eprintln!("512 Hz (refinement {}) vs 8192 Hz: max |Δφ| = {worst:.2e}", coarse.refinement);
+        assert!(worst < 1e-6);
+        assert!(coarse.warnings.iter().any(|w| w.contains("aliased")));
+    }
+
+    /// Brief item 4: e0 = 0.4 at 15 Hz circularises (seed Fig. `mer_ecc_15hz_3pn`), and the
+    /// signal is about half as long as its e0 = 0 twin.
+    #[test]
+    fn eccentricity_at_6m_and_length_ratio() {
+        for &(m1, m2) in
+            &[(5.0, 5.0), (10.0, 10.0), (5.0, 20.0), (20.0, 20.0), (10.0, 30.0), (30.0, 30.0), (50.0, 50.0)]
+        {
+            let mut p = params(m1, m2, 0.4);
+            p.f_ecc_hz = 15.0;
+            let w = ax_inspiral(&p).unwrap();
+            let e6 = w.eccentricity_at_radius(6.0);
+            let eisco = w.eccentricity_at_isco().unwrap();
+            let c = ax_inspiral(&params(m1, m2, 0.0)).unwrap();
+            let ratio = w.len() as f64 / c.len() as f64;
+            eprintln!(
+                "({m1}, {m2}) e0 = 0.4 at 15 Hz: e(first r ≤ 6M) = {e6:?}, e(f_ISCO, Eq. final_gwf) = {eisco:.4}, length ratio e0=0.4/e0=0 = {ratio:.3}"
+            );
+            assert_eq!(w.stop, StopReason::EndRadius);
+            assert!(w.hplus.data.iter().all(|v| v.is_finite()));
+            if m1 + m2 <= 40.0 {
+                assert!(e6.unwrap() <= 0.1 && eisco <= 0.1);
+            }
+            if (m1, m2) == (5.0, 5.0) {
+                assert!((0.4..0.6).contains(&ratio), "{ratio}");
+            }
+        }
+    }
+
+    /// e0 given above f_lower: the backward evolution is consistent with starting at f_lower.
+    #[test]
+    fn f_ecc_above_f_lower_is_consistent() {
+        let mut p = params(12.0, 8.0, 0.25);
+        p.f_ecc_hz = 20.0;
+        p.mean_anomaly_rad = 1.0;
+        let a = ax_inspiral(&p).unwrap();
+        assert!(a.initial.e > 0.25, "{}", a.initial.e);
+        let mut q = p.clone();
+        q.f_ecc_hz = q.f_lower_hz;
+        q.eccentricity = a.initial.e;
+        q.mean_anomaly_rad = a.initial.l;
+        let b = ax_inspiral(&q).unwrap();
+        let ov = overlap(&a.hplus.data, &b.hplus.data);
+        eprintln!(
+            "e(15 Hz) = {:.6} from e0 = 0.25 at 20 Hz; overlap with the direct start 1 − {:.1e}",
+            a.initial.e,
+            1.0 - ov
+        );
+        assert!(ov > 1.0 - 1e-9);
+        // And forward: f_ecc below f_lower lowers e.
+        p.f_ecc_hz = 12.0;
+        assert!(ax_inspiral(&p).unwrap().initial.e < 0.25);
+    }
+
+    /// Polarisations: face-on h₊ − ih× equals the (2,2)-like formula of reference §4.1 (and the
+    /// recomputed sample), ι = π/2 has h× = 0, and χ rotates the face-on strain by e^{2iδ}.
+    #[test]
+    fn polarisation_conventions() {
+        let mut p = params(15.0, 10.0, 0.3);
+        p.distance_mpc = 100.0;
+        let w = ax_inspiral(&p).unwrap();
+        for k in [0, 1000, w.len() / 2, w.len() - 1] {
+            let s = w.sample(k).unwrap();
+            let h = Complex64::new(w.hplus.data[k], -w.hcross.data[k]);
+            assert!((h - s.h_face_on).norm() < 1e-9 * s.h_face_on.norm(), "k={k}: {h} vs {}", s.h_face_on);
+            // Amplitude scale: η M/R.
+            let amp = w.eta * w.total_mass_msun * MRSUN_SI / (100.0 * MPC_SI);
+            let bracket = 1.0 / s.r_over_m + s.r_over_m * s.r_over_m * s.phi_dot * s.phi_dot - s.r_dot * s.r_dot;
+            let want = -2.0
+                * amp
+                * Complex64::new(bracket, 2.0 * s.r_over_m * s.r_dot * s.phi_dot)
+                * Complex64::from_polar(1.0, -2.0 * s.phi_rad);
+            assert!((want - h).norm() < 1e-9 * h.norm());
+        }
+        let mut q = p.clone();
+        q.inclination_rad = std::f64::consts::FRAC_PI_2;
+        let edge = ax_inspiral(&q).unwrap();
+        let (fa, fb) = (w.h_face_on(), edge.h_face_on());
+        for k in [0, w.len() / 3, w.len() - 1] {
+            assert!((fa[k] - fb[k]).norm() <= 1e-12 * fa[k].norm(), "face-on strain of an inclined run");
+            assert_eq!(edge.h_face_on_at(k), Some(fb[k]));
+        }
+        assert!(edge.hcross.data.iter().all(|v| v.abs() < 1e-12 * w.hplus.data[0].abs().max(1e-30)));
+        let mut r = p.clone();
+        r.coa_phase_rad = 0.4;
+        let rot = ax_inspiral(&r).unwrap();
+        for k in [0, 5000, w.len() - 1] {
+            let h0 = Complex64::new(w.hplus.data[k], -w.hcross.data[k]);
+            let h1 = Complex64::new(rot.hplus.data[k], -rot.hcross.data[k]);
+            assert!((h1 - h0 * Complex64::from_polar(1.0, 0.8)).norm() < 1e-9 * h0.norm());
+        }
+    }
+
+    /// The end: the last sample is the first with r ≤ r_end (instantaneous), no NaN anywhere,
+    /// epoch 0 at f_lower, a custom end radius, and the radius/eccentricity accessors.
+    #[test]
+    fn stopping_and_accessors() {
+        for e0 in [0.0, 0.2] {
+            let mut p = params(10.0, 15.0, e0);
+            let w = ax_inspiral(&p).unwrap();
+            assert_eq!(w.stop, StopReason::EndRadius);
+            assert_eq!(w.hplus.epoch_s, 0.0);
+            assert_eq!(w.hplus.delta_t_s, 1.0 / 8192.0);
+            let last = w.sample(w.len() - 1).unwrap();
+            let before = w.sample(w.len() - 2).unwrap();
+            assert!(last.r_over_m <= p.r_end_m && before.r_over_m > p.r_end_m, "{} {}", last.r_over_m, before.r_over_m);
+            assert!(w.hplus.data.iter().chain(&w.hcross.data).chain(&w.phi_rad).all(|v| v.is_finite()));
+            let k8 = w.first_index_at_radius(8.0).unwrap();
+            assert!(w.sample(k8).unwrap().r_over_m <= 8.0 && w.sample(k8 - 1).unwrap().r_over_m > 8.0);
+            p.r_end_m = 7.0;
+            let short = ax_inspiral(&p).unwrap();
+            assert!(short.len() < w.len());
+            assert!(short.sample(short.len() - 1).unwrap().r_over_m <= 7.0);
+            // Identical up to the shorter end.
+            let n = short.len() - 1;
+            assert!((short.phi_rad[n - 1] - w.phi_rad[n - 1]).abs() < 1e-6);
+        }
+    }
+
+    /// Brief item 5: bad inputs give the right typed errors, never NaN.
+    #[test]
+    fn bad_inputs_give_typed_errors() {
+        let ok = params(10.0, 10.0, 0.1);
+        let oor = |p: &AxParams, name: &str, bound: Bound| match ax_inspiral(p) {
+            Err(WaveformError::OutOfRange { parameter, bound: b, value, limit, .. }) => {
+                assert!(parameter.contains(name), "{parameter} vs {name}");
+                assert_eq!(b, bound, "{parameter}");
+                (value, limit)
+            }
+            other => panic!("{name}: expected OutOfRange, got {other:?}"),
+        };
+        let mut p = ok.clone();
+        p.eccentricity = 0.65;
+        assert_eq!(oor(&p, "eccentricity", Bound::Above), (0.65, MAX_ECCENTRICITY));
+        p.eccentricity = -0.01;
+        oor(&p, "eccentricity", Bound::Below);
+        p.eccentricity = f64::NAN;
+        oor(&p, "eccentricity", Bound::Below);
+        let mut p = ok.clone();
+        p.mass1_msun = 0.0;
+        oor(&p, "mass1_msun", Bound::Below);
+        p.mass1_msun = -3.0;
+        oor(&p, "mass1_msun", Bound::Below);
+        let mut p = ok.clone();
+        p.mass2_msun = f64::NAN;
+        oor(&p, "mass2_msun", Bound::Below);
+        let mut p = params(80.0, 5.0, 0.0);
+        assert_eq!(oor(&p, "mass_ratio", Bound::Above), (16.0, 15.0));
+        p.mass1_msun = 60.0; // q = 12: allowed with a warning
+        let w = ax_inspiral(&p).unwrap();
+        assert!(w.warnings.iter().any(|s| s.contains("mass ratio")), "{:?}", w.warnings);
+        // Frequencies above the seed's ISCO estimate (M = 20: f_ISCO(e = 0.1) ≈ 230 Hz).
+        let mut p = ok.clone();
+        p.f_ecc_hz = 300.0;
+        let (v, lim) = oor(&p, "f_ecc_hz", Bound::Above);
+        assert!((lim - isco_frequency_hz(20.0, 0.1)).abs() < 1e-9 && v == 300.0);
+        let mut p = ok.clone();
+        p.f_lower_hz = 400.0;
+        oor(&p, "f_lower_hz", Bound::Above);
+        let mut p = ok.clone();
+        p.f_lower_hz = 0.0;
+        oor(&p, "f_lower_hz", Bound::Below);
+        let mut p = ok.clone();
+        p.sample_rate_hz = -1.0;
+        oor(&p, "sample_rate_hz", Bound::Below);
+        let mut p = ok.clone();
+        p.rtol = 0.0;
+        oor(&p, "rtol", Bound::Below);
+        let mut p = ok.clone();
+        p.inclination_rad = f64::INFINITY;
+        assert!(matches!(ax_inspiral(&p), Err(WaveformError::Invalid { .. })));
+        // Backward from a high f_ecc with a large e: e grows above 0.7 before f_lower.
+        let mut p = params(10.0, 10.0, 0.6);
+        p.f_ecc_hz = 60.0;
+        p.f_lower_hz = 10.0;
+        let (v, lim) = oor(&p, "eccentricity at f_lower", Bound::Above);
+        assert!(v > 0.7 && lim == MAX_EVOLVED_ECCENTRICITY);
+        // A waveform too long for 2²⁷ samples.
+        let mut p = params(1.0, 1.0, 0.0);
+        p.f_lower_hz = 2.0;
+        p.f_ecc_hz = 2.0;
+        oor(&p, "f_lower_hz", Bound::Below);
+        // A periastron inside r_end already at f_lower.
+        let mut p = params(50.0, 50.0, 0.6);
+        p.f_ecc_hz = 15.0;
+        let (v, lim) = oor(&p, "periastron", Bound::Below);
+        assert!(v < lim && lim == DEFAULT_R_END);
+        // e0 > 0.4 is allowed with a warning.
+        let w = ax_inspiral(&params(10.0, 10.0, 0.5)).unwrap();
+        assert!(w.warnings.iter().any(|s| s.contains("validated")));
+    }
+
+    /// A sweep over masses, e₀ (incl. 1e-7 and 0.6) and f_ecc above/below f_lower: every case is
+    /// either a finite waveform ending at r_end or at a clean breakdown, or a typed OutOfRange.
+    #[test]
+    fn parameter_sweep_is_finite_or_typed() {
+        let mut n_ok = 0;
+        for &(m1, m2) in &[(5.0, 5.0), (50.0, 50.0), (75.0, 5.0), (40.0, 4.0)] {
+            for &e0 in &[0.0, 1e-7, 0.1, 0.4, 0.6] {
+                for &(fe, fl) in &[(14.0, 15.0), (30.0, 15.0), (10.0, 20.0)] {
+                    let mut p = params(m1, m2, e0);
+                    p.f_ecc_hz = fe;
+                    p.f_lower_hz = fl;
+                    match ax_inspiral(&p) {
+                        Ok(w) => {
+                            n_ok += 1;
+                            assert!(w.len() > 100);
+                            assert!(w.hplus.data.iter().chain(&w.hcross.data).chain(&w.phi_rad).all(|v| v.is_finite()));
+                            if w.stop == StopReason::EndRadius {
+                                assert!(w.sample(w.len() - 1).unwrap().r_over_m <= p.r_end_m);
+                            }
+                        }
+                        Err(WaveformError::OutOfRange { .. }) => {}
+                        Err(e) => panic!("({m1}, {m2}) e0 = {e0}, f_ecc = {fe}, f_lower = {fl}: {e}"),
+                    }
+                }
+            }
+        }
+        assert!(n_ok >= 50, "{n_ok}");
+        // A light binary needs a refined internal grid at 8192 Hz.
+        let w = ax_inspiral(&params(2.0, 1.4, 0.1)).unwrap();
+        assert_eq!(w.refinement, 2);
+        assert_eq!(w.stop, StopReason::EndRadius);
+    }
+
+    /// Brief item 6: generation times in release (run with `--release -- --ignored --nocapture`).
+    /// Reports the best of 20 wall-clock and thread-CPU times.
+    #[test]
+    #[ignore]
+    fn timing_5_5_from_15hz() {
+        fn cpu_ns() -> Option<u64> {
+            std::fs::read_to_string("/proc/thread-self/schedstat").ok()?.split_whitespace().next()?.parse().ok()
+        }
+        for e0 in [0.4, 0.0] {
+            let p = params(5.0, 5.0, e0);
+            let (mut wall, mut cpu) = (f64::INFINITY, f64::INFINITY);
+            let mut n = 0;
+            for _ in 0..20 {
+                let c0 = cpu_ns();
+                let t = std::time::Instant::now();
+                let w = ax_inspiral(&p).unwrap();
+                wall = wall.min(t.elapsed().as_secs_f64());
+                if let (Some(a), Some(b)) = (c0, cpu_ns()) {
+                    cpu = cpu.min((b - a) as f64 * 1e-9);
+                }
+                n = w.len();
+                std::hint::black_box(w);
+            }
+            eprintln!(
+                "ax inspiral (5, 5) M☉, e0 = {e0}, 15 Hz, 8192 Hz, {n} samples: best wall {:.2} ms, best thread CPU {:.2} ms",
+                wall * 1e3,
+                cpu * 1e3
+            );
+        }
+    }
+
+    /// Cumulative W_k = ∫₀^{t_k} g dt of uniformly sampled g (spacing dt) with the composite rule of
+    /// the module docs (6 points per interval, one-sided at the ends; fewer when g is shorter).
+    fn cumulative_quadrature(g: &[f64], dt: f64, out: &mut Vec<f64>) {
+        out.clear();
+        out.push(0.0);
+        let n = g.len();
+        if n < 2 {
+            return;
+        }
+        let p = n.min(6);
+        let weights: Vec<Vec<f64>> =
+            (0..p).map(|s| interval_weights(&(0..p).map(|j| j as f64 - s as f64).collect::<Vec<_>>())).collect();
+        let half = (p - 1) / 2;
+        let mut w = 0.0;
+        for k in 0..n - 1 {
+            let start = k.saturating_sub(half).min(n - p);
+            let ws = &weights[k - start];
+            let mut s = 0.0;
+            for j in 0..p {
+                s += ws[j] * g[start + j];
+            }
+            w += dt * s;
+            out.push(w);
         }
     }
 }

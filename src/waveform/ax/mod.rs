@@ -19,12 +19,18 @@
 //! sign of the 1PN term of Eq. `ldot` (−3x); 91945 → 91495 in Eq. `def_35pn`; the seed's ẋ_3PN
 //! carries the gauge inconsistency Δ₃ of reference §3.3 (kept in [`EdotVariant::Published`],
 //! removed in the default [`EdotVariant::Corrected`]).
+pub mod attach;
+pub mod calibration;
 pub mod enhancement;
+pub mod imr;
+pub mod merger;
 pub mod inspiral;
 pub mod orbit;
 pub mod radiation;
 
-pub use inspiral::{ax_inspiral, isco_frequency_hz, x_of_frequency, AxInspiral, AxParams, AxSample, AxStep, StopReason};
+pub use inspiral::{
+    ax_inspiral, isco_frequency_hz, x_of_frequency, AxInspiral, AxParams, AxSample, AxStep, StopReason,
+};
 pub use orbit::{
     beta_phi, dl_du, dr_du, e_phi, kepler_l, kepler_u, mn, phi_dot, r_dot, separation, true_anomaly, v_minus_u,
     EtaOrbit, KeplerPoint, OrbitCoefficients,

@@ -42,8 +42,10 @@ struct EPolyDef {
 const Z: EtaCoef = [0.0; 5];
 
 // Mean motion, eq:n3 (the numerators n3_N0, n3_N1; n3 = (N0 + S N1)/(−128 (1−e²)^{7/2})).
-const N3_N0: EPolyDef =
-    EPolyDef { parity: 0, coefs: &[[1920.0, -768.0, 0., 0., 0.], [1920.0, -768.0, 0., 0., 0.], [-3840.0, 1536.0, 0., 0., 0.]] };
+const N3_N0: EPolyDef = EPolyDef {
+    parity: 0,
+    coefs: &[[1920.0, -768.0, 0., 0., 0.], [1920.0, -768.0, 0., 0., 0.], [-3840.0, 1536.0, 0., 0., 0.]],
+};
 const N3_N1: EPolyDef = EPolyDef {
     parity: 0,
     coefs: &[
@@ -54,8 +56,10 @@ const N3_N1: EPolyDef = EPolyDef {
 };
 
 // Separation, eq:r2_N0_c0 … eq:r3_N1_c1.
-const R2_N0_C0: EPolyDef =
-    EPolyDef { parity: 0, coefs: &[[360.0, 198.0, 8.0, 0., 0.], [756.0, -876.0, -16.0, 0., 0.], [72.0, 30.0, 8.0, 0., 0.]] };
+const R2_N0_C0: EPolyDef = EPolyDef {
+    parity: 0,
+    coefs: &[[360.0, 198.0, 8.0, 0., 0.], [756.0, -876.0, -16.0, 0., 0.], [72.0, 30.0, 8.0, 0., 0.]],
+};
 const R2_N0_C1: EPolyDef = EPolyDef {
     parity: 1,
     coefs: &[[-648.0, 567.0, -35.0, 0., 0.], [-468.0, -150.0, 70.0, 0., 0.], [-72.0, 231.0, -35.0, 0., 0.]],
@@ -276,7 +280,8 @@ const KEP_Q: EPolyDef =
     EPolyDef { parity: 0, coefs: &[[8640.0, -13184.0, 960.0, 0., 123.0], [2880.0, -2784.0, 1056.0, 0., 0.]] };
 
 // Angular eccentricity, reference §2.2 (`eph2_N0`, `eph2_N1`, `eph3_N0`, `eph3_N1`).
-const EPH2_N0: EPolyDef = EPolyDef { parity: 0, coefs: &[[-1248.0, 68.0, 4.0, 0., 0.], [1152.0, -659.0, 41.0, 0., 0.]] };
+const EPH2_N0: EPolyDef =
+    EPolyDef { parity: 0, coefs: &[[-1248.0, 68.0, 4.0, 0., 0.], [1152.0, -659.0, 41.0, 0., 0.]] };
 const EPH2_N1: EPolyDef = EPolyDef { parity: 0, coefs: &[[-720.0, 288.0, 0., 0., 0.]] };
 const EPH3_N0: EPolyDef = EPolyDef {
     parity: 0,
@@ -371,14 +376,14 @@ impl EtaOrbit {
     fn eval_all(&self, e: f64) -> [f64; NP] {
         let y = e * e;
         let mut acc = self.m[MAX_Y - 1];
-        for j in (0..MAX_Y - 1).rev() {
-            for i in 0..NP {
-                acc[i] = acc[i] * y + self.m[j][i];
+        for row in self.m[..MAX_Y - 1].iter().rev() {
+            for (a, m) in acc.iter_mut().zip(row) {
+                *a = *a * y + m;
             }
         }
         let em1 = e - 1.0;
-        for i in 0..NP {
-            acc[i] *= 1.0 + self.odd[i] * em1;
+        for (a, o) in acc.iter_mut().zip(&self.odd) {
+            *a *= 1.0 + o * em1;
         }
         acc
     }
@@ -452,6 +457,64 @@ pub struct OrbitCoefficients {
     b3: [f64; 6],
 }
 
+/// Number of values in [`OrbitCoefficients::to_array`].
+pub const ORBIT_COEFFICIENT_COUNT: usize = 26;
+
+impl OrbitCoefficients {
+    /// All coefficients as one array (for interpolation in time; inverse of [`Self::from_array`]).
+    pub fn to_array(&self) -> [f64; ORBIT_COEFFICIENT_COUNT] {
+        let mut a = [0.0; ORBIT_COEFFICIENT_COUNT];
+        a[..14].copy_from_slice(&[
+            self.x,
+            self.e,
+            self.s,
+            self.mn,
+            self.e_phi,
+            self.beta_phi,
+            self.r_a,
+            self.r_b,
+            self.k_s1,
+            self.k_s3,
+            self.k_v,
+            self.kp[0],
+            self.kp[1],
+            self.kp[2],
+        ]);
+        a[14] = self.x32;
+        a[15] = self.b1;
+        a[16..20].copy_from_slice(&self.b2);
+        a[20..26].copy_from_slice(&self.b3);
+        a
+    }
+
+    /// Rebuild from [`Self::to_array`].
+    pub fn from_array(a: &[f64; ORBIT_COEFFICIENT_COUNT]) -> Self {
+        Self {
+            x: a[0],
+            e: a[1],
+            s: a[2],
+            mn: a[3],
+            e_phi: a[4],
+            beta_phi: a[5],
+            r_a: a[6],
+            r_b: a[7],
+            k_s1: a[8],
+            k_s3: a[9],
+            k_v: a[10],
+            kp: [a[11], a[12], a[13]],
+            x32: a[14],
+            b1: a[15],
+            b2: [a[16], a[17], a[18], a[19]],
+            b3: [a[20], a[21], a[22], a[23], a[24], a[25]],
+        }
+    }
+
+    /// x^{3/2}.
+    pub fn x32(&self) -> f64 {
+        self.x32
+    }
+}
+
 /// The Kepler equation and its u-derivative at one u.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KeplerPoint {
@@ -467,6 +530,63 @@ pub struct KeplerPoint {
     pub l: f64,
     /// ∂l/∂u.
     pub dl_du: f64,
+    /// 1/(∂l/∂u).
+    pub inv_dl_du: f64,
+    /// 1/(1 − e cos u).
+    pub inv_d: f64,
+}
+
+/// A starting point for [`OrbitCoefficients::solve_kepler_near`]: u with its cos, sin and V.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KeplerGuess {
+    /// Eccentric anomaly u.
+    pub u: f64,
+    /// cos u.
+    pub cos_u: f64,
+    /// sin u.
+    pub sin_u: f64,
+    /// V = v − u at u.
+    pub v_minus_u: f64,
+}
+
+/// (cos d, sin d) for |d| < 0.5 from their Taylor series (remainders < 3e-17; fewer terms for
+/// |d| < 0.03, remainders < 1e-19).
+#[inline(always)]
+pub fn small_angle_cos_sin(d: f64) -> (f64, f64) {
+    let d2 = d * d;
+    if d2 < 9e-4 {
+        // sin to d⁹, cos to d¹⁰.
+        let sn =
+            1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0) * (1.0 - d2 * (1.0 / 72.0))));
+        let cs = 1.0
+            - d2 * 0.5
+                * (1.0
+                    - d2 * (1.0 / 12.0)
+                        * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0) * (1.0 - d2 * (1.0 / 90.0)))));
+        return (cs, d * sn);
+    }
+    const S: [f64; 6] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0, 1.0 / 72.0, 1.0 / 110.0, 1.0 / 156.0];
+    const C: [f64; 7] = [0.5, 1.0 / 12.0, 1.0 / 30.0, 1.0 / 56.0, 1.0 / 90.0, 1.0 / 132.0, 1.0 / 182.0];
+    let mut sn = 1.0;
+    for k in (0..6).rev() {
+        sn = 1.0 - d2 * S[k] * sn;
+    }
+    let mut cs = 1.0;
+    for k in (0..7).rev() {
+        cs = 1.0 - d2 * C[k] * cs;
+    }
+    (cs, d * sn)
+}
+
+/// atan(w) for |w| < 0.1 from its Taylor series to w¹⁵ (remainder < 1e-18).
+#[inline(always)]
+pub fn small_atan(w: f64) -> f64 {
+    let w2 = w * w;
+    let mut a = 1.0 / 15.0;
+    for k in (0..7).rev() {
+        a = 1.0 / (2 * k + 1) as f64 - w2 * a;
+    }
+    w * a
 }
 
 /// Iteration limit of the Kepler solvers.
@@ -552,7 +672,8 @@ impl OrbitCoefficients {
 
     /// Whether the parametrisation is usable here: finite coefficients, Mn > 0 and e_φ < 1.
     pub fn is_valid(&self) -> bool {
-        self.mn > 0.0 && self.mn.is_finite() && self.beta_phi.is_finite() && self.e_phi < 1.0 && self.r_a.is_finite()
+        // e_φ < 1 also rejects NaN (β_φ is NaN only for e_φ > 1 or NaN); r_a + mn catches the rest.
+        self.e_phi < 1.0 && self.mn > 0.0 && (self.mn + self.r_a).is_finite()
     }
 
     /// Periastron advance factor K = x^{3/2}/(Mn) (reference §1).
@@ -585,14 +706,24 @@ impl OrbitCoefficients {
     /// M φ̇ at cos u = `c` (eq:p0–p3).
     #[inline]
     pub fn phi_dot(&self, c: f64) -> f64 {
-        let d = 1.0 - self.e * c;
-        let id = 1.0 / d;
+        self.phi_dot_inv(c, 1.0 / (1.0 - self.e * c))
+    }
+
+    /// M φ̇ at a solved Kepler point (eq:p0–p3), reusing its 1/(1 − e cos u).
+    #[inline]
+    pub fn phi_dot_at(&self, kp: &KeplerPoint) -> f64 {
+        self.phi_dot_inv(kp.cos_u, kp.inv_d)
+    }
+
+    #[inline(always)]
+    fn phi_dot_inv(&self, c: f64, id: f64) -> f64 {
         let id2 = id * id;
         let id3 = id2 * id;
         let id5 = id3 * id2;
         let id7 = id5 * id2;
         let b2 = self.b2[0] + c * (self.b2[1] + c * (self.b2[2] + c * self.b2[3]));
-        let b3 = self.b3[0] + c * (self.b3[1] + c * (self.b3[2] + c * (self.b3[3] + c * (self.b3[4] + c * self.b3[5]))));
+        let b3 =
+            self.b3[0] + c * (self.b3[1] + c * (self.b3[2] + c * (self.b3[3] + c * (self.b3[4] + c * self.b3[5]))));
         self.x32 * (self.s * id2 + self.b1 * (c - self.e) * id3 + b2 * id5 + b3 * id7)
     }
 
@@ -602,37 +733,53 @@ impl OrbitCoefficients {
         2.0 * (self.beta_phi * s / (1.0 - self.beta_phi * c)).atan()
     }
 
-    /// ∂V/∂u = 2β(c − β)/(1 − 2βc + β²) (reference §2.5).
-    #[inline]
-    fn dv_du(&self, c: f64) -> f64 {
-        let b = self.beta_phi;
-        2.0 * b * (c - b) / (1.0 - 2.0 * b * c + b * b)
-    }
-
     /// (l − u, ∂l/∂u) of the Kepler equation from cos u, sin u and V (no transcendental calls).
     #[inline]
-    fn kepler_parts(&self, c: f64, s: f64, v: f64) -> (f64, f64) {
+    fn kepler_parts(&self, c: f64, s: f64, v: f64) -> (f64, f64, f64) {
+        let (lmu, dl, _, _, id) = self.kepler_parts_v(c, s, v);
+        (lmu, dl, id)
+    }
+
+    /// The solved point at (u, cos u, sin u, V).
+    #[inline(always)]
+    fn point(&self, u: f64, c: f64, s: f64, v: f64) -> KeplerPoint {
+        let (lmu, dl, id) = self.kepler_parts(c, s, v);
+        KeplerPoint { u, cos_u: c, sin_u: s, v_minus_u: v, l: u + lmu, dl_du: dl, inv_dl_du: 1.0 / dl, inv_d: id }
+    }
+
+    /// (l − u, ∂l/∂u, ∂V/∂u, ∂²V/∂u²) with one division (∂V/∂u = 2β(c − β)/(1 − 2βc + β²),
+    /// reference §2.5): with D = 1 − e c and
+    /// B = 1 − 2βc + β², 1/D and 1/B come from 1/(D·B); ∂V/∂u = 2β(c − β)/B,
+    /// ∂²V/∂u² = −2βs(1 − β²)/B².
+    #[inline(always)]
+    fn kepler_parts_v(&self, c: f64, s: f64, v: f64) -> (f64, f64, f64, f64, f64) {
         let e = self.e;
+        let b = self.beta_phi;
         let d = 1.0 - e * c;
-        let id = 1.0 / d;
-        let id3 = id * id * id;
+        let bb = 1.0 - 2.0 * b * c + b * b;
+        let inv = 1.0 / (d * bb);
+        let id = bb * inv;
+        let ib = d * inv;
+        let id2 = id * id;
+        let id3 = id2 * id;
         let p = self.kp[0] + c * (self.kp[1] + c * self.kp[2]);
         let dp = self.kp[1] + 2.0 * c * self.kp[2];
         let l_minus_u = -e * s + self.k_s1 * s * id + self.k_s3 * s * p * id3 + self.k_v * v;
+        let vp = 2.0 * b * (c - b) * ib;
+        let vpp = -2.0 * b * s * (1.0 - b * b) * ib * ib;
         // d/du[s/D] = (c − e)/D²; d/du[s P/D³] = (c P − s² P')/D³ − 3 e s² P/D⁴.
         let dl = 1.0 - e * c
-            + self.k_s1 * (c - e) * id * id
+            + self.k_s1 * (c - e) * id2
             + self.k_s3 * ((c * p - s * s * dp) * id3 - 3.0 * e * s * s * p * id3 * id)
-            + self.k_v * self.dv_du(c);
-        (l_minus_u, dl)
+            + self.k_v * vp;
+        (l_minus_u, dl, vp, vpp, id)
     }
 
     /// The 3PN Kepler equation l(u) and ∂l/∂u (seed Eq. `ecc_anom`; reference §2.2, §2.5).
     pub fn kepler_point(&self, u: f64) -> KeplerPoint {
         let (s, c) = u.sin_cos();
         let v = self.v_minus_u(c, s);
-        let (lmu, dl) = self.kepler_parts(c, s, v);
-        KeplerPoint { u, cos_u: c, sin_u: s, v_minus_u: v, l: u + lmu, dl_du: dl }
+        self.point(u, c, s, v)
     }
 
     /// Solve the Kepler equation for u given the mean anomaly `l` (any real value): reduce l to
@@ -663,7 +810,7 @@ impl OrbitCoefficients {
                 hi = u;
             }
             let mut un = u - f / kp.dl_du;
-            if !(un > lo && un < hi) || !(kp.dl_du > 0.0) {
+            if !(un > lo && un < hi && kp.dl_du > 0.0) {
                 un = 0.5 * (lo + hi);
             }
             let du = un - u;
@@ -684,52 +831,77 @@ impl OrbitCoefficients {
     }
 
     /// Fast Kepler solve for per-sample use: given the reduced mean anomaly `lr` and a nearby
-    /// guess `u_guess` (|u − u_guess| ≲ 1e-2), evaluate sin, cos and V once at the guess and
-    /// then do Newton steps updating (cos u, sin u, V) by angle addition with short Taylor series
-    /// (exact to rounding for |δu| < 2e-3). Falls back to [`Self::solve_kepler`] if the guess is
-    /// poor. Returns the point at the reduced u (l − 2πk convention of the caller).
-    pub fn solve_kepler_near(&self, lr: f64, u_guess: f64) -> Option<KeplerPoint> {
-        let (mut s, mut c) = u_guess.sin_cos();
+    /// guess (u, cos u, sin u, V at u — consistent to rounding, |u − u*| ≲ 1e-3), do Newton
+    /// steps updating cos u, sin u by angle addition ([`small_angle_cos_sin`], exact to rounding)
+    /// and V by its second-order Taylor series when |δ| < 1e-5 (error ≲ 1e-16; otherwise V is
+    /// recomputed with atan). The steps are Halley-type (third order but for an O(x²δ²) term) and
+    /// stop after the step with |δ| < 1e-6 (remaining error ≲ 1e-14). Falls back to
+    /// [`Self::solve_kepler`] for a poor guess. Returns the point at the reduced u.
+    pub fn solve_kepler_near(&self, lr: f64, guess: &KeplerGuess) -> Option<KeplerPoint> {
+        let (mut c, mut s, mut v, mut u) = (guess.cos_u, guess.sin_u, guess.v_minus_u, guess.u);
         let b = self.beta_phi;
-        let mut z = b * s / (1.0 - b * c);
-        let mut v = 2.0 * z.atan();
-        let mut u = u_guess;
-        for it in 0..4 {
-            let (lmu, dl) = self.kepler_parts(c, s, v);
+        for _ in 0..4 {
+            let (lmu, dl, vp, vpp, _) = self.kepler_parts_v(c, s, v);
             let f = u + lmu - lr;
-            let du = -f / dl;
+            let idl = 1.0 / dl;
+            let dn = -f * idl;
+            // Halley-type correction with l'' ≈ e sin u + k_v V'' (the s/D, sP/D³ parts of l''
+            // are O(x²e) and omitted: the step is then of third order up to an O(x²δ²) term):
+            // δ = δ_N/(1 + ε), ε = l''δ_N/(2l') ≪ 1, expanded to ε² (error ε³ ≲ 1e-18).
+            let d2l = self.e * s + self.k_v * vpp;
+            let eps = 0.5 * d2l * dn * idl;
+            let du = dn * (1.0 - eps * (1.0 - eps));
             if !(du.abs() < 2e-3) {
                 break; // poor guess or non-finite: robust path
             }
-            // Rotate (c, s) by du; update V by the atan addition formula.
-            let du2 = du * du;
-            let sd = du * (1.0 - du2 / 6.0 * (1.0 - du2 / 20.0 * (1.0 - du2 / 42.0)));
-            let cd = 1.0 - du2 / 2.0 * (1.0 - du2 / 12.0 * (1.0 - du2 / 30.0 * (1.0 - du2 / 56.0)));
+            let (cd, sd) = small_angle_cos_sin(du);
             let (c1, s1) = (c * cd - s * sd, s * cd + c * sd);
-            let z1 = b * s1 / (1.0 - b * c1);
-            let w = (z1 - z) / (1.0 + z * z1);
-            let w2 = w * w;
-            // atan(w) for |w| ≲ 1e-3: w − w³/3 + w⁵/5 − w⁷/7 (error < 1e-24).
-            let atan_w = w * (1.0 - w2 * (1.0 / 3.0 - w2 * (1.0 / 5.0 - w2 / 7.0)));
-            u += du;
             c = c1;
             s = s1;
-            z = z1;
-            v += 2.0 * atan_w;
-            if du.abs() < 1e-7 || it == 3 {
-                // Quadratic convergence: the remaining error is ≲ |l''/(2l')|·δu² ≲ 1e-14.
-                let (lmu, dl) = self.kepler_parts(c, s, v);
-                return Some(KeplerPoint { u, cos_u: c, sin_u: s, v_minus_u: v, l: u + lmu, dl_du: dl });
+            u += du;
+            if du.abs() < 1e-5 {
+                v += du * (vp + 0.5 * du * vpp);
+            } else {
+                v = 2.0 * (b * s / (1.0 - b * c)).atan();
+            }
+            if du.abs() < 1e-6 {
+                // Remaining error ≲ |Δl''/(2l')|δ² + |l'''/(6l')|δ³ ≲ 1e-14.
+                return Some(self.point(u, c, s, v));
             }
         }
         self.solve_kepler(lr)
+    }
+
+    /// A [`KeplerGuess`] at u computed directly (sin_cos and atan).
+    pub fn guess_at(&self, u: f64) -> KeplerGuess {
+        let (s, c) = u.sin_cos();
+        KeplerGuess { u, cos_u: c, sin_u: s, v_minus_u: self.v_minus_u(c, s) }
+    }
+
+    /// The guess at u + δ from a solved point `prev` of a nearby orbit (previous sample, slightly
+    /// different x, e): (cos, sin) rotated by δ, V by the atan addition formula
+    /// V = V_prev + 2 atan[(z − z_prev)/(1 + z z_prev)] with z = β sin u/(1 − β cos u) and
+    /// `prev_beta` the β_φ of `prev`. No transcendental calls for |δ| < 0.5 and a small change of
+    /// V; otherwise computed directly.
+    pub fn guess_from(&self, prev: &KeplerPoint, prev_beta: f64, delta: f64) -> KeplerGuess {
+        if !(delta.abs() < 0.5) {
+            return self.guess_at(prev.u + delta);
+        }
+        let (cd, sd) = small_angle_cos_sin(delta);
+        let (c, s) = (prev.cos_u * cd - prev.sin_u * sd, prev.sin_u * cd + prev.cos_u * sd);
+        let b = self.beta_phi;
+        let z = b * s / (1.0 - b * c);
+        let zp = prev_beta * prev.sin_u / (1.0 - prev_beta * prev.cos_u);
+        let w = (z - zp) / (1.0 + z * zp);
+        let v = if w.abs() < 0.1 { prev.v_minus_u + 2.0 * small_atan(w) } else { 2.0 * z.atan() };
+        KeplerGuess { u: prev.u + delta, cos_u: c, sin_u: s, v_minus_u: v }
     }
 
     /// dr/dt (dimensionless) at a solved Kepler point: (∂r/∂u)·Mn/(∂l/∂u) (reference §2.5;
     /// adiabatic: the drift terms ẋ∂_x r, ė∂_e r are dropped).
     #[inline]
     pub fn r_dot(&self, kp: &KeplerPoint) -> f64 {
-        self.dr_du(kp.sin_u) * self.mn / kp.dl_du
+        self.dr_du(kp.sin_u) * self.mn * kp.inv_dl_du
     }
 }
 
@@ -893,7 +1065,8 @@ mod tests {
     fn circular_limits_of_the_orbit() {
         for &eta in &[0.25_f64, 0.16, 0.05] {
             for &x in &[0.02_f64, 0.1, 0.18] {
-                let r_circ = 1.0 / x - 1.0 + eta / 3.0
+                let r_circ = 1.0 / x - 1.0
+                    + eta / 3.0
                     + (19.0 * eta / 4.0 + eta * eta / 9.0) * x
                     + ((-24257.0 / 2520.0 + 41.0 * PI * PI / 192.0) * eta - 37.0 * eta * eta / 12.0
                         + 2.0 * eta * eta * eta / 81.0)
@@ -942,7 +1115,8 @@ mod tests {
     #[test]
     fn kepler_solver_residual() {
         let mut worst = 0.0_f64;
-        for &(x, e, eta) in &[(0.1, 0.3, 0.25), (0.05, 0.5, 0.1), (0.2, 0.1, 0.25), (0.08, 0.6, 0.2), (0.15, 0.01, 0.05)]
+        for &(x, e, eta) in
+            &[(0.1, 0.3, 0.25), (0.05, 0.5, 0.1), (0.2, 0.1, 0.25), (0.08, 0.6, 0.2), (0.15, 0.01, 0.05)]
         {
             let oc = OrbitCoefficients::new(&EtaOrbit::new(eta), x, e);
             for k in -400..=400 {
@@ -954,7 +1128,7 @@ mod tests {
                 // Warm start from a perturbed guess.
                 let lr = l - (l / TAU).round() * TAU;
                 let ur = kp.u - (l / TAU).round() * TAU;
-                let fast = oc.solve_kepler_near(lr, ur + 3e-3 * (k as f64 * 0.7).sin()).unwrap();
+                let fast = oc.solve_kepler_near(lr, &oc.guess_at(ur + 1e-3 * (k as f64 * 0.7).sin())).unwrap();
                 assert!((fast.u - ur).abs() < 1e-13, "fast {} vs {}", fast.u, ur);
                 assert!((fast.v_minus_u - oc.v_minus_u(ur.cos(), ur.sin())).abs() < 1e-13);
             }

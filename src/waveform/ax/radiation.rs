@@ -149,13 +149,12 @@ pub fn x_dot_3pn_seed(x: f64, e: f64, eta: f64, x0: f64) -> f64 {
                 + 358275866598.0)
         - 35200.0
             * eta
-            * (-1066392.0 * s + 470820.0 * eta2 + eta * (1301913.0 - 1433376.0 * s) + 46494.0 * pi2 * (s - 45.0)
+            * (-1066392.0 * s
+                + 470820.0 * eta2
+                + eta * (1301913.0 - 1433376.0 * s)
+                + 46494.0 * pi2 * (s - 45.0)
                 + 57265081.0)
-        + (36243313920.0 * e8
-            + 1139610193920.0 * e6
-            + 3365462200320.0 * e4
-            + 1770268262400.0 * e2
-            + 124960112640.0)
+        + (36243313920.0 * e8 + 1139610193920.0 * e6 + 3365462200320.0 * e4 + 1770268262400.0 * e2 + 124960112640.0)
             * log_3pn(x, e, x0)
         + 1651478220672.0;
     eta * bracket / (598752000.0 * s.powi(13))
@@ -215,8 +214,7 @@ pub fn a_coefficients_4_to_6pn(eta: f64, lx: f64) -> [f64; 5] {
     let (pi, pi2) = (PI, PI * PI);
     let (pi3, pi4) = (pi2 * PI, pi2 * pi2);
     let (l2, l3, l5) = (LN_2, 3.0_f64.ln(), 5.0_f64.ln());
-    let (e1, e2, e3, e4, e5, e6) =
-        (eta, eta * eta, eta * eta * eta, eta.powi(4), eta.powi(5), eta.powi(6));
+    let (e1, e2, e3, e4, e5, e6) = (eta, eta * eta, eta * eta * eta, eta.powi(4), eta.powi(5), eta.powi(6));
     let a4 = -5.0 * a0 * e1 - 97.0 * e4 / 3888.0 - 18929389.0 * e3 / 435456.0 - 3157.0 * pi2 * e2 / 144.0
         + 54732199.0 * e2 / 93312.0
         - 47468.0 * e1 * lx / 315.0
@@ -257,19 +255,19 @@ pub fn a_coefficients_4_to_6pn(eta: f64, lx: f64) -> [f64; 5] {
         - 11821184.0 * g / 1964655.0
         + 616005.0 * l3 / 3136.0
         + 29619150939541789.0 / 36248733480960.0;
-    let a11_2 = -20.0 * pi * a0 * e1 + 49187.0 * pi * e4 / 6048.0 - 7030123.0 * pi * e3 / 13608.0
-        - 112955.0 * pi3 * e2 / 576.0
-        + 1760705531.0 * pi * e2 / 290304.0
-        - 189872.0 * pi * e1 * lx / 315.0
-        - 2437749208561.0 * pi * e1 / 4470681600.0
-        - 26035.0 * pi3 * e1 / 16128.0
-        - 6848.0 * pi * e1 * l2 / 315.0
-        - 3424.0 * g * pi * e1 / 315.0
-        + 311233.0 * pi * lx / 11760.0
-        - 142155.0 * pi * l3 / 784.0
-        + 311233.0 * g * pi / 5880.0
-        + 5069891.0 * pi * l2 / 17640.0
-        + 91347297344213.0 * pi / 81366405120.0;
+    let a11_2 =
+        -20.0 * pi * a0 * e1 + 49187.0 * pi * e4 / 6048.0 - 7030123.0 * pi * e3 / 13608.0 - 112955.0 * pi3 * e2 / 576.0
+            + 1760705531.0 * pi * e2 / 290304.0
+            - 189872.0 * pi * e1 * lx / 315.0
+            - 2437749208561.0 * pi * e1 / 4470681600.0
+            - 26035.0 * pi3 * e1 / 16128.0
+            - 6848.0 * pi * e1 * l2 / 315.0
+            - 3424.0 * g * pi * e1 / 315.0
+            + 311233.0 * pi * lx / 11760.0
+            - 142155.0 * pi * l3 / 784.0
+            + 311233.0 * g * pi / 5880.0
+            + 5069891.0 * pi * l2 / 17640.0
+            + 91347297344213.0 * pi / 81366405120.0;
     let a6 = -535.0 * a0 * e3 / 36.0 + 7295.0 * a0 * e2 / 336.0 - 248065.0 * a0 * e1 / 4536.0
         + 31.0 * a1 * e2 / 2.0
         + 239.0 * a1 * e1 / 56.0
@@ -334,7 +332,8 @@ pub struct SixPnCoefficients {
 impl SixPnCoefficients {
     /// Split the a_k at symmetric mass ratio `eta`.
     pub fn new(eta: f64) -> Self {
-        let (m, z, p) = (a_coefficients_4_to_6pn(eta, -1.0), a_coefficients_4_to_6pn(eta, 0.0), a_coefficients_4_to_6pn(eta, 1.0));
+        let (m, z, p) =
+            (a_coefficients_4_to_6pn(eta, -1.0), a_coefficients_4_to_6pn(eta, 0.0), a_coefficients_4_to_6pn(eta, 1.0));
         let mut c = [[0.0; 3]; 5];
         for k in 0..5 {
             c[k] = [z[k], 0.5 * (p[k] - m[k]), 0.5 * (p[k] + m[k]) - z[k]];
@@ -416,7 +415,9 @@ fn b3_published(x: f64, e: f64, eta: f64, x0: f64) -> f64 {
     let lt = log_3pn(x, e, x0);
     let log_part = lt * (20437.0 * e6 / 350.0 + 2294294.0 * e4 / 1575.0 + 4762784.0 * e2 / 1575.0 + 1316528.0 / 1575.0);
     let s_part = s
-        * (3197.0 * e6 * eta2 / 18.0 - 289691.0 * e6 * eta / 504.0 + 186961.0 * e6 / 336.0 + 225106.0 * e4 * eta2 / 45.0
+        * (3197.0 * e6 * eta2 / 18.0 - 289691.0 * e6 * eta / 504.0
+            + 186961.0 * e6 / 336.0
+            + 225106.0 * e4 * eta2 / 45.0
             - 26478311.0 * e4 * eta / 1512.0
             + 2501.0 * pi2 * e4 * eta / 2880.0
             + 5321445613.0 * e4 / 378000.0
@@ -507,7 +508,9 @@ pub fn e_dot_hereditary_terms(x: f64, e: f64, eta: f64, enh: &EDotEnhancement, x
         * x
         * x
         * (kappa_coef * enh.kappa_e
-            - 769.0 / 96.0 * (16.0 / 3.0 * PI * PI - 1712.0 / 105.0 * EULER_GAMMA - 1712.0 / 105.0 * log4) * enh.big_f_e);
+            - 769.0 / 96.0
+                * (16.0 / 3.0 * PI * PI - 1712.0 / 105.0 * EULER_GAMMA - 1712.0 / 105.0 * log4)
+                * enh.big_f_e);
     [pref * t15, pref * t25, pref * t3]
 }
 
@@ -577,7 +580,8 @@ impl RadiationReaction {
         let x4 = x.powi(4);
         let inst = x4
             * (e_dot_0pn(e, eta)
-                + x * (e_dot_1pn(e, eta) + x * (e_dot_2pn(e, eta, self.variant) + x * e_dot_3pn(x, e, eta, self.variant, x0))));
+                + x * (e_dot_1pn(e, eta)
+                    + x * (e_dot_2pn(e, eta, self.variant) + x * e_dot_3pn(x, e, eta, self.variant, x0))));
         let ht = e_dot_hereditary_terms(x, e, eta, &EDotEnhancement::from_fits(e), x0);
         inst + ht[0] + ht[1] + ht[2]
     }
@@ -674,8 +678,8 @@ mod tests {
                 assert!(r < tol, "{name} at x={x}, e={e}: {got} vs {want}");
             };
             let xd = [x_dot_0pn(e, eta), x_dot_1pn(e, eta), x_dot_2pn(e, eta), x_dot_3pn_seed(x, e, eta, 1.0)];
-            for k in 0..4 {
-                check(&format!("ẋ_{k}PN"), xd[k], sp.xdot[k]);
+            for (k, (&got, &want)) in xd.iter().zip(&sp.xdot).enumerate() {
+                check(&format!("ẋ_{k}PN"), got, want);
             }
             check("Δ₃", delta_x_dot_3pn(e, eta), sp.delta3);
             check("ẋ_3PN(P)", x_dot_3pn(x, e, eta, P, 1.0), sp.xdot[3]);
@@ -683,8 +687,8 @@ mod tests {
             let inst: f64 = (0..4).map(|k| xd[k] * x.powi(5 + k as i32)).sum();
             check("Σ ẋ_iPN x^{5+i}", inst, sp.xdot_inst_sum);
             let ht = x_dot_hereditary_terms(x, e, eta, &XDotEnhancement::from_fits(e), 1.0);
-            for k in 0..3 {
-                check(&format!("ẋ_HT[{k}]"), ht[k], sp.xdot_ht[k]);
+            for (k, (&got, &want)) in ht.iter().zip(&sp.xdot_ht).enumerate() {
+                check(&format!("ẋ_HT[{k}]"), got, want);
             }
             let rr_p = RadiationReaction::new(eta, P, QuasiCircularCorrections::ThreePointFivePn, 1.0);
             let rr_c = RadiationReaction::new(eta, C, QuasiCircularCorrections::ThreePointFivePn, 1.0);
@@ -699,8 +703,8 @@ mod tests {
             check("ė_3PN(P)", e_dot_3pn(x, e, eta, P, 1.0), sp.edot3[0]);
             check("ė_3PN(C)", e_dot_3pn(x, e, eta, C, 1.0), sp.edot3[1]);
             let eht = e_dot_hereditary_terms(x, e, eta, &EDotEnhancement::from_fits(e), 1.0);
-            for k in 0..3 {
-                check(&format!("ė_HT[{k}]"), eht[k], sp.edot_ht[k]);
+            for (k, (&got, &want)) in eht.iter().zip(&sp.edot_ht).enumerate() {
+                check(&format!("ė_HT[{k}]"), got, want);
             }
             check("M ė (P)", e_dot(x, e, eta, P, 1.0), sp.edot_total[0]);
             check("M ė (C)", e_dot(x, e, eta, C, 1.0), sp.edot_total[1]);
@@ -718,17 +722,17 @@ mod tests {
                 0.45,
                 0.2,
                 [
-                    9.222189337529649527127766,
-                    3.150151641835674338376936,
-                    -57.51728526366714356938141,
-                    4241.378942154986833594623,
-                    11.97399966135301243086468,
-                    -3.470269474495425583390883,
-                    -0.7922908261263404493927977,
-                    24.73320705863425275926349,
-                    20.50235226856847533573148,
-                    -2436.878386321132584847408,
-                    -2435.595165887517167472632,
+                    9.222189337529649,
+                    3.1501516418356745,
+                    -57.51728526366714,
+                    4241.378942154987,
+                    11.973999661353012,
+                    -3.4702694744954257,
+                    -0.7922908261263405,
+                    24.733207058634253,
+                    20.502352268568476,
+                    -2436.8783863211324,
+                    -2435.595165887517,
                 ],
             ),
             (
@@ -736,17 +740,17 @@ mod tests {
                 0.15,
                 0.0826,
                 [
-                    1.223516305527317961259165,
-                    -2.473149759948127709892913,
-                    1.601227228679139824212955,
-                    142.2603978289739793486572,
-                    0.03340791368387274804570261,
-                    -0.2681845578957816607755619,
-                    0.3806580782504186271665483,
-                    0.6390891441960892600655083,
-                    0.5858866936554210351282681,
-                    -69.97184971762538256806271,
-                    -69.81108371370837773846283,
+                    1.223516305527318,
+                    -2.473149759948128,
+                    1.6012272286791398,
+                    142.260397828974,
+                    0.03340791368387275,
+                    -0.26818455789578166,
+                    0.38065807825041864,
+                    0.6390891441960893,
+                    0.585886693655421,
+                    -69.97184971762539,
+                    -69.81108371370838,
                 ],
             ),
         ];
@@ -770,9 +774,21 @@ mod tests {
         }
         // (x, η): [a₄, a_{9/2}, a₅, a_{11/2}, a₆]
         let a_cases: [(f64, f64, [f64; 5]); 3] = [
-            (0.1, 0.25, [61.79811688145826216534904, 771.0883333165944775091638, -331.1261873366736027021674, 2432.525333647061473535350, 1282.860019623952479060448]),
-            (0.05, 0.1, [102.9772957665928972326857, 1135.353100792774396335709, 220.3674336924795146495063, 2919.447528605337451944284, 9055.154858506009284193010]),
-            (0.17, 0.0826, [108.9608719423203097300261, 1046.719288264869713893779, 417.5928921390441314392770, 2890.635598931506078034036, 9172.385852397917039545912]),
+            (
+                0.1,
+                0.25,
+                [61.79811688145826, 771.0883333165945, -331.1261873366736, 2432.5253336470614, 1282.8600196239524],
+            ),
+            (
+                0.05,
+                0.1,
+                [102.9772957665929, 1135.3531007927743, 220.36743369247952, 2919.4475286053375, 9055.15485850601],
+            ),
+            (
+                0.17,
+                0.0826,
+                [108.96087194232031, 1046.7192882648696, 417.5928921390441, 2890.635598931506, 9172.385852397918],
+            ),
         ];
         for (x, eta, want) in a_cases {
             let got = a_coefficients_4_to_6pn(eta, x.ln());
@@ -783,7 +799,8 @@ mod tests {
                 let v = split.c[k][0] + lx * (split.c[k][1] + lx * split.c[k][2]);
                 assert!(rel(v, want[k]) < 1e-12, "split a[{k}]: {v} vs {}", want[k]);
             }
-            let direct = 64.0 / 5.0 * eta * x.powi(5) * (0..5).map(|k| want[k] * x.powf(4.0 + 0.5 * k as f64)).sum::<f64>();
+            let direct =
+                64.0 / 5.0 * eta * x.powi(5) * (0..5).map(|k| want[k] * x.powf(4.0 + 0.5 * k as f64)).sum::<f64>();
             assert!(rel(x_dot_4to6pn(x, eta), direct) < 1e-12);
         }
     }
@@ -802,7 +819,11 @@ mod tests {
                         let tol = 1e-13 + 50.0 * e * e;
                         let rr = RadiationReaction::new(eta, variant, QuasiCircularCorrections::ThreePointFivePn, 1.0);
                         let ecc = rr.x_dot_eccentric(x, e);
-                        assert!(rel(ecc, t4_3.dx_dt_geometric(x)) < tol, "3PN η={eta} x={x} e={e}: {ecc} vs {}", t4_3.dx_dt_geometric(x));
+                        assert!(
+                            rel(ecc, t4_3.dx_dt_geometric(x)) < tol,
+                            "3PN η={eta} x={x} e={e}: {ecc} vs {}",
+                            t4_3.dx_dt_geometric(x)
+                        );
                         let t35 = rr.x_dot(x, e);
                         assert!(rel(t35, t4_35.dx_dt_geometric(x)) < tol, "3.5PN η={eta} x={x} e={e}");
                         let rr6 = RadiationReaction::new(eta, variant, QuasiCircularCorrections::SixPn, 1.0);
@@ -813,7 +834,8 @@ mod tests {
             }
         }
         // The reference's own number (§9): x = 0.1, η = 0.25, e = 1e-5 → 3.65089842615e-5.
-        let v = RadiationReaction::new(0.25, C, QuasiCircularCorrections::ThreePointFivePn, 1.0).x_dot_eccentric(0.1, 1e-5);
+        let v =
+            RadiationReaction::new(0.25, C, QuasiCircularCorrections::ThreePointFivePn, 1.0).x_dot_eccentric(0.1, 1e-5);
         assert!(rel(v, 3.65089842615e-5) < 1e-11, "{v}");
         let t4 = TaylorT4Coefficients::new(0.25, PnOrder::ThreePn).dx_dt_geometric(0.1);
         assert!(rel(t4, 3.65089842214e-5) < 1e-11, "{t4}");

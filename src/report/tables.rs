@@ -1,0 +1,672 @@
+//! The report's numbers, computed from the result records alone (nothing is recomputed): groups by
+//! e0, per-e0 and per-mass-bin summaries (signal recovery fraction and effective FF through
+//! [`Summary::of`]), the systems the seed paper discusses in words, FF distributions and the skipped
+//! injections. Everything here is serialised to `tables.json`.
+
+use serde::{Deserialize, Serialize};
+
+use super::RunData;
+use crate::campaign::results::{InjectionResult, Outcome, Summary};
+
+/// Schema tag of `tables.json`.
+pub const TABLES_SCHEMA: &str = "fitfactor-report-tables/1";
+
+/// The eccentricities at 14 Hz the seed paper discusses (Figs. nice_fig_v1–v3); the report uses
+/// those present in the run.
+pub const E0_LIST: [f64; 6] = [0.0, 0.05, 0.1, 0.15, 0.2, 0.3];
+
+/// FF thresholds of the "largest e0" statements and of the cumulative fractions.
+pub const FF_THRESHOLDS: [f64; 3] = [0.97, 0.95, 0.90];
+
+/// Largest-e0 statements are made for these thresholds.
+pub const LARGEST_E0_THRESHOLDS: [f64; 2] = [0.97, 0.95];
+
+/// Default total-mass bin edges in M☉ (the last bin is open).
+pub const DEFAULT_MASS_BINS: [f64; 6] = [0.0, 15.0, 30.0, 45.0, 70.0, 100.0];
+
+/// More distinct e0 values than this and the e0 axis is binned (centred bins of width 0.05).
+pub const MAX_EXACT_E0_GROUPS: usize = 10;
+
+/// Width of the e0 bins for continuous e0 distributions.
+pub const E0_BIN_WIDTH: f64 = 0.05;
+
+/// Width of the FF histogram bins.
+pub const FF_BIN_WIDTH: f64 = 0.01;
+
+/// A nearest injection farther than this fraction of the target's total mass is flagged as "not
+/// near" (its numbers are still reported).
+pub const NEAR_RELATIVE_DISTANCE: f64 = 0.1;
+
+/// What kind of statement a system comes with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SystemKind {
+    /// A detected event's masses: FF against e0 and the largest e0 with FF above the thresholds.
+    Event,
+    /// A system for which the seed quotes FF values at e0 = 0.1 and 0.2.
+    SeedQuoted,
+}
+
+/// A system the seed paper discusses in words.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SystemSpec {
+    pub name: &'static str,
+    pub kind: SystemKind,
+    pub mass1: f64,
+    pub mass2: f64,
+    /// (e0, FF) the seed quotes.
+    pub seed_ff: &'static [(f64, f64)],
+}
+
+/// GW150914-like, GW151226-like (seed Fig. nice_fig_v1's stars), the equal-mass 10 + 10 M☉ BBH and
+/// the 10 M☉, q = 8 NSBH (8.89 + 1.11 M☉) whose FF the seed quotes at e0 = 0.1 and 0.2.
+pub const SYSTEMS: [SystemSpec; 4] = [
+    SystemSpec { name: "GW150914-like", kind: SystemKind::Event, mass1: 36.0, mass2: 29.0, seed_ff: &[] },
+    SystemSpec { name: "GW151226-like", kind: SystemKind::Event, mass1: 14.2, mass2: 7.5, seed_ff: &[] },
+    SystemSpec {
+        name: "BBH 10+10",
+        kind: SystemKind::SeedQuoted,
+        mass1: 10.0,
+        mass2: 10.0,
+        seed_ff: &[(0.1, 0.90), (0.2, 0.81)],
+    },
+    SystemSpec {
+        name: "NSBH M=10 q=8",
+        kind: SystemKind::SeedQuoted,
+        mass1: 80.0 / 9.0,
+        mass2: 10.0 / 9.0,
+        seed_ff: &[(0.1, 0.86), (0.2, 0.73)],
+    },
+];
+
+/// A group of injections sharing (or binned by) e0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct E0Group {
+    pub label: String,
+    /// The group's e0 (its value, or the bin centre).
+    pub e0: f64,
+    pub e0_min: f64,
+    pub e0_max: f64,
+    /// One e0 value (not a bin).
+    pub exact: bool,
+    /// Indices into the results.
+    pub members: Vec<usize>,
+}
+
+fn same(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
+}
+
+/// e0 for labels: the shortest form, with at least two decimals for values below 1 (0.05, 0.10, 0.15).
+pub fn fmt_e0(e0: f64) -> String {
+    let short = format!("{e0:.2}");
+    if short.parse::<f64>().is_ok_and(|v| v == e0) {
+        short
+    } else {
+        format!("{e0}")
+    }
+}
+
+/// Group the results by e0: one group per distinct value when there are at most
+/// [`MAX_EXACT_E0_GROUPS`] of them, otherwise centred bins of width [`E0_BIN_WIDTH`].
+pub fn e0_groups(results: &[InjectionResult]) -> Vec<E0Group> {
+    let mut distinct: Vec<f64> = Vec::new();
+    for r in results {
+        if !distinct.iter().any(|&d| same(d, r.eccentricity)) {
+            distinct.push(r.eccentricity);
+        }
+    }
+    distinct.sort_by(f64::total_cmp);
+    if distinct.len() <= MAX_EXACT_E0_GROUPS {
+        return distinct
+            .iter()
+            .map(|&e| E0Group {
+                label: format!("e0 = {}", fmt_e0(e)),
+                e0: e,
+                e0_min: e,
+                e0_max: e,
+                exact: true,
+                members: (0..results.len()).filter(|&i| same(results[i].eccentricity, e)).collect(),
+            })
+            .collect();
+    }
+    let key = |e: f64| (e / E0_BIN_WIDTH).round() as i64;
+    let mut keys: Vec<i64> = results.iter().map(|r| key(r.eccentricity)).collect();
+    keys.sort_unstable();
+    keys.dedup();
+    keys.iter()
+        .map(|&k| {
+            let centre = (k as f64 * E0_BIN_WIDTH * 1e9).round() / 1e9;
+            let (lo, hi) = ((centre - E0_BIN_WIDTH / 2.0).max(0.0), centre + E0_BIN_WIDTH / 2.0);
+            E0Group {
+                label: if k == 0 {
+                    format!("e0 < {}", E0_BIN_WIDTH / 2.0)
+                } else {
+                    format!("e0 ≈ {} ± {}", fmt_e0(centre), E0_BIN_WIDTH / 2.0)
+                },
+                e0: centre,
+                e0_min: lo,
+                e0_max: hi,
+                exact: false,
+                members: (0..results.len()).filter(|&i| key(results[i].eccentricity) == k).collect(),
+            }
+        })
+        .collect()
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+/// The run's metadata (from the identity and summary.json).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Metadata {
+    pub run: String,
+    pub bank_hash: String,
+    pub injections_hash: String,
+    pub n_templates: usize,
+    pub n_injections: usize,
+    pub shard: String,
+    pub psd: String,
+    pub f_lower_hz: f64,
+    pub f_upper_hz: Option<f64>,
+    pub sample_rate_hz: f64,
+    pub template_approximant: String,
+    pub mchirp_window: f64,
+    pub exhaustive: bool,
+    pub exact_top: usize,
+    pub refine: bool,
+    /// Version of the code that ran the scan.
+    pub code_version: String,
+    /// Version of the code that wrote this report.
+    pub report_code_version: String,
+    /// `None`: not recorded (a merged run, or no summary.json).
+    pub wall_time_s: Option<f64>,
+    pub pairs_per_s: Option<f64>,
+    pub n_overlaps: usize,
+}
+
+/// Fraction of the recovered injections with FF ≥ threshold.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ThresholdFraction {
+    pub threshold: f64,
+    pub fraction: Option<f64>,
+}
+
+/// Summary of one set of injections (all, or one e0 group).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GroupStats {
+    pub e0_label: String,
+    pub e0: Option<f64>,
+    pub e0_min: Option<f64>,
+    pub e0_max: Option<f64>,
+    pub n_injections: usize,
+    pub n_recovered: usize,
+    pub n_skipped: usize,
+    pub n_widened: usize,
+    pub ff_min: Option<f64>,
+    /// 10th percentile (nearest rank).
+    pub ff_p10: Option<f64>,
+    /// As [`Summary::ff_median`] (the upper median).
+    pub ff_median: Option<f64>,
+    pub ff_p90: Option<f64>,
+    pub ff_max: Option<f64>,
+    pub ff_mean: Option<f64>,
+    /// Σ(FF σ)³ / Σσ³ over the recovered injections.
+    pub signal_recovery_fraction: Option<f64>,
+    /// The cube root of the signal recovery fraction.
+    pub effective_ff: Option<f64>,
+    pub fraction_ff_at_least: Vec<ThresholdFraction>,
+}
+
+/// Nearest-rank percentile of sorted values.
+fn percentile(sorted: &[f64], p: f64) -> Option<f64> {
+    if sorted.is_empty() {
+        return None;
+    }
+    let rank = (p / 100.0 * sorted.len() as f64).ceil() as usize;
+    Some(sorted[rank.clamp(1, sorted.len()) - 1])
+}
+
+fn recovered_ff(results: &[&InjectionResult]) -> Vec<f64> {
+    let mut ff: Vec<f64> = results.iter().filter_map(|r| r.recovery()).map(|x| x.fitting_factor).collect();
+    ff.sort_by(f64::total_cmp);
+    ff
+}
+
+fn group_stats(label: String, group: Option<&E0Group>, members: &[&InjectionResult]) -> GroupStats {
+    let owned: Vec<InjectionResult> = members.iter().map(|r| (*r).clone()).collect();
+    let s = Summary::of(&owned);
+    let ff = recovered_ff(members);
+    GroupStats {
+        e0_label: label,
+        e0: group.map(|g| g.e0),
+        e0_min: group.map(|g| g.e0_min),
+        e0_max: group.map(|g| g.e0_max),
+        n_injections: s.n_injections,
+        n_recovered: s.n_recovered,
+        n_skipped: s.n_skipped,
+        n_widened: s.n_widened,
+        ff_min: finite(s.ff_min),
+        ff_p10: percentile(&ff, 10.0),
+        ff_median: finite(s.ff_median),
+        ff_p90: percentile(&ff, 90.0),
+        ff_max: ff.last().copied(),
+        ff_mean: finite(s.ff_mean),
+        signal_recovery_fraction: finite(s.signal_recovery_fraction),
+        effective_ff: finite(s.effective_ff),
+        fraction_ff_at_least: FF_THRESHOLDS
+            .iter()
+            .map(|&t| ThresholdFraction {
+                threshold: t,
+                fraction: (!ff.is_empty()).then(|| ff.iter().filter(|&&f| f >= t).count() as f64 / ff.len() as f64),
+            })
+            .collect(),
+    }
+}
+
+/// Summary of one (e0 group, total-mass bin) cell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MassBinStats {
+    pub e0_label: String,
+    pub e0: f64,
+    pub mtotal_min: f64,
+    /// `None`: open bin.
+    pub mtotal_max: Option<f64>,
+    pub n_injections: usize,
+    pub n_recovered: usize,
+    pub n_skipped: usize,
+    pub ff_min: Option<f64>,
+    pub ff_mean: Option<f64>,
+    pub signal_recovery_fraction: Option<f64>,
+    pub effective_ff: Option<f64>,
+}
+
+/// The nearest injection to a system at one e0.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SystemRow {
+    /// The e0 of the group (one of [`E0_LIST`]).
+    pub e0: f64,
+    pub injection_index: usize,
+    pub injection_mass1: f64,
+    pub injection_mass2: f64,
+    pub injection_e0: f64,
+    /// Euclidean distance in (m₁, m₂) (both ordered m₁ ≥ m₂), M☉.
+    pub distance_msun: f64,
+    /// The distance over the system's total mass.
+    pub relative_distance: f64,
+    /// Within [`NEAR_RELATIVE_DISTANCE`].
+    pub near: bool,
+    /// "ok" or "skipped".
+    pub status: String,
+    pub fitting_factor: Option<f64>,
+    pub skip_reason: Option<String>,
+}
+
+/// The largest e0 with FF ≥ threshold there and at every smaller e0 of the list present.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LargestE0 {
+    pub threshold: f64,
+    /// `None`: FF is below the threshold (or unknown) already at the smallest e0 present.
+    pub e0: Option<f64>,
+}
+
+/// FF against e0 for one system the seed discusses.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SystemTable {
+    pub name: String,
+    pub kind: SystemKind,
+    pub target_mass1: f64,
+    pub target_mass2: f64,
+    pub rows: Vec<SystemRow>,
+    pub largest_e0_with_ff_at_least: Vec<LargestE0>,
+}
+
+/// One FF the seed quotes next to this run's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedComparison {
+    pub system: String,
+    pub target_mass1: f64,
+    pub target_mass2: f64,
+    pub e0: f64,
+    pub seed_ff: f64,
+    /// `None` when the run has no injection at this e0.
+    pub row: Option<SystemRow>,
+    /// This run's FF minus the seed's.
+    pub difference: Option<f64>,
+}
+
+/// FF histogram and cumulative fractions of one e0 group.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Distribution {
+    pub e0_label: String,
+    pub e0: f64,
+    pub n_recovered: usize,
+    /// Bin edges, width [`FF_BIN_WIDTH`], up to 1; the last bin also holds FF ≥ its upper edge.
+    pub bin_edges: Vec<f64>,
+    pub counts: Vec<usize>,
+    /// Fraction of the recovered injections with FF < the bin's upper edge (≤ for the last: 1).
+    pub cumulative_fraction: Vec<f64>,
+}
+
+/// A skipped injection and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SkippedRow {
+    pub injection_index: usize,
+    pub mass1: f64,
+    pub mass2: f64,
+    pub eccentricity: f64,
+    pub mean_per_ano: f64,
+    pub reason: String,
+}
+
+/// Every table of the report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Tables {
+    pub schema: String,
+    pub metadata: Metadata,
+    pub overall: GroupStats,
+    pub per_e0: Vec<GroupStats>,
+    pub per_mass_bin: Vec<MassBinStats>,
+    pub mass_bin_edges: Vec<f64>,
+    pub systems: Vec<SystemTable>,
+    pub seed_comparison: Vec<SeedComparison>,
+    pub ff_distribution: Vec<Distribution>,
+    pub skipped: Vec<SkippedRow>,
+    /// Definitions and caveats, in words.
+    pub notes: Vec<String>,
+}
+
+impl Tables {
+    /// The per-e0 row of the group with this e0.
+    pub fn per_e0_at(&self, e0: f64) -> Option<&GroupStats> {
+        self.per_e0.iter().find(|g| g.e0.is_some_and(|x| same(x, e0)))
+    }
+    pub fn system(&self, name: &str) -> Option<&SystemTable> {
+        self.systems.iter().find(|s| s.name == name)
+    }
+}
+
+fn ordered(m1: f64, m2: f64) -> (f64, f64) {
+    if m1 >= m2 {
+        (m1, m2)
+    } else {
+        (m2, m1)
+    }
+}
+
+/// The injection of `group` nearest to (m1, m2) in the (m₁ ≥ m₂) plane; ties go to the lower index.
+pub fn nearest(results: &[InjectionResult], group: &E0Group, m1: f64, m2: f64) -> Option<(usize, f64)> {
+    let (a, b) = ordered(m1, m2);
+    group
+        .members
+        .iter()
+        .map(|&i| {
+            let (x, y) = ordered(results[i].mass1, results[i].mass2);
+            (i, ((x - a).powi(2) + (y - b).powi(2)).sqrt())
+        })
+        .min_by(|p, q| p.1.total_cmp(&q.1).then(p.0.cmp(&q.0)))
+}
+
+fn system_row(results: &[InjectionResult], group: &E0Group, spec: &SystemSpec) -> Option<SystemRow> {
+    let (i, d) = nearest(results, group, spec.mass1, spec.mass2)?;
+    let r = &results[i];
+    let rel = d / (spec.mass1 + spec.mass2);
+    let (status, ff, reason) = match &r.outcome {
+        Outcome::Recovered(x) => ("ok", Some(x.fitting_factor), None),
+        Outcome::Skipped { reason } => ("skipped", None, Some(reason.clone())),
+    };
+    Some(SystemRow {
+        e0: group.e0,
+        injection_index: r.injection_index,
+        injection_mass1: r.mass1,
+        injection_mass2: r.mass2,
+        injection_e0: r.eccentricity,
+        distance_msun: d,
+        relative_distance: rel,
+        near: rel <= NEAR_RELATIVE_DISTANCE,
+        status: status.into(),
+        fitting_factor: ff,
+        skip_reason: reason,
+    })
+}
+
+/// The largest e0 (rows in increasing e0) up to which every FF is ≥ threshold.
+pub fn largest_e0(rows: &[SystemRow], threshold: f64) -> Option<f64> {
+    let mut best = None;
+    for row in rows {
+        match row.fitting_factor {
+            Some(ff) if ff >= threshold => best = Some(row.e0),
+            _ => break,
+        }
+    }
+    best
+}
+
+fn histogram(ff: &[f64], lo: f64) -> (Vec<f64>, Vec<usize>, Vec<f64>) {
+    let n_bins = (((1.0 - lo) / FF_BIN_WIDTH).round() as usize).max(1);
+    let edges: Vec<f64> = (0..=n_bins).map(|k| lo + k as f64 * (1.0 - lo) / n_bins as f64).collect();
+    let mut counts = vec![0usize; n_bins];
+    for &f in ff {
+        let k = edges[1..].iter().position(|&e| f < e).unwrap_or(n_bins - 1);
+        counts[k] += 1;
+    }
+    let mut acc = 0usize;
+    let cumulative = counts
+        .iter()
+        .map(|&c| {
+            acc += c;
+            if ff.is_empty() {
+                0.0
+            } else {
+                acc as f64 / ff.len() as f64
+            }
+        })
+        .collect();
+    (edges, counts, cumulative)
+}
+
+/// The lower end of the FF axes: the lowest recovered FF rounded down to a multiple of 0.05, at most
+/// 0.95 (1 when there is nothing).
+pub fn ff_axis_floor(results: &[InjectionResult]) -> f64 {
+    let min = results.iter().filter_map(|r| r.recovery()).map(|x| x.fitting_factor).fold(f64::INFINITY, f64::min);
+    if !min.is_finite() {
+        return 0.9;
+    }
+    ((min / 0.05 + 1e-9).floor() * 0.05).clamp(0.0, 0.95)
+}
+
+/// Build every table of the report.
+pub fn build(run: &RunData, mass_bin_edges: &[f64]) -> Tables {
+    let res = &run.results.results;
+    let id = &run.results.identity;
+    let groups = e0_groups(res);
+    let all: Vec<&InjectionResult> = res.iter().collect();
+    let metadata = Metadata {
+        run: run.dir.display().to_string(),
+        bank_hash: id.bank_hash.clone(),
+        injections_hash: id.injections_hash.clone(),
+        n_templates: id.n_templates,
+        n_injections: id.n_injections,
+        shard: format!("{}/{}", id.shard.index, id.shard.count),
+        psd: id.settings.psd.label(),
+        f_lower_hz: id.settings.f_lower_hz,
+        f_upper_hz: id.settings.f_upper_hz,
+        sample_rate_hz: id.settings.sample_rate_hz,
+        template_approximant: id.settings.template_approximant.to_string(),
+        mchirp_window: id.settings.mchirp_window,
+        exhaustive: id.settings.exhaustive,
+        exact_top: id.settings.exact_top,
+        refine: id.settings.refine,
+        code_version: id.code_version.clone(),
+        report_code_version: env!("CARGO_PKG_VERSION").to_string(),
+        wall_time_s: run.wall_time_s.and_then(finite),
+        pairs_per_s: run.pairs_per_s.and_then(finite),
+        n_overlaps: res.iter().map(|r| r.n_overlaps).sum(),
+    };
+    let members = |g: &E0Group| -> Vec<&InjectionResult> { g.members.iter().map(|&i| &res[i]).collect() };
+    let per_e0: Vec<GroupStats> = groups.iter().map(|g| group_stats(g.label.clone(), Some(g), &members(g))).collect();
+
+    let mut per_mass_bin = Vec::new();
+    for g in &groups {
+        for (k, &lo) in mass_bin_edges.iter().enumerate() {
+            let hi = mass_bin_edges.get(k + 1).copied();
+            let cell: Vec<&InjectionResult> = members(g)
+                .into_iter()
+                .filter(|r| {
+                    let m = r.mass1 + r.mass2;
+                    m >= lo && hi.map_or(true, |h| m < h)
+                })
+                .collect();
+            if cell.is_empty() {
+                continue;
+            }
+            let s = group_stats(String::new(), Some(g), &cell);
+            per_mass_bin.push(MassBinStats {
+                e0_label: g.label.clone(),
+                e0: g.e0,
+                mtotal_min: lo,
+                mtotal_max: hi,
+                n_injections: s.n_injections,
+                n_recovered: s.n_recovered,
+                n_skipped: s.n_skipped,
+                ff_min: s.ff_min,
+                ff_mean: s.ff_mean,
+                signal_recovery_fraction: s.signal_recovery_fraction,
+                effective_ff: s.effective_ff,
+            });
+        }
+    }
+
+    let listed: Vec<&E0Group> = E0_LIST.iter().filter_map(|&e| groups.iter().find(|g| same(g.e0, e))).collect();
+    let systems: Vec<SystemTable> = SYSTEMS
+        .iter()
+        .map(|spec| {
+            let rows: Vec<SystemRow> = listed.iter().filter_map(|g| system_row(res, g, spec)).collect();
+            SystemTable {
+                name: spec.name.into(),
+                kind: spec.kind,
+                target_mass1: spec.mass1,
+                target_mass2: spec.mass2,
+                largest_e0_with_ff_at_least: LARGEST_E0_THRESHOLDS
+                    .iter()
+                    .map(|&t| LargestE0 { threshold: t, e0: largest_e0(&rows, t) })
+                    .collect(),
+                rows,
+            }
+        })
+        .collect();
+    let mut seed_comparison = Vec::new();
+    for (spec, table) in SYSTEMS.iter().zip(&systems) {
+        for &(e0, seed_ff) in spec.seed_ff {
+            let row = table.rows.iter().find(|r| same(r.e0, e0)).cloned();
+            let difference = row.as_ref().and_then(|r| r.fitting_factor).map(|f| f - seed_ff);
+            seed_comparison.push(SeedComparison {
+                system: spec.name.into(),
+                target_mass1: spec.mass1,
+                target_mass2: spec.mass2,
+                e0,
+                seed_ff,
+                row,
+                difference,
+            });
+        }
+    }
+
+    let lo = ff_axis_floor(res);
+    let ff_distribution = groups
+        .iter()
+        .map(|g| {
+            let ff = recovered_ff(&members(g));
+            let (bin_edges, counts, cumulative_fraction) = histogram(&ff, lo);
+            Distribution {
+                e0_label: g.label.clone(),
+                e0: g.e0,
+                n_recovered: ff.len(),
+                bin_edges,
+                counts,
+                cumulative_fraction,
+            }
+        })
+        .collect();
+
+    let skipped = res
+        .iter()
+        .filter_map(|r| match &r.outcome {
+            Outcome::Skipped { reason } => Some(SkippedRow {
+                injection_index: r.injection_index,
+                mass1: r.mass1,
+                mass2: r.mass2,
+                eccentricity: r.eccentricity,
+                mean_per_ano: r.mean_per_ano,
+                reason: reason.clone(),
+            }),
+            Outcome::Recovered(_) => None,
+        })
+        .collect();
+
+    let mut notes = vec![
+        "Signal recovery fraction: Σ(FF σ)³ / Σσ³ over the recovered injections of a group; effective FF: its \
+         cube root (Buonanno, Chen & Vallisneri 2003; pycbc_banksim). Skipped injections enter neither."
+            .to_string(),
+        format!(
+            "Systems: the injection nearest in (m1, m2) (both ordered m1 ≥ m2) at each e0 of {{0, 0.05, 0.1, 0.15, \
+             0.2, 0.3}} present; one farther than {:.0} % of the system's total mass is marked 'not near'.",
+            NEAR_RELATIVE_DISTANCE * 100.0
+        ),
+        "Largest e0 with FF ≥ X: the largest listed e0 such that the nearest injection has FF ≥ X there and at \
+         every smaller listed e0 present (a skipped injection ends the run of e0 values)."
+            .to_string(),
+        "The seed's 'equal-mass 10 M☉ BBH' is read as 10 + 10 M☉ and its '10 M☉ NSBH with q = 8' as \
+         80/9 + 10/9 M☉; the seed's FFs come from SEOBNRv2 banks, so differences are expected."
+            .to_string(),
+        "FF percentiles: nearest rank; the median is Summary's upper median.".to_string(),
+    ];
+    if groups.iter().any(|g| !g.exact) {
+        notes.push(format!(
+            "More than {MAX_EXACT_E0_GROUPS} distinct e0 values: e0 is binned in centred bins of width \
+             {E0_BIN_WIDTH}; a system's row uses the injection nearest in (m1, m2) within the bin."
+        ));
+    }
+    Tables {
+        schema: TABLES_SCHEMA.into(),
+        metadata,
+        overall: group_stats("all".into(), None, &all),
+        per_e0,
+        per_mass_bin,
+        mass_bin_edges: mass_bin_edges.to_vec(),
+        systems,
+        seed_comparison,
+        ff_distribution,
+        skipped,
+        notes,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn e0_labels_and_percentiles() {
+        assert_eq!(fmt_e0(0.0), "0.00");
+        assert_eq!(fmt_e0(0.1), "0.10");
+        assert_eq!(fmt_e0(0.05), "0.05");
+        assert_eq!(fmt_e0(0.125), "0.125");
+        let v = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0];
+        assert_eq!(percentile(&v, 10.0), Some(1.0));
+        assert_eq!(percentile(&v, 90.0), Some(9.0));
+        assert_eq!(percentile(&[], 50.0), None);
+    }
+
+    #[test]
+    fn histogram_counts_everything() {
+        let ff = [0.85, 0.9, 0.95, 0.999, 1.0];
+        let (edges, counts, cum) = histogram(&ff, 0.85);
+        assert_eq!(edges.len(), counts.len() + 1);
+        assert_eq!(counts.iter().sum::<usize>(), 5);
+        assert_eq!(counts[0], 1);
+        assert_eq!(*counts.last().unwrap(), 2);
+        assert!((cum.last().unwrap() - 1.0).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,123 @@
+//! The seed's attachment-point optimisation, reproduced offline (seed §II.E): for each (M, q), the
+//! zero-eccentricity ax IMR waveform is attached at a range of radii r* and the r* with the best
+//! overlap against a quasi-circular IMR reference is kept — the t*_opt map. The seed used
+//! SEOBNRv2 and r* ∈ [5M, 8M] with 200 samples; the reference here is IMRPhenomD (ZDHP, 15 Hz),
+//! and only the radii where the attachment is feasible are scanned (see [`super::imr`]).
+//!
+//! The same machinery gives the zero-eccentricity validation grid (ax IMR vs IMRPhenomD over
+//! m₁, m₂ ∈ [5, 50] M☉, seed Fig. nice_fig).
+
+use num_complex::Complex64;
+
+use super::imr::{attach_merger, ax_waveform, AxImrOptions, DEFAULT_RINGDOWN_M};
+use super::inspiral::{ax_inspiral, AxParams};
+use crate::detector::AntennaPattern;
+use crate::error::WaveformError;
+use crate::filter::{MatchedFilter, NoiseWeighting, PeakRefinement};
+use crate::psd::PsdModel;
+use crate::waveform::conditioning::{analysis_grid, strain_band, time_domain_to_band};
+use crate::waveform::quasicircular::FdGrid;
+use crate::waveform::{Approximant, BinaryParams};
+
+/// Settings of the overlap against the reference.
+#[derive(Debug, Clone)]
+pub struct ReferenceSettings {
+    pub f_lower_hz: f64,
+    pub sample_rate_hz: f64,
+    pub reference: Approximant,
+}
+
+impl Default for ReferenceSettings {
+    fn default() -> Self {
+        Self { f_lower_hz: 15.0, sample_rate_hz: 8192.0, reference: Approximant::IMRPhenomD }
+    }
+}
+
+/// One point of the t*_opt map.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct MapPoint {
+    pub total_mass_msun: f64,
+    pub mass_ratio: f64,
+    /// The best attachment radius r*/M.
+    pub r_attach_m: f64,
+    /// Overlap of the ax IMR waveform (e₀ = 0) attached there with the reference.
+    pub overlap: f64,
+    /// Number of radii at which an attachment was possible.
+    pub n_feasible: usize,
+}
+
+fn masses(total_mass_msun: f64, q: f64) -> (f64, f64) {
+    (total_mass_msun * q / (1.0 + q), total_mass_msun / (1.0 + q))
+}
+
+/// Filter and reference for one binary on a grid long enough for `duration_s`.
+fn reference_filter(
+    psd: &dyn PsdModel,
+    m1: f64,
+    m2: f64,
+    duration_s: f64,
+    s: &ReferenceSettings,
+) -> Result<(MatchedFilter, FdGrid, Vec<Complex64>), WaveformError> {
+    let (delta_f, n_bins) = analysis_grid(duration_s, s.sample_rate_hz);
+    let w = NoiseWeighting::new(psd, delta_f, n_bins, s.f_lower_hz, None)?;
+    let grid = FdGrid::from_weighting(&w);
+    let mut p = BinaryParams::new(m1, m2);
+    p.f_lower = s.f_lower_hz;
+    let reference = strain_band(s.reference, &p, &grid, AntennaPattern::OPTIMAL)?;
+    Ok((MatchedFilter::new(w), grid, reference))
+}
+
+/// Best attachment radius for (M, q) among `radii` (zero eccentricity, face-on).
+pub fn optimise_attachment(
+    psd: &dyn PsdModel,
+    total_mass_msun: f64,
+    q: f64,
+    radii: &[f64],
+    s: &ReferenceSettings,
+) -> Result<MapPoint, WaveformError> {
+    let (m1, m2) = masses(total_mass_msun, q);
+    let mut p = AxParams::new(m1, m2, 0.0);
+    p.f_lower_hz = s.f_lower_hz;
+    p.f_ecc_hz = s.f_lower_hz;
+    p.sample_rate_hz = s.sample_rate_hz;
+    p.r_end_m = radii.iter().copied().fold(f64::INFINITY, f64::min).min(p.r_end_m);
+    let insp = ax_inspiral(&p)?;
+    let duration = insp.hplus.duration_s() + DEFAULT_RINGDOWN_M * insp.total_mass_s();
+    let (mf, grid, reference) = reference_filter(psd, m1, m2, duration, s)?;
+    let mut sf = mf.with_signal_band(&reference)?;
+    let mut best: Option<(f64, f64)> = None;
+    let mut n_feasible = 0;
+    for &r in radii {
+        let Ok((hp, hc, _)) = attach_merger(&insp, &p, r, DEFAULT_RINGDOWN_M) else { continue };
+        let band = time_domain_to_band(&hp, &hc, AntennaPattern::OPTIMAL, &grid)?;
+        let o = sf.overlap_band(&band, PeakRefinement::Exact)?.overlap;
+        n_feasible += 1;
+        if best.is_none_or(|(_, b)| o > b) {
+            best = Some((r, o));
+        }
+    }
+    let (r_attach_m, overlap) = best.ok_or_else(|| WaveformError::Numerical {
+        model: "ax attachment map",
+        message: format!("no feasible attachment radius among {radii:?} for M = {total_mass_msun}, q = {q}"),
+    })?;
+    Ok(MapPoint { total_mass_msun, mass_ratio: q, r_attach_m, overlap, n_feasible })
+}
+
+/// Overlap of the ax IMR waveform (with the committed map) and the reference, for (m₁, m₂) at
+/// eccentricity `e0` (at f_ecc = f_lower).
+pub fn overlap_with_reference(
+    psd: &dyn PsdModel,
+    m1: f64,
+    m2: f64,
+    e0: f64,
+    s: &ReferenceSettings,
+) -> Result<f64, WaveformError> {
+    let mut p = AxParams::new(m1, m2, e0);
+    p.f_lower_hz = s.f_lower_hz;
+    p.f_ecc_hz = s.f_lower_hz;
+    p.sample_rate_hz = s.sample_rate_hz;
+    let w = ax_waveform(&p, &AxImrOptions::default())?;
+    let (mf, grid, reference) = reference_filter(psd, m1, m2, w.hplus.duration_s(), s)?;
+    let band = time_domain_to_band(&w.hplus, &w.hcross, AntennaPattern::OPTIMAL, &grid)?;
+    Ok(mf.with_signal_band(&reference)?.overlap_band(&band, PeakRefinement::Exact)?.overlap)
+}
