@@ -17,14 +17,8 @@ use serde::{Deserialize, Serialize};
 use crate::psd::PsdSpec;
 use crate::waveform::Approximant;
 
-/// One quasi-circular template (aligned spins), masses in M☉.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Template {
-    pub mass1: f64,
-    pub mass2: f64,
-    pub spin1z: f64,
-    pub spin2z: f64,
-}
+/// The bank's template type: component masses in M☉ and aligned spins.
+pub use crate::bank::Template;
 
 /// A deterministic partition of the injections: shard `index` of `count` takes injections i with
 /// i mod count = index.

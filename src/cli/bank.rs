@@ -540,10 +540,17 @@ pub struct VerifyCmd {
     /// Write every point (parameters, fitting factor, best template) as CSV.
     #[arg(long)]
     pub points_out: Option<PathBuf>,
+    /// Draw the points from the region of this bank instead (e.g. to check an imported bank, whose
+    /// own region is the bounding box of its templates, on the region another bank was built for).
+    #[arg(long)]
+    pub region_from: Option<PathBuf>,
 }
 
 fn run_verify(c: VerifyCmd, out: Output) -> Result<()> {
-    let bank = Bank::read(&c.bank)?;
+    let mut bank = Bank::read(&c.bank)?;
+    if let Some(other) = &c.region_from {
+        bank.region = Bank::read(other)?.region;
+    }
     let config = VerifyConfig {
         n_points: c.n,
         seed: c.seed,

@@ -4,6 +4,7 @@ mod bank;
 mod ax;
 mod bench;
 mod campaign;
+mod campaign_run;
 mod matching;
 mod overlap;
 mod psd;
@@ -60,6 +61,8 @@ pub enum Command {
     AxAttachMap(ax::AttachMapCmd),
     /// The ax model at zero eccentricity against IMRPhenomD over a mass grid.
     AxValidate(ax::ValidateCmd),
+    /// Bank → injections → scan → report from a configuration or a shipped preset (resumable).
+    Campaign(campaign_run::CampaignCmd),
     /// Performance comparisons against a baseline measured in the same run.
     Bench(bench::BenchCmd),
 }
@@ -103,7 +106,7 @@ pub struct Output {
 
 /// Templates of a native bank file (the bank module's format).
 pub fn bank_templates(path: &std::path::Path) -> Result<Vec<fitfactor::campaign::Template>> {
-    anyhow::bail!("{}: native bank files are read once the bank module lands; use a CSV bank", path.display())
+    Ok(fitfactor::bank::Bank::read(path)?.templates)
 }
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -121,6 +124,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Report(c) => report::run(c, out),
         Command::AxAttachMap(c) => ax::run_map(c, out),
         Command::AxValidate(c) => ax::run_validate(c, out),
+        Command::Campaign(c) => campaign_run::run(c, out),
         Command::Bench(c) => bench::run(c, out),
     }
 }
