@@ -54,7 +54,8 @@ fn t0900288_table_matches_lal_gwinc_reader() {
 #[test]
 fn mid_aligo_curves_match_lal() {
     let fx = fixture();
-    for (key, spec) in [("mid_high", "aLIGOMidHighSensitivityP1200087"), ("mid_low", "aLIGOMidLowSensitivityP1200087")] {
+    for (key, spec) in [("mid_high", "aLIGOMidHighSensitivityP1200087"), ("mid_low", "aLIGOMidLowSensitivityP1200087")]
+    {
         let model = PsdSpec::from_name(spec).unwrap().load().unwrap();
         let worst = worst_relative(model.as_ref(), &pairs(&fx[key]));
         assert!(worst < 1e-12, "{spec}: worst relative difference {worst:e}");

@@ -32,8 +32,9 @@ pub enum ScanError {
     Setup(String),
 }
 
-/// How a scan ended.
+/// How a scan ended (returned once per run, so the size of the `Finished` variant does not matter).
 #[derive(Debug)]
+#[allow(clippy::large_enum_variant)]
 pub enum ScanEnd {
     /// Every injection of the shard is done; the results are written.
     Finished { results: ScanResults, wall_time_s: f64, pairs_per_s: f64 },
@@ -350,8 +351,7 @@ pub fn run_scan(
         indicatif::ProgressBar::hidden()
     };
     let mut pairs = 0usize;
-    let mut n_new = 0usize;
-    for &i in &todo {
+    for (n_new, &i) in todo.iter().enumerate() {
         if control.stop.load(Ordering::SeqCst)
             || control.max_time.is_some_and(|t| start.elapsed() >= t)
             || control.max_injections.is_some_and(|m| n_new >= m)
@@ -362,7 +362,6 @@ pub fn run_scan(
         let r = engine.scan_one(i, &injections.injections[i], injections);
         log.append(&r)?;
         pairs += r.n_overlaps;
-        n_new += 1;
         done.push(r);
         bar.inc(1);
         bar.set_message(format!("{:.0} pairs/s", pairs as f64 / start.elapsed().as_secs_f64()));

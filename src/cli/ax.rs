@@ -39,7 +39,8 @@ pub fn run_map(c: AttachMapCmd, out: Output) -> Result<()> {
         (0..c.n_r).map(|i| c.r_min + (c.r_max - c.r_min) * i as f64 / (c.n_r.max(2) - 1) as f64).collect();
     let s = ReferenceSettings::default();
     let jobs: Vec<(f64, f64)> = c.mtotal.iter().flat_map(|&m| c.q.iter().map(move |&q| (m, q))).collect();
-    let points: Vec<_> = jobs.par_iter().map(|&(m, q)| (m, q, optimise_attachment(psd.as_ref(), m, q, &radii, &s))).collect();
+    let points: Vec<_> =
+        jobs.par_iter().map(|&(m, q)| (m, q, optimise_attachment(psd.as_ref(), m, q, &radii, &s))).collect();
     let mut text = format!(
         "# t*_opt map of the ax model: best attachment radius r*/M against {} ({}, f_lower {} Hz, {} Hz),\n\
          # e0 = 0, radii {}..{} M in {} steps (only feasible radii count). Written by `fitfactor ax-attach-map`.\n\
@@ -61,7 +62,10 @@ pub fn run_map(c: AttachMapCmd, out: Output) -> Result<()> {
     }
     std::fs::write(&c.out, text)?;
     if out.json {
-        println!("{}", serde_json::json!({"out": c.out, "points": points.len() - failures.len(), "failures": failures}));
+        println!(
+            "{}",
+            serde_json::json!({"out": c.out, "points": points.len() - failures.len(), "failures": failures})
+        );
     } else if !out.quiet {
         eprintln!("wrote {} ({} points, {} failures)", c.out.display(), points.len() - failures.len(), failures.len());
         for f in failures {
@@ -96,7 +100,9 @@ pub fn run_validate(c: ValidateCmd, out: Output) -> Result<()> {
     }
     let rows: Vec<(f64, f64, Result<f64, String>)> = pairs
         .par_iter()
-        .map(|&(m1, m2)| (m1, m2, overlap_with_reference(psd.as_ref(), m1, m2, c.eccentricity, &s).map_err(|e| e.to_string())))
+        .map(|&(m1, m2)| {
+            (m1, m2, overlap_with_reference(psd.as_ref(), m1, m2, c.eccentricity, &s).map_err(|e| e.to_string()))
+        })
         .collect();
     let mut text = format!(
         "# ax IMR (e0 = {} at f_lower) vs {}: {}, f_lower {} Hz, {} Hz\nmass1,mass2,overlap,error\n",
@@ -123,9 +129,17 @@ pub fn run_validate(c: ValidateCmd, out: Output) -> Result<()> {
     let mean = ok.iter().sum::<f64>() / ok.len().max(1) as f64;
     let min = ok.iter().copied().fold(f64::INFINITY, f64::min);
     if out.json {
-        println!("{}", serde_json::json!({"out": c.out, "n": ok.len(), "failed": rows.len() - ok.len(), "mean": mean, "min": min}));
+        println!(
+            "{}",
+            serde_json::json!({"out": c.out, "n": ok.len(), "failed": rows.len() - ok.len(), "mean": mean, "min": min})
+        );
     } else if !out.quiet {
-        println!("{} points ({} failed): mean overlap {mean:.4}, min {min:.4} -> {}", ok.len(), rows.len() - ok.len(), c.out.display());
+        println!(
+            "{} points ({} failed): mean overlap {mean:.4}, min {min:.4} -> {}",
+            ok.len(),
+            rows.len() - ok.len(),
+            c.out.display()
+        );
     }
     Ok(())
 }

@@ -73,13 +73,14 @@ fn run_stage(exe: &Path, name: &str, args: &[String], quiet: bool) -> Result<()>
 pub fn run(c: CampaignCmd, out: Output) -> Result<()> {
     let text = match (&c.config, &c.preset) {
         (Some(p), _) => std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
-        (None, Some(name)) => PRESETS
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, t)| t.to_string())
-            .with_context(|| {
-                format!("unknown preset '{name}' (known: {})", PRESETS.iter().map(|p| p.0).collect::<Vec<_>>().join(", "))
-            })?,
+        (None, Some(name)) => {
+            PRESETS.iter().find(|(n, _)| n == name).map(|(_, t)| t.to_string()).with_context(|| {
+                format!(
+                    "unknown preset '{name}' (known: {})",
+                    PRESETS.iter().map(|p| p.0).collect::<Vec<_>>().join(", ")
+                )
+            })?
+        }
         (None, None) => bail!("give a configuration file or --preset NAME"),
     };
     let cfg: Config = toml::from_str(&text).context("parsing the campaign configuration")?;
@@ -87,7 +88,8 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<()> {
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let exe = std::env::current_exe()?;
     let start = std::time::Instant::now();
-    let (bank, inj, run, report) = (dir.join("bank.ffb"), dir.join("injections.ffi"), dir.join("run"), dir.join("report"));
+    let (bank, inj, run, report) =
+        (dir.join("bank.ffb"), dir.join("injections.ffi"), dir.join("run"), dir.join("report"));
     let p = |x: &Path| x.display().to_string();
     if !out.quiet && !cfg.description.is_empty() {
         eprintln!("campaign {}: {}", cfg.name, cfg.description);

@@ -1,7 +1,7 @@
 //! Command definitions (clap) with PyCBC/LAL parameter names.
 
-mod bank;
 mod ax;
+mod bank;
 mod bench;
 mod campaign;
 mod campaign_run;

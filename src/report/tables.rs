@@ -515,7 +515,7 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64]) -> Tables {
                 .into_iter()
                 .filter(|r| {
                     let m = r.mass1 + r.mass2;
-                    m >= lo && hi.map_or(true, |h| m < h)
+                    m >= lo && hi.is_none_or(|h| m < h)
                 })
                 .collect();
             if cell.is_empty() {
