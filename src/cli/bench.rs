@@ -95,6 +95,19 @@ fn bench_templates(grids: &[String], repeats: usize, out: Output) -> Result<()> 
     );
     rows.push(("td_TaylorT4_5_5".into(), t, "dt=1/8192 s".into()));
     res.insert("td_TaylorT4_5_5".into(), t.into());
+    // the ax inspiral at the eccentricity LAL's EccentricTD takes (at f_min = 15 Hz)
+    for (e0, key) in [(0.4, "td_EccentricTD_5_5_e0.4"), (0.0, "td_EccentricTD_5_5_e1e-08")] {
+        let mut a = fitfactor::waveform::ax::AxParams::new(5.0, 5.0, e0);
+        a.f_ecc_hz = 15.0;
+        let t = median_seconds(
+            || {
+                std::hint::black_box(fitfactor::waveform::ax::ax_inspiral(&a).unwrap());
+            },
+            repeats,
+        );
+        rows.push((format!("ax inspiral (5,5) e0={e0} [vs {key}]"), t, "dt=1/8192 s, from 15 Hz".into()));
+        res.insert(key.into(), t.into());
+    }
     if out.json {
         println!("{}", serde_json::Value::Object(res));
     } else if !out.quiet {

@@ -447,6 +447,14 @@ struct Segment<const N: usize> {
 }
 
 impl<const N: usize> Segment<N> {
+    /// Component i of y(t₀ + θh).
+    #[inline(always)]
+    fn eval_component(&self, th: f64, i: usize) -> f64 {
+        let c = &self.c;
+        let om = 1.0 - th;
+        c[0][i] + th * (c[1][i] + om * (c[2][i] + th * (c[3][i] + om * c[4][i])))
+    }
+
     #[inline(always)]
     fn eval_theta(&self, th: f64) -> [f64; N] {
         let om = 1.0 - th;
@@ -893,7 +901,7 @@ fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, Wavefo
     // Once the apastron is inside r_end, every later sample has r ≤ r_end: integrate one more
     // sample interval so that the first such sample is covered by the dense output.
     let mut stop_at: Option<f64> = None;
-    let (ended, n) = dopri5(&mut rhs, 0.0, y0, h0, rtol, atol, 1_000_000, &mut |seg, y| {
+    let (_ended, n) = dopri5(&mut rhs, 0.0, y0, h0, rtol, atol, 1_000_000, &mut |seg, y| {
         segments.push(*seg);
         let t1 = seg.t0 + seg.h;
         steps.push(AxStep { t_s: t1 * m_s, x: y[0], e: y[1], l: y[2], lambda: y[3] });
@@ -912,7 +920,6 @@ fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, Wavefo
     n_eval += n;
     let dense = Dense { segments };
     let t_end_m = dense.segments.last().map_or(0.0, |s| s.t0 + s.h);
-    let ode_reached_end = ended == Ended::Stopped;
 
     // --- the sample grid ---
     let x_max = steps.iter().map(|s| s.x).fold(x_low, f64::max);
@@ -939,7 +946,9 @@ fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, Wavefo
             message: format!("the quasi-Keplerian orbit is invalid at f_lower (x = {x_low}, e = {e_low})"),
         });
     }
-    let stop = if sample_reached_end && ode_reached_end { StopReason::EndRadius } else { StopReason::Breakdown };
+    // r ≤ r_end reached on the grid is the normal end, whatever the ODE did afterwards; otherwise
+    // the samples ended at an invalid point or at the end of a broken-down ODE.
+    let stop = if sample_reached_end { StopReason::EndRadius } else { StopReason::Breakdown };
     // Every value pushed is finite by construction (checked per sample).
     let Output { phi, hp, hc, face_on, .. } = out;
     let hplus = TimeSeries { data: hp, delta_t_s: dt_s, epoch_s: 0.0 };
@@ -1213,9 +1222,9 @@ impl<'a> CoefficientNodes<'a> {
         }
     }
 
-    /// The coefficients at internal sample k (called with non-decreasing k) whose slow state is y.
+    /// The coefficients at internal sample k (called with non-decreasing k), at θ of segment `sg`.
     #[inline]
-    fn at(&mut self, k: usize, y: &[f64; 4]) -> OrbitCoefficients {
+    fn at(&mut self, k: usize, sg: &Segment<4>, th: f64) -> OrbitCoefficients {
         let kf = k as f64;
         while !self.exact && kf >= self.node_k[2] {
             // Shift: drop the oldest node, append the next one.
@@ -1231,7 +1240,7 @@ impl<'a> CoefficientNodes<'a> {
             }
         }
         if self.exact {
-            return OrbitCoefficients::new(self.eo, y[0], y[1].max(0.0));
+            return OrbitCoefficients::new(self.eo, sg.eval_component(th, 0), sg.eval_component(th, 1).max(0.0));
         }
         let t = [kf - self.node_k[0], kf - self.node_k[1], kf - self.node_k[2], kf - self.node_k[3]];
         let w = [
@@ -1285,7 +1294,7 @@ fn sample_eccentric(
     let mut reached = false;
     let mut n_valid = 0usize;
     let mut failed_emit = false;
-    let mut prev: Option<(f64, KeplerPoint, f64)> = None; // (l, reduced solution, β_φ) of the previous sample
+    let mut prev: Option<(f64, KeplerPoint, f64, f64)> = None; // (l, reduced solution, β_φ, e) of the previous sample
     let mut kr = 0.0_f64; // 2π branch of l at the current sample
     let mut kr_prev = 0.0_f64;
     let mut ring_is_out = [false; RING];
@@ -1304,9 +1313,9 @@ fn sample_eccentric(
             ih = 1.0 / segs[seg_idx].h;
         }
         let sg = &segs[seg_idx];
-        let y = sg.eval_theta((t - sg.t0) * ih);
-        let l = y[2];
-        let oc = coefs.at(k, &y);
+        let th = (t - sg.t0) * ih;
+        let (l, lambda) = (sg.eval_component(th, 2), sg.eval_component(th, 3));
+        let oc = coefs.at(k, sg, th);
         if !oc.is_valid() {
             break;
         }
@@ -1322,9 +1331,11 @@ fn sample_eccentric(
             lr += TAU;
         }
         let kp = match &prev {
-            Some((lp, kpp, bp)) => {
+            Some((lp, kpp, bp, ep)) => {
                 // Third-order predictor from the previous sample: u' = 1/l', u'' = −l''/l'³,
-                // u''' = (3l''² − l'l''')/l'⁵, with the Newtonian l'' ≈ e sin u, l''' ≈ e cos u.
+                // u''' = (3l''² − l'l''')/l'⁵, with the Newtonian l'' ≈ e sin u, l''' ≈ e cos u,
+                // plus the drift of e between the samples, ∂u/∂e|_l = −(∂l/∂e)/l' ≈ sin u/l'
+                // (it dominates early: Δe ~ 5e-7 per sample at e = 0.4, 15 Hz, (5, 5) M☉).
                 // kpp.u is the previous reduced u; shift it into the current 2π branch.
                 let dl = l - lp;
                 let (dlp, esp, ecp) = (kpp.dl_du, e * kpp.sin_u, e * kpp.cos_u);
@@ -1332,7 +1343,7 @@ fn sample_eccentric(
                 let i3 = i1 * i1 * i1;
                 let u2 = -esp * i3;
                 let u3 = (3.0 * esp * esp - dlp * ecp) * i3 * i1 * i1;
-                let du = dl * (i1 + dl * (0.5 * u2 + dl * (1.0 / 6.0) * u3));
+                let du = dl * (i1 + dl * (0.5 * u2 + dl * (1.0 / 6.0) * u3)) + kpp.sin_u * (e - ep) * i1;
                 let mut base = *kpp;
                 base.u -= (kr - kr_prev) * TAU;
                 // Re-synchronise the rotated cos/sin/V with direct evaluations every 64 samples.
@@ -1345,7 +1356,7 @@ fn sample_eccentric(
         if !(kp.dl_du > 0.0) {
             break;
         }
-        prev = Some((l, kp, oc.beta_phi));
+        prev = Some((l, kp, oc.beta_phi, e));
         kr_prev = kr;
         let pd = oc.phi_dot_at(&kp);
         ring_g[k % RING] = pd - x32;
@@ -1356,7 +1367,7 @@ fn sample_eccentric(
         let mut rk = f64::INFINITY;
         if is_out {
             rk = oc.separation(kp.cos_u);
-            ring_o[k % RING] = [rk, oc.r_dot(&kp), pd, y[3]];
+            ring_o[k % RING] = [rk, oc.r_dot(&kp), pd, lambda];
         }
         if k == 0 && !emit(0, 0.0, &ring_o, &ring_is_out, out) {
             failed_emit = true;
@@ -1860,18 +1871,19 @@ mod tests {
     }
 
     /// Brief item 6: generation times in release (run with `--release -- --ignored --nocapture`).
-    /// Reports the best of 20 wall-clock and thread-CPU times.
+    /// Reports the best of 20 (or `AX_TIMING_REPS`) wall-clock and thread-CPU times.
     #[test]
     #[ignore]
     fn timing_5_5_from_15hz() {
         fn cpu_ns() -> Option<u64> {
             std::fs::read_to_string("/proc/thread-self/schedstat").ok()?.split_whitespace().next()?.parse().ok()
         }
+        let reps: usize = std::env::var("AX_TIMING_REPS").ok().and_then(|v| v.parse().ok()).unwrap_or(20);
         for e0 in [0.4, 0.0] {
             let p = params(5.0, 5.0, e0);
             let (mut wall, mut cpu) = (f64::INFINITY, f64::INFINITY);
             let mut n = 0;
-            for _ in 0..20 {
+            for _ in 0..reps {
                 let c0 = cpu_ns();
                 let t = std::time::Instant::now();
                 let w = ax_inspiral(&p).unwrap();

@@ -536,6 +536,17 @@ pub struct KeplerPoint {
     pub inv_d: f64,
 }
 
+/// The Kepler equation's parts at one u (see `OrbitCoefficients::kepler_parts_v`).
+#[derive(Debug, Clone, Copy)]
+struct KeplerParts {
+    lmu: f64,
+    dl: f64,
+    d2l: f64,
+    vp: f64,
+    vpp: f64,
+    id: f64,
+}
+
 /// A starting point for [`OrbitCoefficients::solve_kepler_near`]: u with its cos, sin and V.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KeplerGuess {
@@ -736,8 +747,8 @@ impl OrbitCoefficients {
     /// (l − u, ∂l/∂u) of the Kepler equation from cos u, sin u and V (no transcendental calls).
     #[inline]
     fn kepler_parts(&self, c: f64, s: f64, v: f64) -> (f64, f64, f64) {
-        let (lmu, dl, _, _, id) = self.kepler_parts_v(c, s, v);
-        (lmu, dl, id)
+        let kp = self.kepler_parts_v(c, s, v);
+        (kp.lmu, kp.dl, kp.id)
     }
 
     /// The solved point at (u, cos u, sin u, V).
@@ -747,12 +758,14 @@ impl OrbitCoefficients {
         KeplerPoint { u, cos_u: c, sin_u: s, v_minus_u: v, l: u + lmu, dl_du: dl, inv_dl_du: 1.0 / dl, inv_d: id }
     }
 
-    /// (l − u, ∂l/∂u, ∂V/∂u, ∂²V/∂u²) with one division (∂V/∂u = 2β(c − β)/(1 − 2βc + β²),
-    /// reference §2.5): with D = 1 − e c and
-    /// B = 1 − 2βc + β², 1/D and 1/B come from 1/(D·B); ∂V/∂u = 2β(c − β)/B,
-    /// ∂²V/∂u² = −2βs(1 − β²)/B².
+    /// (l − u, ∂l/∂u, ∂²l/∂u², ∂V/∂u, ∂²V/∂u², 1/D) with one division: with D = 1 − e c and
+    /// B = 1 − 2βc + β², 1/D and 1/B come from 1/(D·B); ∂V/∂u = 2β(c − β)/B (reference §2.5),
+    /// ∂²V/∂u² = −2βs(1 − β²)/B². With h = s/D and g = sP(c)/D³ (P' = dP/dc):
+    /// h' = (c − e)/D², h'' = −s[D + 2e(c − e)]/D³; g' = A/D³ − 3eB/D⁴ with A = cP − s²P',
+    /// B = s²P, and g'' = A'/D³ − 3esA/D⁴ − 3eB'/D⁴ + 12e²sB/D⁵, A' = −sP − 3scP' + s³P'',
+    /// B' = 2scP − s³P'.
     #[inline(always)]
-    fn kepler_parts_v(&self, c: f64, s: f64, v: f64) -> (f64, f64, f64, f64, f64) {
+    fn kepler_parts_v(&self, c: f64, s: f64, v: f64) -> KeplerParts {
         let e = self.e;
         let b = self.beta_phi;
         let d = 1.0 - e * c;
@@ -762,17 +775,23 @@ impl OrbitCoefficients {
         let ib = d * inv;
         let id2 = id * id;
         let id3 = id2 * id;
+        let id4 = id3 * id;
         let p = self.kp[0] + c * (self.kp[1] + c * self.kp[2]);
         let dp = self.kp[1] + 2.0 * c * self.kp[2];
-        let l_minus_u = -e * s + self.k_s1 * s * id + self.k_s3 * s * p * id3 + self.k_v * v;
+        let ddp = 2.0 * self.kp[2];
+        let s2 = s * s;
+        let lmu = -e * s + self.k_s1 * s * id + self.k_s3 * s * p * id3 + self.k_v * v;
         let vp = 2.0 * b * (c - b) * ib;
         let vpp = -2.0 * b * s * (1.0 - b * b) * ib * ib;
-        // d/du[s/D] = (c − e)/D²; d/du[s P/D³] = (c P − s² P')/D³ − 3 e s² P/D⁴.
-        let dl = 1.0 - e * c
-            + self.k_s1 * (c - e) * id2
-            + self.k_s3 * ((c * p - s * s * dp) * id3 - 3.0 * e * s * s * p * id3 * id)
-            + self.k_v * vp;
-        (l_minus_u, dl, vp, vpp, id)
+        let a_ = c * p - s2 * dp;
+        let b_ = s2 * p;
+        let dl = 1.0 - e * c + self.k_s1 * (c - e) * id2 + self.k_s3 * (a_ * id3 - 3.0 * e * b_ * id4) + self.k_v * vp;
+        let da = -s * p - 3.0 * s * c * dp + s2 * s * ddp;
+        let db = 2.0 * s * c * p - s2 * s * dp;
+        let g2 = da * id3 - 3.0 * e * s * a_ * id4 - 3.0 * e * db * id4 + 12.0 * e * e * s * b_ * id4 * id;
+        let h2 = -s * (d + 2.0 * e * (c - e)) * id3;
+        let d2l = e * s + self.k_s1 * h2 + self.k_s3 * g2 + self.k_v * vpp;
+        KeplerParts { lmu, dl, d2l, vp, vpp, id }
     }
 
     /// The 3PN Kepler equation l(u) and ∂l/∂u (seed Eq. `ecc_anom`; reference §2.2, §2.5).
@@ -780,6 +799,12 @@ impl OrbitCoefficients {
         let (s, c) = u.sin_cos();
         let v = self.v_minus_u(c, s);
         self.point(u, c, s, v)
+    }
+
+    /// ∂²l/∂u² at u (tests; exact, reference §2.2 differentiated twice).
+    pub fn d2l_du2(&self, u: f64) -> f64 {
+        let (s, c) = u.sin_cos();
+        self.kepler_parts_v(c, s, self.v_minus_u(c, s)).d2l
     }
 
     /// Solve the Kepler equation for u given the mean anomaly `l` (any real value): reduce l to
@@ -831,42 +856,57 @@ impl OrbitCoefficients {
     }
 
     /// Fast Kepler solve for per-sample use: given the reduced mean anomaly `lr` and a nearby
-    /// guess (u, cos u, sin u, V at u — consistent to rounding, |u − u*| ≲ 1e-3), do Newton
-    /// steps updating cos u, sin u by angle addition ([`small_angle_cos_sin`], exact to rounding)
-    /// and V by its second-order Taylor series when |δ| < 1e-5 (error ≲ 1e-16; otherwise V is
-    /// recomputed with atan). The steps are Halley-type (third order but for an O(x²δ²) term) and
-    /// stop after the step with |δ| < 1e-6 (remaining error ≲ 1e-14). Falls back to
-    /// [`Self::solve_kepler`] for a poor guess. Returns the point at the reduced u.
+    /// guess (u, cos u, sin u, V at u — consistent to rounding, |u − u*| ≲ 1e-3), do Halley steps
+    /// (exact l'', third order) updating cos u, sin u by angle addition ([`small_angle_cos_sin`],
+    /// exact to rounding) and V by its second-order Taylor series when |δ| < 1e-5 (error ≲ 1e-16;
+    /// otherwise V is recomputed with atan). After the step with |δ| < 4e-7 the point is returned
+    /// with l, ∂l/∂u and 1/D carried to the new u by Taylor series (errors ≲ 1e-13), which saves a
+    /// re-evaluation. Falls back to [`Self::solve_kepler`] for a poor guess. Returns the point at
+    /// the reduced u.
     pub fn solve_kepler_near(&self, lr: f64, guess: &KeplerGuess) -> Option<KeplerPoint> {
         let (mut c, mut s, mut v, mut u) = (guess.cos_u, guess.sin_u, guess.v_minus_u, guess.u);
         let b = self.beta_phi;
         for _ in 0..4 {
-            let (lmu, dl, vp, vpp, _) = self.kepler_parts_v(c, s, v);
-            let f = u + lmu - lr;
-            let idl = 1.0 / dl;
+            let kp = self.kepler_parts_v(c, s, v);
+            let f = u + kp.lmu - lr;
+            let idl = 1.0 / kp.dl;
             let dn = -f * idl;
-            // Halley-type correction with l'' ≈ e sin u + k_v V'' (the s/D, sP/D³ parts of l''
-            // are O(x²e) and omitted: the step is then of third order up to an O(x²δ²) term):
-            // δ = δ_N/(1 + ε), ε = l''δ_N/(2l') ≪ 1, expanded to ε² (error ε³ ≲ 1e-18).
-            let d2l = self.e * s + self.k_v * vpp;
-            let eps = 0.5 * d2l * dn * idl;
-            let du = dn * (1.0 - eps * (1.0 - eps));
+            // Halley step δ = δ_N/(1 + ε), ε = l''δ_N/(2l') ≪ 1, expanded to ε³ (error ≲ 1e-20).
+            let eps = 0.5 * kp.d2l * dn * idl;
+            let du = dn * (1.0 - eps * (1.0 - eps * (1.0 - eps)));
             if !(du.abs() < 2e-3) {
                 break; // poor guess or non-finite: robust path
             }
             let (cd, sd) = small_angle_cos_sin(du);
             let (c1, s1) = (c * cd - s * sd, s * cd + c * sd);
+            if du.abs() < 4e-7 {
+                // Converged (remaining error ≲ |l'''|δ³ ≲ 1e-19). Update l, l', 1/l', 1/D to the
+                // new u by Taylor series instead of re-evaluating: errors ≲ |l'''|δ²/2 ≲ 1e-13.
+                let dl = kp.dl + kp.d2l * du;
+                let dd = kp.d2l * du * idl;
+                let inv_dl = idl * (1.0 - dd * (1.0 - dd * (1.0 - dd)));
+                let ed = self.e * (c1 - c) * kp.id; // 1/D_new = (1/D)/(1 − e Δc/D)
+                let inv_d = kp.id * (1.0 + ed * (1.0 + ed * (1.0 + ed)));
+                let v1 = v + du * (kp.vp + 0.5 * du * kp.vpp);
+                let l = u + kp.lmu + du * (kp.dl + 0.5 * kp.d2l * du);
+                return Some(KeplerPoint {
+                    u: u + du,
+                    cos_u: c1,
+                    sin_u: s1,
+                    v_minus_u: v1,
+                    l,
+                    dl_du: dl,
+                    inv_dl_du: inv_dl,
+                    inv_d,
+                });
+            }
             c = c1;
             s = s1;
             u += du;
             if du.abs() < 1e-5 {
-                v += du * (vp + 0.5 * du * vpp);
+                v += du * (kp.vp + 0.5 * du * kp.vpp);
             } else {
                 v = 2.0 * (b * s / (1.0 - b * c)).atan();
-            }
-            if du.abs() < 1e-6 {
-                // Remaining error ≲ |Δl''/(2l')|δ² + |l'''/(6l')|δ³ ≲ 1e-14.
-                return Some(self.point(u, c, s, v));
             }
         }
         self.solve_kepler(lr)
@@ -889,11 +929,12 @@ impl OrbitCoefficients {
         }
         let (cd, sd) = small_angle_cos_sin(delta);
         let (c, s) = (prev.cos_u * cd - prev.sin_u * sd, prev.sin_u * cd + prev.cos_u * sd);
+        // z = n/d, z_p = n_p/d_p: w = (z − z_p)/(1 + z z_p) = (n d_p − n_p d)/(d d_p + n n_p).
         let b = self.beta_phi;
-        let z = b * s / (1.0 - b * c);
-        let zp = prev_beta * prev.sin_u / (1.0 - prev_beta * prev.cos_u);
-        let w = (z - zp) / (1.0 + z * zp);
-        let v = if w.abs() < 0.1 { prev.v_minus_u + 2.0 * small_atan(w) } else { 2.0 * z.atan() };
+        let (n, d) = (b * s, 1.0 - b * c);
+        let (np, dp) = (prev_beta * prev.sin_u, 1.0 - prev_beta * prev.cos_u);
+        let w = (n * dp - np * d) / (d * dp + n * np);
+        let v = if w.abs() < 0.1 { prev.v_minus_u + 2.0 * small_atan(w) } else { 2.0 * (n / d).atan() };
         KeplerGuess { u: prev.u + delta, cos_u: c, sin_u: s, v_minus_u: v }
     }
 
@@ -1131,6 +1172,14 @@ mod tests {
                 let fast = oc.solve_kepler_near(lr, &oc.guess_at(ur + 1e-3 * (k as f64 * 0.7).sin())).unwrap();
                 assert!((fast.u - ur).abs() < 1e-13, "fast {} vs {}", fast.u, ur);
                 assert!((fast.v_minus_u - oc.v_minus_u(ur.cos(), ur.sin())).abs() < 1e-13);
+                let exact = oc.kepler_point(fast.u);
+                assert!((fast.dl_du - exact.dl_du).abs() < 1e-12, "{} vs {}", fast.dl_du, exact.dl_du);
+                assert!((fast.inv_dl_du * exact.dl_du - 1.0).abs() < 1e-12);
+                assert!((fast.inv_d * (1.0 - e * exact.cos_u) - 1.0).abs() < 1e-13);
+                assert!((fast.l - lr).abs() < 1e-13);
+                // From a guess within the carried-update range (|δ| < 4e-7) too.
+                let near = oc.solve_kepler_near(lr, &oc.guess_at(ur + 3e-7)).unwrap();
+                assert!((near.u - ur).abs() < 1e-13 && (near.dl_du - exact.dl_du).abs() < 1e-12);
             }
         }
         eprintln!("Kepler residual: worst {worst:.2e}");
@@ -1144,6 +1193,9 @@ mod tests {
             let h = 1e-5;
             let fd_l = (kepler_l(u + h, x, e, eta) - kepler_l(u - h, x, e, eta)) / (2.0 * h);
             assert!((fd_l - dl_du(u, x, e, eta)).abs() < 1e-9, "{fd_l} vs {}", dl_du(u, x, e, eta));
+            let oc = OrbitCoefficients::new(&EtaOrbit::new(eta), x, e);
+            let fd_l2 = (oc.kepler_point(u + h).dl_du - oc.kepler_point(u - h).dl_du) / (2.0 * h);
+            assert!((fd_l2 - oc.d2l_du2(u)).abs() < 1e-9, "l'': {fd_l2} vs {}", oc.d2l_du2(u));
             let fd_r = (separation(u + h, x, e, eta) - separation(u - h, x, e, eta)) / (2.0 * h);
             assert!((fd_r - dr_du(u, x, e, eta)).abs() < 1e-8 * fd_r.abs().max(1.0));
         }
