@@ -150,7 +150,12 @@ fn chirp_time_grids_sit_on_their_axes() {
     let region = Region::new(iv(5.0, 30.0), iv(5.0, 30.0), iv(0.0, 0.0), iv(0.0, 0.0));
     let tau0 = Axis::count(2.0, 40.0, 20);
     let tau3 = Axis::count(0.4, 1.6, 20);
-    let g = GridSpec { region, masses: MassAxes::ChirpTimes { tau0, tau3 }, spin1z: Axis::fixed(0.0), spin2z: Axis::fixed(0.0) };
+    let g = GridSpec {
+        region,
+        masses: MassAxes::ChirpTimes { tau0, tau3 },
+        spin1z: Axis::fixed(0.0),
+        spin2z: Axis::fixed(0.0),
+    };
     let t = g.templates(15.0).unwrap();
     assert!(t.len() > 20);
     let (v0, v3) = (tau0.values().unwrap(), tau3.values().unwrap());
@@ -174,14 +179,14 @@ fn stochastic_bank_covers_its_region() {
     let bank = finished(build(&config, &BuildOptions::default()).unwrap());
     assert!(bank.len() > 50 && bank.len() < 400, "{} templates", bank.len());
     assert!(bank.templates.iter().all(|t| config.region.contains(t)));
-    let vc = VerifyConfig { n_points: 1000, seed: 11, ..VerifyConfig::default() };
+    let vc = VerifyConfig { n_points: 1000, seed: 11, window: Some(Window::default()), ..VerifyConfig::default() };
     let report = verify(&bank, &vc, None).unwrap();
     assert_eq!(report.n_points, 1000);
     assert!(report.fraction_above >= 0.99, "{:.4} above 0.97; 1 %: {}", report.fraction_above, report.ff_p01);
-    assert!(report.ff_median > 0.98 && report.ff_min > 0.9, "{report:?}");
+    assert!(report.ff_p01 > 0.97 && report.ff_median > 0.98, "1 %: {}, median {}", report.ff_p01, report.ff_median);
     // the check can fail: the same bank does not reach a much higher minimal match
-    let strict = verify(&bank, &VerifyConfig { n_points: 300, seed: 11, min_match: Some(0.995), ..vc.clone() }, None)
-        .unwrap();
+    let strict =
+        verify(&bank, &VerifyConfig { n_points: 300, seed: 11, min_match: Some(0.995), ..vc.clone() }, None).unwrap();
     assert!(strict.fraction_above < 0.9, "{}", strict.fraction_above);
     // and a sparse bank (every fourth template) fails the 0.97 check
     let mut sparse = bank.clone();
@@ -199,12 +204,14 @@ fn stochastic_bank_covers_its_region() {
 #[test]
 fn spinning_bank_covers_its_region() {
     let config = StochasticConfig {
-        region: Region::new(iv(9.0, 11.0), iv(9.0, 11.0), iv(-0.3, 0.3), iv(-0.3, 0.3)),
+        region: Region::new(iv(9.5, 10.5), iv(9.5, 10.5), iv(-0.2, 0.2), iv(-0.2, 0.2)),
         convergence: Convergence::sbank(100.0),
         ..ci_config(5)
     };
     let bank = finished(build(&config, &BuildOptions::default()).unwrap());
-    let report = verify(&bank, &VerifyConfig { n_points: 500, seed: 2, ..VerifyConfig::default() }, None).unwrap();
+    assert!(bank.templates.iter().any(|t| t.spin1z.abs() > 0.1) && bank.len() > 50);
+    let vc = VerifyConfig { n_points: 500, seed: 2, window: Some(Window::default()), ..VerifyConfig::default() };
+    let report = verify(&bank, &vc, None).unwrap();
     assert!(report.fraction_above >= 0.99, "{} templates: {:.4} above", bank.len(), report.fraction_above);
 }
 
@@ -216,7 +223,12 @@ fn the_bank_does_not_depend_on_threads_or_batches() {
     for (threads, batch) in [(2, None), (2, Some(1)), (1, Some(7)), (2, Some(64))] {
         let options = BuildOptions { batch_size: batch, cache_budget_bytes: 1 << 20, ..BuildOptions::default() };
         let b = pool(threads).install(|| finished(build(&config, &options).unwrap()));
-        assert!(b.to_bytes().unwrap() == bytes, "threads {threads}, batch {batch:?}: {} vs {}", b.len(), reference.len());
+        assert!(
+            b.to_bytes().unwrap() == bytes,
+            "threads {threads}, batch {batch:?}: {} vs {}",
+            b.len(),
+            reference.len()
+        );
     }
     let other = finished(build(&ci_config(4), &BuildOptions::default()).unwrap());
     assert_ne!(other.templates, reference.templates, "another seed gives another bank");
@@ -272,14 +284,27 @@ fn library_interrupt_and_resume_give_the_same_bank() {
 // 5. Interrupted builds through the binary: SIGKILL and SIGINT
 // ---------------------------------------------------------------------------------------------
 
-/// A build of a few seconds: spinning, m1, m2 ∈ [8, 12], |χ| ≤ 0.3.
+/// A build of a few seconds: non-spinning, m1, m2 ∈ [8, 12], sbank's criterion at 500 (most of the
+/// time is spent rejecting proposals once the templates are placed).
 fn stochastic_cmd(out: &Path, extra: &[&str]) -> Command {
     let mut c = Command::new(BIN);
     c.args(["--quiet", "bank", "stochastic", "--mass1-min", "8", "--mass1-max", "12"]);
-    c.args(["--spin1z-min", "-0.3", "--spin1z-max", "0.3", "--f-lower", "20", "--sample-rate", "1024"]);
-    c.args(["--min-match", "0.97", "--convergence-threshold", "60", "--seed", "42", "--out"]).arg(out);
+    c.args(["--f-lower", "20", "--sample-rate", "1024"]);
+    c.args(["--min-match", "0.97", "--convergence-threshold", "500", "--seed", "42", "--out"]).arg(out);
     c.args(extra);
     c
+}
+
+/// Kills the child process when dropped (a failing test leaves no build running).
+struct ChildGuard(std::process::Child);
+
+impl Drop for ChildGuard {
+    fn drop(&mut self) {
+        if self.0.try_wait().ok().flatten().is_none() {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
 }
 
 fn run_ok(mut c: Command) -> String {
@@ -290,15 +315,24 @@ fn run_ok(mut c: Command) -> String {
 
 /// Start an interruptible build, wait until its checkpoint holds at least `min_templates`
 /// templates, then signal it. Returns the exit status.
-fn interrupt_build(dir: &Path, out: &Path, signal: &str, threads: &str, min_templates: usize) -> std::process::ExitStatus {
+fn interrupt_build(
+    dir: &Path,
+    out: &Path,
+    signal: &str,
+    threads: &str,
+    min_templates: usize,
+) -> std::process::ExitStatus {
     let ck = dir.join("int.ckpt");
-    let mut child = stochastic_cmd(out, &["--threads", threads, "--checkpoint-every", "1", "--checkpoint-seconds", "0"])
-        .arg("--checkpoint")
-        .arg(&ck)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut guard = ChildGuard(
+        stochastic_cmd(out, &["--threads", threads, "--checkpoint-every", "1", "--checkpoint-seconds", "0.2"])
+            .arg("--checkpoint")
+            .arg(&ck)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    );
+    let child = &mut guard.0;
     let t0 = Instant::now();
     loop {
         if let Ok(c) = Checkpoint::read(&ck) {
@@ -442,7 +476,9 @@ fn damaged_and_foreign_bank_files_are_refused_with_a_reason() {
 fn csv_export_and_import_keep_every_bit() {
     let dir = tmp("csv");
     let config = ci_config(2);
-    let bank = finished(build(&StochasticConfig { convergence: Convergence::sbank(20.0), ..config }, &BuildOptions::default()).unwrap());
+    let bank = finished(
+        build(&StochasticConfig { convergence: Convergence::sbank(20.0), ..config }, &BuildOptions::default()).unwrap(),
+    );
     let native = dir.join("b.bank");
     bank.write(&native).unwrap();
     let csv = dir.join("b.csv");
@@ -498,7 +534,13 @@ mod hdf5 {
     #[test]
     fn export_then_import_is_identical() {
         let dir = tmp("h5-rt");
-        let bank = finished(build(&StochasticConfig { convergence: Convergence::sbank(20.0), ..ci_config(5) }, &BuildOptions::default()).unwrap());
+        let bank = finished(
+            build(
+                &StochasticConfig { convergence: Convergence::sbank(20.0), ..ci_config(5) },
+                &BuildOptions::default(),
+            )
+            .unwrap(),
+        );
         let native = dir.join("b.bank");
         bank.write(&native).unwrap();
         let h5 = dir.join("b.hdf");

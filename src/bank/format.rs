@@ -92,7 +92,8 @@ pub fn bank_from_table(table: ImportedTable, options: &ImportOptions, source_nam
     settings.validate()?;
     let region = Region::bounding(&table.templates)
         .ok_or_else(|| BankError::Import { path: source_name.to_string(), message: "no templates".into() })?;
-    let mut args = vec![("source".to_string(), source_name.to_string()), ("format".into(), table.source_format.clone())];
+    let mut args =
+        vec![("source".to_string(), source_name.to_string()), ("format".into(), table.source_format.clone())];
     args.extend(super::settings_arguments(&settings));
     Ok(Bank::new(settings, region, Builder::new("import", args), None, None, table.templates))
 }
@@ -149,7 +150,9 @@ pub fn parse_csv(text: &str, path: &str) -> Result<ImportedTable, BankError> {
             match j {
                 None => Ok(0.0),
                 Some(j) => {
-                    let v: f64 = fields[j].parse().map_err(|_| bad(i + 1, format!("{name} = '{}' is not a number", fields[j])))?;
+                    let v: f64 = fields[j]
+                        .parse()
+                        .map_err(|_| bad(i + 1, format!("{name} = '{}' is not a number", fields[j])))?;
                     if v.is_finite() {
                         Ok(v)
                     } else {
@@ -202,7 +205,8 @@ mod tests {
 
     #[test]
     fn csv_round_trip_is_exact() {
-        let templates = vec![Template::new(10.1 / 3.0, 1.0 + 1e-15, -0.1, 0.7 / 3.0), Template::new(7.0, 6.5, 0.0, 0.0)];
+        let templates =
+            vec![Template::new(10.1 / 3.0, 1.0 + 1e-15, -0.1, 0.7 / 3.0), Template::new(7.0, 6.5, 0.0, 0.0)];
         let region = Region::bounding(&templates).unwrap();
         let settings = MatchSettings::new(Approximant::IMRPhenomD, 15.0);
         let bank = Bank::new(settings.clone(), region, Builder::new("test", vec![]), None, None, templates.clone());

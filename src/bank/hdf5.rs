@@ -16,8 +16,8 @@
 
 use std::path::Path;
 
-use hdf5_metno as h5;
 use h5::types::{FixedAscii, FixedUnicode, TypeDescriptor, VarLenAscii, VarLenUnicode};
+use hdf5_metno as h5;
 
 use super::format::{common_value, parse_approximant, ImportedTable};
 use super::hash::template_hash;
@@ -82,8 +82,12 @@ fn read_strings(c: &h5::Container, path: &Path, what: &str) -> Result<Vec<String
     let desc = c.dtype().map_err(e)?.to_descriptor().map_err(e)?;
     let trim = |s: &str| s.trim_end_matches('\0').trim().to_string();
     Ok(match desc {
-        TypeDescriptor::VarLenUnicode => c.read_raw::<VarLenUnicode>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect(),
-        TypeDescriptor::VarLenAscii => c.read_raw::<VarLenAscii>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect(),
+        TypeDescriptor::VarLenUnicode => {
+            c.read_raw::<VarLenUnicode>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect()
+        }
+        TypeDescriptor::VarLenAscii => {
+            c.read_raw::<VarLenAscii>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect()
+        }
         TypeDescriptor::FixedAscii(n) if n <= 256 => {
             c.read_raw::<FixedAscii<256>>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect()
         }
@@ -130,7 +134,8 @@ pub fn read(path: &Path) -> Result<ImportedTable, BankError> {
     let approximant = if f.link_exists("approximant") {
         let ds = f.dataset("approximant").map_err(|x| err(path, x))?;
         let names = read_strings(&ds, path, "approximant")?;
-        let parsed = names.iter().map(|s| parse_approximant(s, &path.display().to_string())).collect::<Result<Vec<_>, _>>()?;
+        let parsed =
+            names.iter().map(|s| parse_approximant(s, &path.display().to_string())).collect::<Result<Vec<_>, _>>()?;
         common_value(&parsed, "approximant", &path.display().to_string())?
     } else {
         None

@@ -16,6 +16,14 @@
 //! ~1e-3 low on the critically sampled lag grid; when the screen value lies within
 //! [`EXACT_MARGIN`] of the threshold the decision is taken on [`PeakRefinement::Exact`].
 //!
+//! **Cost and cache** (measured at 4096 Hz, Δf = 1/64 Hz, 130 k band bins, one core of the
+//! development machine): generating an IMRPhenomD template 3.7 ms, preparing a proposal as the
+//! signal 2.1 ms, one quadratic match 1.3 ms, one exact refinement 4.8 ms. Regenerating a template
+//! for every match would triple the cost of a match, so kept templates are cached in memory (single
+//! precision, 1 MB each at these settings) up to a budget (`--cache-mb`, default 2 GiB) and
+//! regenerated beyond it; cached or not, a template enters a match through the same rounding, so the
+//! budget never changes a bank.
+//!
 //! **Neighbours.** Templates are indexed by their chirp times (τ₀, τ₃) at f_lower, which are close to
 //! flat coordinates of the match metric. A proposal is compared only with templates in a window
 //! |Δτ₀| ≤ w₀ (and |Δτ₃| ≤ w₃ when set), nearest first (in (Δτ₀/w₀)² + (Δτ₃/s₃)²), stopping at the
@@ -353,10 +361,8 @@ impl TemplateStore {
         let per = Self::bytes_per_waveform(engine.band_len());
         let room = self.budget_bytes.saturating_sub(self.cached_bytes) / per.max(1);
         let todo: Vec<usize> = (0..self.len()).filter(|&i| self.waveforms[i].is_none()).take(room).collect();
-        let generated: Vec<Result<Vec<Complex32>, BankError>> = todo
-            .par_iter()
-            .map(|&i| Ok(engine.generate(&self.templates[i])?.iter().map(to_store).collect()))
-            .collect();
+        let generated: Vec<Result<Vec<Complex32>, BankError>> =
+            todo.par_iter().map(|&i| Ok(engine.generate(&self.templates[i])?.iter().map(to_store).collect())).collect();
         for (i, w) in todo.into_iter().zip(generated) {
             self.waveforms[i] = Some(Arc::new(w?));
             self.cached_bytes += per;

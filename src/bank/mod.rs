@@ -192,7 +192,15 @@ pub struct Limits {
 impl Limits {
     pub fn contains(&self, x: f64) -> bool {
         let tol = |b: f64| 1e-12 * b.abs().max(1.0);
-        self.min.map_or(true, |lo| x >= lo - tol(lo)) && self.max.map_or(true, |hi| x <= hi + tol(hi))
+        let above_min = match self.min {
+            Some(lo) => x >= lo - tol(lo),
+            None => !x.is_nan(),
+        };
+        let below_max = match self.max {
+            Some(hi) => x <= hi + tol(hi),
+            None => !x.is_nan(),
+        };
+        above_min && below_max
     }
 }
 

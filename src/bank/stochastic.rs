@@ -34,8 +34,8 @@ use rayon::prelude::*;
 
 use super::matcher::{covers, MatchCounters, MatchEngine, TemplateStore, Window};
 use super::{
-    fmt_f64, region_arguments, settings_arguments, Bank, BankError, Builder, Interval, MatchSettings, Region,
-    Template, CHECKPOINT_KIND, CHECKPOINT_SCHEMA_VERSION,
+    fmt_f64, region_arguments, settings_arguments, Bank, BankError, Builder, Interval, MatchSettings, Region, Template,
+    CHECKPOINT_KIND, CHECKPOINT_SCHEMA_VERSION,
 };
 use crate::io::native;
 use crate::rng::Xoshiro256StarStar;
@@ -98,9 +98,14 @@ impl Convergence {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum StopReason {
     /// sbank's criterion: the mean proposals per acceptance reached the threshold.
-    Converged { proposals_per_acceptance: f64 },
+    Converged {
+        proposals_per_acceptance: f64,
+    },
     ConsecutiveRejects(u64),
-    AcceptanceRate { rate: f64, window: u64 },
+    AcceptanceRate {
+        rate: f64,
+        window: u64,
+    },
     MaxTemplates(usize),
     MaxProposals(u64),
 }
@@ -188,7 +193,12 @@ struct ConvergenceState {
 
 impl ConvergenceState {
     fn new() -> Self {
-        Self { ks: VecDeque::from(vec![1; SBANK_HISTORY]), since_accept: 0, recent: VecDeque::new(), recent_accepted: 0 }
+        Self {
+            ks: VecDeque::from(vec![1; SBANK_HISTORY]),
+            since_accept: 0,
+            recent: VecDeque::new(),
+            recent_accepted: 0,
+        }
     }
 
     /// sbank's (k + Σ kᵢ)/10.
@@ -347,8 +357,9 @@ pub struct BuildStats {
     pub band_bins: usize,
 }
 
-/// The result of [`build`].
+/// The result of [`build`] (returned once per build, so the unboxed bank costs nothing).
 #[derive(Debug)]
+#[allow(clippy::large_enum_variant)]
 pub enum BuildOutcome {
     /// The build stopped on its criterion; the bank is complete (and the checkpoint removed).
     Finished { bank: Bank, reason: StopReason, stats: BuildStats },
@@ -447,19 +458,19 @@ pub fn build(config: &StochasticConfig, options: &BuildOptions) -> Result<BuildO
         band_bins: engine.band_len(),
     };
     let write_checkpoint =
-        |store: &TemplateStore, rng: &Xoshiro256StarStar, proposals, state: &ConvergenceState, counters| {
-            match &options.checkpoint {
-                Some(path) => Checkpoint {
-                    config: config.clone(),
-                    rng: rng.clone(),
-                    proposals,
-                    templates: store.templates().to_vec(),
-                    state: state.clone(),
-                    counters,
-                }
-                .write(path),
-                None => Ok(()),
+        |store: &TemplateStore, rng: &Xoshiro256StarStar, proposals, state: &ConvergenceState, counters| match &options
+            .checkpoint
+        {
+            Some(path) => Checkpoint {
+                config: config.clone(),
+                rng: rng.clone(),
+                proposals,
+                templates: store.templates().to_vec(),
+                state: state.clone(),
+                counters,
             }
+            .write(path),
+            None => Ok(()),
         };
 
     let threads = rayon::current_num_threads();
@@ -480,7 +491,8 @@ pub fn build(config: &StochasticConfig, options: &BuildOptions) -> Result<BuildO
             break 'outer r;
         }
         let batch_len = options.batch_size.unwrap_or_else(|| default_batch(threads, state.proposals_per_acceptance()));
-        let batch: Vec<Template> = (0..batch_len.max(1)).map(|_| config.region.propose(&mut rng, f_lower, &tau_box)).collect();
+        let batch: Vec<Template> =
+            (0..batch_len.max(1)).map(|_| config.region.propose(&mut rng, f_lower, &tau_box)).collect();
         let n_before = store.len();
         let screened: Vec<(Result<Screen, BankError>, MatchCounters)> = batch
             .par_iter()

@@ -34,17 +34,17 @@ pub struct BankCmd {
 #[derive(Subcommand, Debug)]
 pub enum BankWhat {
     /// A regular grid in (m1, m2), (Mc, eta) or (tau0, tau3) × (spin1z, spin2z), inside the region.
-    Grid(GridCmd),
+    Grid(Box<GridCmd>),
     /// sbank-style stochastic placement with a minimal match (seeded, parallel, checkpointed, resumable).
-    Stochastic(StochasticCmd),
+    Stochastic(Box<StochasticCmd>),
     /// Fitting factors of random points of the bank's region against the bank.
-    Verify(VerifyCmd),
+    Verify(Box<VerifyCmd>),
     /// Size, ranges, approximant, f_lower, PSD, builder and its arguments, seed.
     Info(InfoCmd),
     /// Write a bank as CSV or as a PyCBC-layout HDF5 file.
-    Export(ExportCmd),
+    Export(Box<ExportCmd>),
     /// Read a PyCBC/sbank HDF5 bank or a CSV table into a native bank file.
-    Import(ImportCmd),
+    Import(Box<ImportCmd>),
 }
 
 /// The region of parameter space (sbank's constraints).
@@ -801,11 +801,11 @@ fn run_import(c: ImportCmd, out: Output) -> Result<()> {
 
 pub fn run(c: BankCmd, out: Output) -> Result<()> {
     match c.what {
-        BankWhat::Grid(c) => run_grid(c, out),
-        BankWhat::Stochastic(c) => run_stochastic(c, out),
-        BankWhat::Verify(c) => run_verify(c, out),
+        BankWhat::Grid(c) => run_grid(*c, out),
+        BankWhat::Stochastic(c) => run_stochastic(*c, out),
+        BankWhat::Verify(c) => run_verify(*c, out),
         BankWhat::Info(c) => run_info(c, out),
-        BankWhat::Export(c) => run_export(c, out),
-        BankWhat::Import(c) => run_import(c, out),
+        BankWhat::Export(c) => run_export(*c, out),
+        BankWhat::Import(c) => run_import(*c, out),
     }
 }

@@ -23,8 +23,8 @@ pub mod attach;
 pub mod calibration;
 pub mod enhancement;
 pub mod imr;
-pub mod merger;
 pub mod inspiral;
+pub mod merger;
 pub mod orbit;
 pub mod radiation;
 
