@@ -586,25 +586,29 @@ mod tests {
         }
         s.record(true, &c);
         assert_eq!(s.proposals_per_acceptance(), 1.4);
-        // 17 rejections: (17 + 14)/10 = 3.1 ≥ 3 → stop
-        for _ in 0..16 {
+        // 16 rejections: (16 + 14)/10 = 3.0, which reaches the threshold 3 → stop (not at 15: 2.9)
+        for _ in 0..15 {
             s.record(false, &c);
         }
-        assert!(s.stop(&c, 1, 21).is_none());
+        assert!(s.stop(&c, 1, 20).is_none());
         s.record(false, &c);
-        assert!(matches!(s.stop(&c, 1, 22), Some(StopReason::Converged { .. })));
-        let k = Convergence { max_consecutive_rejects: Some(17), ..Default::default() };
-        assert_eq!(s.stop(&k, 1, 22), Some(StopReason::ConsecutiveRejects(17)));
+        assert!(matches!(s.stop(&c, 1, 21), Some(StopReason::Converged { .. })));
+        let k = Convergence { max_consecutive_rejects: Some(16), ..Default::default() };
+        assert_eq!(s.stop(&k, 1, 21), Some(StopReason::ConsecutiveRejects(16)));
         let r = Convergence { min_acceptance_rate: Some((0.2, 10)), ..Default::default() };
         let mut s = ConvergenceState::new();
         for i in 0..10 {
             s.record(i % 4 == 0, &r);
         }
         assert!(s.stop(&r, 3, 10).is_none(), "3/10 accepted");
-        for _ in 0..3 {
+        // the window (last 10) still holds 2 acceptances after 4 more rejections (0.2, not < 0.2)…
+        for _ in 0..4 {
             s.record(false, &r);
         }
-        assert!(matches!(s.stop(&r, 3, 13), Some(StopReason::AcceptanceRate { .. })));
+        assert!(s.stop(&r, 3, 14).is_none(), "2/10 accepted");
+        // …and 1/10 after the fifth
+        s.record(false, &r);
+        assert!(matches!(s.stop(&r, 3, 15), Some(StopReason::AcceptanceRate { .. })));
         assert!(Convergence::default().validate().is_err());
     }
 }
