@@ -230,6 +230,10 @@ fn the_bank_does_not_depend_on_threads_or_batches() {
             reference.len()
         );
     }
+    let mut point = ci_config(4);
+    point.region.mtotal = Limits { min: Some(20.0), max: Some(20.0) };
+    let e = build(&point, &BuildOptions::default()).unwrap_err().to_string();
+    assert!(e.contains("no area"), "{e}");
     let other = finished(build(&ci_config(4), &BuildOptions::default()).unwrap());
     assert_ne!(other.templates, reference.templates, "another seed gives another bank");
 }

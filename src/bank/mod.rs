@@ -437,6 +437,35 @@ impl Region {
         }
     }
 
+    /// Refuse regions that random draws cannot hit (zero area in the mass plane, e.g. fixed masses or
+    /// mtotal-min = mtotal-max): of 100 000 trial points of the chirp-time box and of the
+    /// component-mass box, at least one must satisfy the mass constraints, or [`Self::propose`] and
+    /// [`Self::draw_uniform_masses`] would never return.
+    pub fn check_sampleable(&self, f_lower_hz: f64) -> Result<(), BankError> {
+        let mut rng = Xoshiro256StarStar::seed_from_u64(0x5eed);
+        let (t0, t3) = self.chirp_time_box(f_lower_hz);
+        let (mut in_tau, mut in_mass) = (false, false);
+        for _ in 0..100_000 {
+            if !in_tau {
+                let (a, b) = (rng.uniform_in(t0.min, t0.max), rng.uniform_in(t3.min, t3.max));
+                in_tau = masses_from_chirp_times(a, b, f_lower_hz).is_some_and(|(m1, m2)| self.masses_allowed(m1, m2));
+            }
+            if !in_mass {
+                let m1 = rng.uniform_in(self.mass1.min, self.mass1.max);
+                let m2 = rng.uniform_in(self.mass2.min, self.mass2.max);
+                in_mass = self.masses_allowed(m1, m2);
+            }
+            if in_tau && in_mass {
+                return Ok(());
+            }
+        }
+        Err(BankError::Region(
+            "the allowed masses have (almost) no area: random placement cannot sample them (use `bank grid` for \
+             fixed masses)"
+                .into(),
+        ))
+    }
+
     /// Points drawn uniformly in (m₁, m₂) over the allowed region (rejection from the component-mass
     /// box), spins uniform in each component's range.
     pub fn draw_uniform_masses(&self, rng: &mut Xoshiro256StarStar) -> Template {

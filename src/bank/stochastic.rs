@@ -145,7 +145,7 @@ impl StochasticConfig {
         if !(self.min_match > 0.0 && self.min_match < 1.0) {
             return Err(BankError::Settings(format!("minimal match {} must lie in (0, 1)", self.min_match)));
         }
-        Ok(())
+        self.region.check_sampleable(self.settings.f_lower_hz)
     }
 
     /// The builder record: every setting that determines the bank, in a fixed order.

@@ -166,6 +166,7 @@ pub fn verify(
     if let Some(w) = &config.window {
         w.validate()?;
     }
+    bank.region.check_sampleable(bank.settings.f_lower_hz)?;
     let min_match = config.min_match.or(bank.min_match).unwrap_or(DEFAULT_MIN_MATCH);
     let engine = MatchEngine::new(&bank.settings, &bank.region)?;
     let mut store = TemplateStore::new(bank.settings.f_lower_hz, config.cache_budget_bytes);

@@ -383,7 +383,30 @@ fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
     PathBuf::from(s)
 }
 
+/// glibc hands freed blocks of more than a few MB straight back to the kernel (its mmap and trim
+/// thresholds), so the per-proposal buffers of a match (several MB at 4096 Hz) were page-faulted in
+/// afresh for every proposal: ~40 % of a build's time was spent in the kernel, and a proposal cost
+/// 7.8 ms instead of 4.7 ms (IMRPhenomD, 130 k bins). Raising both thresholds once keeps those blocks
+/// in the allocator for reuse. Other platforms and allocators are left as they are.
+fn keep_freed_buffers() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        extern "C" {
+            fn mallopt(param: i32, value: i32) -> i32;
+        }
+        const M_TRIM_THRESHOLD: i32 = -1;
+        const M_MMAP_THRESHOLD: i32 = -3;
+        // SAFETY: mallopt only changes glibc's allocation thresholds; any value is accepted or
+        // refused (return 0) without other effect. 32 MiB is glibc's largest mmap threshold.
+        unsafe {
+            mallopt(M_MMAP_THRESHOLD, 32 << 20);
+            mallopt(M_TRIM_THRESHOLD, 1 << 30);
+        }
+    }
+}
+
 fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    keep_freed_buffers();
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
         b = b.num_threads(n);
