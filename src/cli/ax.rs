@@ -6,9 +6,45 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use fitfactor::waveform::ax::calibration::{optimise_attachment, overlap_with_reference, ReferenceSettings};
+use fitfactor::waveform::ax::merger::GirsAmplitude;
+use fitfactor::waveform::ax::radiation::QuasiCircularCorrections;
 use rayon::prelude::*;
 
 use super::{Output, PsdArgs};
+
+/// Model variants of the ax waveform used by the calibration commands.
+#[derive(Args, Debug)]
+pub struct AxModelArgs {
+    /// Quasi-circular add-ons of the inspiral: `6pn` (seed Eq. dxdtT4_byho, the IMR model) or
+    /// `3.5pn` (Eq. def_35pn only).
+    #[arg(long, default_value = "6pn")]
+    pub qc_corrections: String,
+    /// gIRS amplitude: `energy-balance` (with the square root, default) or `seed-printed` (Eq. amp
+    /// as printed).
+    #[arg(long, default_value = "energy-balance")]
+    pub girs_amplitude: String,
+}
+
+impl AxModelArgs {
+    pub fn settings(&self) -> Result<ReferenceSettings> {
+        let qc_corrections = match self.qc_corrections.as_str() {
+            "6pn" => QuasiCircularCorrections::SixPn,
+            "3.5pn" => QuasiCircularCorrections::ThreePointFivePn,
+            other => anyhow::bail!("--qc-corrections {other}: expected 6pn or 3.5pn"),
+        };
+        let amplitude_form = match self.girs_amplitude.as_str() {
+            "energy-balance" => GirsAmplitude::EnergyBalance,
+            "seed-printed" => GirsAmplitude::SeedPrinted,
+            other => anyhow::bail!("--girs-amplitude {other}: expected energy-balance or seed-printed"),
+        };
+        Ok(ReferenceSettings { qc_corrections, amplitude_form, ..ReferenceSettings::default() })
+    }
+}
+
+/// Attachment radii r_min … r_max in n steps.
+fn radii(r_min: f64, r_max: f64, n: usize) -> Vec<f64> {
+    (0..n).map(|i| r_min + (r_max - r_min) * i as f64 / (n.max(2) - 1) as f64).collect()
+}
 
 #[derive(Args, Debug)]
 pub struct AttachMapCmd {
@@ -29,21 +65,23 @@ pub struct AttachMapCmd {
     pub n_r: usize,
     #[command(flatten)]
     pub psd: PsdArgs,
+    #[command(flatten)]
+    pub model: AxModelArgs,
     #[arg(long, default_value = "data/ax_attachment_map.csv")]
     pub out: PathBuf,
 }
 
 pub fn run_map(c: AttachMapCmd, out: Output) -> Result<()> {
     let (spec, psd) = c.psd.load()?;
-    let radii: Vec<f64> =
-        (0..c.n_r).map(|i| c.r_min + (c.r_max - c.r_min) * i as f64 / (c.n_r.max(2) - 1) as f64).collect();
-    let s = ReferenceSettings::default();
+    let radii = radii(c.r_min, c.r_max, c.n_r);
+    let s = c.model.settings()?;
     let jobs: Vec<(f64, f64)> = c.mtotal.iter().flat_map(|&m| c.q.iter().map(move |&q| (m, q))).collect();
     let points: Vec<_> =
         jobs.par_iter().map(|&(m, q)| (m, q, optimise_attachment(psd.as_ref(), m, q, &radii, &s))).collect();
     let mut text = format!(
         "# t*_opt map of the ax model: best attachment radius r*/M against {} ({}, f_lower {} Hz, {} Hz),\n\
-         # e0 = 0, radii {}..{} M in {} steps (only feasible radii count). Written by `fitfactor ax-attach-map`.\n\
+         # e0 = 0, radii {}..{} M in {} steps (only feasible radii count), inspiral {:?}, gIRS amplitude {:?}.\n\
+         # Written by `fitfactor ax-attach-map`.\n\
          total_mass_msun,mass_ratio,r_attach_m,overlap\n",
         s.reference.name(),
         spec.label(),
@@ -51,7 +89,9 @@ pub fn run_map(c: AttachMapCmd, out: Output) -> Result<()> {
         s.sample_rate_hz,
         c.r_min,
         c.r_max,
-        c.n_r
+        c.n_r,
+        s.qc_corrections,
+        s.amplitude_form
     );
     let mut failures = Vec::new();
     for (m, q, p) in &points {
@@ -78,20 +118,36 @@ pub fn run_map(c: AttachMapCmd, out: Output) -> Result<()> {
 #[derive(Args, Debug)]
 pub struct ValidateCmd {
     /// Component masses on both axes, M☉.
-    #[arg(long, value_delimiter = ',', default_value = "5,7.5,10,15,20,25,30,40,50")]
+    #[arg(long, value_delimiter = ',', default_value = "5,7.5,10,12.5,15,20,25,30,40,50")]
     pub masses: Vec<f64>,
     /// Initial eccentricity (at f_lower).
     #[arg(long, default_value_t = 0.0)]
     pub eccentricity: f64,
+    /// Instead of the committed t*_opt map, optimise the attachment radius for each pair over
+    /// `--r-min`..`--r-max` (e0 = 0 only): the best the model can do at that pair.
+    #[arg(long)]
+    pub optimise: bool,
+    #[arg(long, default_value_t = 3.05)]
+    pub r_min: f64,
+    #[arg(long, default_value_t = 8.0)]
+    pub r_max: f64,
+    #[arg(long, default_value_t = 50)]
+    pub n_r: usize,
     #[command(flatten)]
     pub psd: PsdArgs,
+    #[command(flatten)]
+    pub model: AxModelArgs,
     #[arg(long, default_value = "results/ax_vs_phenomd.csv")]
     pub out: PathBuf,
 }
 
 pub fn run_validate(c: ValidateCmd, out: Output) -> Result<()> {
     let (spec, psd) = c.psd.load()?;
-    let s = ReferenceSettings::default();
+    let s = c.model.settings()?;
+    if c.optimise && c.eccentricity != 0.0 {
+        anyhow::bail!("--optimise calibrates the attachment at e0 = 0; drop --eccentricity");
+    }
+    let radii = radii(c.r_min, c.r_max, c.n_r);
     let mut pairs = Vec::new();
     for (i, &m1) in c.masses.iter().enumerate() {
         for &m2 in &c.masses[..=i] {
@@ -101,12 +157,21 @@ pub fn run_validate(c: ValidateCmd, out: Output) -> Result<()> {
     let rows: Vec<(f64, f64, Result<f64, String>)> = pairs
         .par_iter()
         .map(|&(m1, m2)| {
-            (m1, m2, overlap_with_reference(psd.as_ref(), m1, m2, c.eccentricity, &s).map_err(|e| e.to_string()))
+            let o = if c.optimise {
+                optimise_attachment(psd.as_ref(), m1 + m2, m1.max(m2) / m1.min(m2), &radii, &s).map(|p| p.overlap)
+            } else {
+                overlap_with_reference(psd.as_ref(), m1, m2, c.eccentricity, &s)
+            };
+            (m1, m2, o.map_err(|e| e.to_string()))
         })
         .collect();
     let mut text = format!(
-        "# ax IMR (e0 = {} at f_lower) vs {}: {}, f_lower {} Hz, {} Hz\nmass1,mass2,overlap,error\n",
+        "# ax IMR (e0 = {} at f_lower; inspiral {:?}, gIRS amplitude {:?}, attachment {}) vs {}: {}, f_lower {} Hz, {} Hz\n\
+         mass1,mass2,overlap,error\n",
         c.eccentricity,
+        s.qc_corrections,
+        s.amplitude_form,
+        if c.optimise { "optimised per pair" } else { "from the committed map" },
         s.reference.name(),
         spec.label(),
         s.f_lower_hz,

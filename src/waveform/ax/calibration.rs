@@ -9,8 +9,10 @@
 
 use num_complex::Complex64;
 
-use super::imr::{attach_merger, ax_waveform, AxImrOptions, DEFAULT_RINGDOWN_M};
+use super::imr::{attach_merger, ax_waveform, AxImrOptions, DEFAULT_RINGDOWN_M, MAX_HDOT_JUMP};
 use super::inspiral::{ax_inspiral, AxParams};
+use super::merger::GirsAmplitude;
+use super::radiation::QuasiCircularCorrections;
 use crate::detector::AntennaPattern;
 use crate::error::WaveformError;
 use crate::filter::{MatchedFilter, NoiseWeighting, PeakRefinement};
@@ -25,11 +27,21 @@ pub struct ReferenceSettings {
     pub f_lower_hz: f64,
     pub sample_rate_hz: f64,
     pub reference: Approximant,
+    /// Quasi-circular add-ons of the ax inspiral (the seed's 6PN model by default).
+    pub qc_corrections: QuasiCircularCorrections,
+    /// Form of the gIRS amplitude.
+    pub amplitude_form: GirsAmplitude,
 }
 
 impl Default for ReferenceSettings {
     fn default() -> Self {
-        Self { f_lower_hz: 15.0, sample_rate_hz: 8192.0, reference: Approximant::IMRPhenomD }
+        Self {
+            f_lower_hz: 15.0,
+            sample_rate_hz: 8192.0,
+            reference: Approximant::IMRPhenomD,
+            qc_corrections: QuasiCircularCorrections::default(),
+            amplitude_form: GirsAmplitude::default(),
+        }
     }
 }
 
@@ -80,22 +92,24 @@ pub fn optimise_attachment(
     p.f_lower_hz = s.f_lower_hz;
     p.f_ecc_hz = s.f_lower_hz;
     p.sample_rate_hz = s.sample_rate_hz;
+    p.qc_corrections = s.qc_corrections;
     p.r_end_m = radii.iter().copied().fold(f64::INFINITY, f64::min).min(p.r_end_m);
     let insp = ax_inspiral(&p)?;
     let duration = insp.hplus.duration_s() + DEFAULT_RINGDOWN_M * insp.total_mass_s();
     let (mf, grid, reference) = reference_filter(psd, m1, m2, duration, s)?;
     let mut sf = mf.with_signal_band(&reference)?;
-    let mut best: Option<(f64, f64)> = None;
-    let mut n_feasible = 0;
+    // (r, overlap, ḣ jump): the seed's t*_opt is the best overlap among attachments with h and ḣ
+    // continuous; where no radius keeps the ḣ jump under MAX_HDOT_JUMP the most continuous wins.
+    let mut candidates: Vec<(f64, f64, f64)> = Vec::new();
     for &r in radii {
-        let Ok((hp, hc, _)) = attach_merger(&insp, &p, r, DEFAULT_RINGDOWN_M) else { continue };
+        let Ok((hp, hc, info)) = attach_merger(&insp, &p, r, DEFAULT_RINGDOWN_M, s.amplitude_form) else { continue };
         let band = time_domain_to_band(&hp, &hc, AntennaPattern::OPTIMAL, &grid)?;
         let o = sf.overlap_band(&band, PeakRefinement::Exact)?.overlap;
-        n_feasible += 1;
-        if best.is_none_or(|(_, b)| o > b) {
-            best = Some((r, o));
-        }
+        candidates.push((r, o, info.hdot_jump_rel));
     }
+    let n_feasible = candidates.len();
+    let continuous = candidates.iter().filter(|c| c.2 <= MAX_HDOT_JUMP).max_by(|a, b| a.1.total_cmp(&b.1));
+    let best = continuous.or_else(|| candidates.iter().min_by(|a, b| a.2.total_cmp(&b.2))).map(|c| (c.0, c.1));
     let (r_attach_m, overlap) = best.ok_or_else(|| WaveformError::Numerical {
         model: "ax attachment map",
         message: format!("no feasible attachment radius among {radii:?} for M = {total_mass_msun}, q = {q}"),
@@ -116,7 +130,9 @@ pub fn overlap_with_reference(
     p.f_lower_hz = s.f_lower_hz;
     p.f_ecc_hz = s.f_lower_hz;
     p.sample_rate_hz = s.sample_rate_hz;
-    let w = ax_waveform(&p, &AxImrOptions::default())?;
+    p.qc_corrections = s.qc_corrections;
+    let opts = AxImrOptions { amplitude_form: s.amplitude_form, ..AxImrOptions::default() };
+    let w = ax_waveform(&p, &opts)?;
     let (mf, grid, reference) = reference_filter(psd, m1, m2, w.hplus.duration_s(), s)?;
     let band = time_domain_to_band(&w.hplus, &w.hcross, AntennaPattern::OPTIMAL, &grid)?;
     Ok(mf.with_signal_band(&reference)?.overlap_band(&band, PeakRefinement::Exact)?.overlap)

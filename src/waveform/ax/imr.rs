@@ -3,16 +3,24 @@
 //! eccentricity there is ≤ 0.05 (seed §II.E).
 //!
 //! **Attachment point.** The seed picks t*_opt per (M, q) by maximising the overlap with SEOBNRv2
-//! over r* ∈ [5M, 8M]. Here the map is rebuilt against IMRPhenomD (SEOBNRv2 is not in the
-//! lalsuite wheel's pure-Python path that this project can run offline; PhenomD is calibrated to
-//! SEOBNRv2–NR hybrids) by `fitfactor ax-attach-map`, committed as
-//! `data/ax_attachment_map.csv`, and interpolated bilinearly in (M, q) at run time.
+//! over r* ∈ [5M, 8M], with h and ḣ continuous at t*. Here the map is rebuilt against IMRPhenomD
+//! (calibrated to SEOBNRv2–NR hybrids; spot checks against LAL's SEOBNRv2 give the same picture,
+//! `benches/ax_vs_seobnrv2.py`) by `fitfactor ax-attach-map`, committed as
+//! `data/ax_attachment_map.csv`, and interpolated bilinearly in (M, q) at run time. Only radii
+//! where ḣ is continuous to [`MAX_HDOT_JUMP`] compete (the seed's second condition); outside the
+//! map the most nearly continuous point is used ([`continuous_attachment_radius`]).
 //!
-//! **A finding, not a bug.** The gIRS frequency ω(t) = ω_QNM(1 − f̂) never falls below
+//! **Findings, not bugs.** (i) The gIRS frequency ω(t) = ω_QNM(1 − f̂) never falls below
 //! ω_QNM(1 − C), C = (c/2)(1 + 1/κ)^{1+κ} ≈ 0.68 (≈ 0.17/M for q = 1), so with h and ḣ
 //! continuous (which fixes ω(t* + Δt) = ω_inspiral(t*)) the merger can only be attached where the
-//! inspiral's GW frequency exceeds that, i.e. inside r ≈ 5.2–5.4 M: most of the seed's window is
-//! infeasible as the seed's equations are printed. The map searches the feasible part.
+//! inspiral's GW frequency exceeds that, i.e. inside r ≈ 4.2–4.5 M: the seed's window is
+//! infeasible as its equations are printed. (ii) The amplitude is the energy-balance form with the
+//! square root ([`super::merger::GirsAmplitude`]); the printed Eq. `amp` overshoots the SNR.
+//! (iii) Against IMRPhenomD the e0 = 0 IMR model reaches a mean overlap of 0.78 over
+//! m1, m2 ∈ [5, 50] (`results/ax_vs_phenomd.csv`), below the seed's ~0.95 against SEOBNRv2: the
+//! 6PN add-ons of Eq. dxdtT4_byho speed up comparable-mass inspirals (+10 % in ẋ at x = 0.15 for
+//! η = 1/4), so the inspiral alone already overlaps TaylorT4/PhenomD/SEOBNRv2 at only ≈ 0.91 at
+//! (5, 5); the 3.5PN variant gives 0.95–0.99 there but fails at q ≳ 4, where the 6PN terms help.
 //!
 //! **Inclination.** The gIRS merger is a (2,2) mode: after t* the polarisations are
 //! h₊ = ½(1 + cos²ι) Re h, h× = −cos ι Im h of the face-on h = h₊ − i h×. Before t* the inspiral's
@@ -22,7 +30,7 @@ use num_complex::Complex64;
 
 use super::attach::{attach, check_attachment_eccentricity, stitch};
 use super::inspiral::{ax_inspiral, AxInspiral, AxParams};
-use super::merger::GirsParameters;
+use super::merger::{GirsAmplitude, GirsParameters};
 use crate::error::WaveformError;
 use crate::series::TimeSeries;
 
@@ -39,6 +47,13 @@ const ATTACHMENT_MAP: &str = include_str!("../../../data/ax_attachment_map.csv")
 /// Inspiral end radius r/M used when searching for the earliest feasible attachment.
 pub const SEARCH_R_END_M: f64 = 3.05;
 
+/// Largest relative jump of ḣ accepted at an attachment point (the seed requires ḣ continuous;
+/// with the frequency matched exactly the residual is the amplitude-rate mismatch,
+/// [`AttachmentInfo::hdot_jump_rel`]). Points above it are left out of the t*_opt search: they
+/// attach on the gIRS model's early tail, where the merger amplitude then grows far more than
+/// in NR (up to 2.3× the SNR of IMRPhenomD at M = 60 M☉).
+pub const MAX_HDOT_JUMP: f64 = 0.1;
+
 /// Options of the IMR assembly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AxImrOptions {
@@ -48,11 +63,19 @@ pub struct AxImrOptions {
     pub ringdown_m: f64,
     /// Return the inspiral alone (no attachment, no eccentricity condition).
     pub inspiral_only: bool,
+    /// Form of the gIRS amplitude (energy balance by default; the seed's printed Eq. `amp` for
+    /// comparison).
+    pub amplitude_form: GirsAmplitude,
 }
 
 impl Default for AxImrOptions {
     fn default() -> Self {
-        Self { r_attach_m: None, ringdown_m: DEFAULT_RINGDOWN_M, inspiral_only: false }
+        Self {
+            r_attach_m: None,
+            ringdown_m: DEFAULT_RINGDOWN_M,
+            inspiral_only: false,
+            amplitude_form: GirsAmplitude::default(),
+        }
     }
 }
 
@@ -121,6 +144,7 @@ pub fn attach_merger(
     p: &AxParams,
     r_attach_m: f64,
     ringdown_m: f64,
+    amplitude_form: GirsAmplitude,
 ) -> Result<(TimeSeries, TimeSeries, AttachmentInfo), WaveformError> {
     let j = insp.first_index_at_radius(r_attach_m).ok_or_else(|| WaveformError::OutOfRange {
         model: MODEL,
@@ -133,7 +157,7 @@ pub fn attach_merger(
         .sample(j)
         .ok_or_else(|| WaveformError::Numerical { model: MODEL, message: format!("no sample {j} in the inspiral") })?;
     check_attachment_eccentricity(sample.e)?;
-    let girs = GirsParameters::new(insp.eta)?;
+    let girs = GirsParameters::new(insp.eta)?.with_amplitude_form(amplitude_form);
     let dt_s = insp.hplus.delta_t_s;
     let dt_m = dt_s / insp.total_mass_s();
     let h = insp.h_face_on();
@@ -176,8 +200,32 @@ pub fn earliest_feasible_radius(insp: &AxInspiral) -> Result<f64, WaveformError>
     )
 }
 
+/// The attachment point where h and ḣ are most nearly continuous (the seed's two conditions): of
+/// all inspiral samples from the earliest feasible one on, the one with the smallest
+/// [`AttachmentInfo::hdot_jump_rel`]; its r/M.
+pub fn continuous_attachment_radius(insp: &AxInspiral, amplitude_form: GirsAmplitude) -> Result<f64, WaveformError> {
+    let girs = GirsParameters::new(insp.eta)?.with_amplitude_form(amplitude_form);
+    let r0 = earliest_feasible_radius(insp)?;
+    let start = insp.first_index_at_radius(r0).unwrap_or(0).max(2);
+    let dt_m = insp.hplus.delta_t_s / insp.total_mass_s();
+    let h = insp.h_face_on();
+    let mut best: Option<(f64, f64)> = None;
+    for j in start..insp.len() {
+        let Ok(att) = attach(&h, dt_m, j, &girs) else { continue };
+        let Some(sample) = insp.sample(j) else { continue };
+        if best.is_none_or(|(_, b)| att.hdot_jump_rel < b) {
+            best = Some((sample.r_over_m, att.hdot_jump_rel));
+        }
+    }
+    best.map(|(r, _)| r).ok_or_else(|| WaveformError::Numerical {
+        model: MODEL,
+        message: format!("no inspiral sample inside r = {r0} M admits the gIRS attachment"),
+    })
+}
+
 /// The ax waveform: inspiral, and (unless `inspiral_only`) the attached merger-ringdown at r* from
-/// `opts`, else the committed t*_opt map, else the earliest feasible attachment.
+/// `opts`, else the committed t*_opt map, else the most nearly continuous attachment
+/// ([`continuous_attachment_radius`]).
 pub fn ax_waveform(p: &AxParams, opts: &AxImrOptions) -> Result<AxWaveform, WaveformError> {
     if opts.inspiral_only {
         let insp = ax_inspiral(p)?;
@@ -198,8 +246,8 @@ pub fn ax_waveform(p: &AxParams, opts: &AxImrOptions) -> Result<AxWaveform, Wave
     let r_innermost = insp.separation_m().iter().copied().fold(f64::INFINITY, f64::min);
     let r_star = match r_star {
         Some(r) => r.max(r_innermost),
-        None => earliest_feasible_radius(&insp)?,
+        None => continuous_attachment_radius(&insp, opts.amplitude_form)?,
     };
-    let (hplus, hcross, info) = attach_merger(&insp, p, r_star, opts.ringdown_m)?;
+    let (hplus, hcross, info) = attach_merger(&insp, p, r_star, opts.ringdown_m, opts.amplitude_form)?;
     Ok(AxWaveform { hplus, hcross, attachment: Some(info), warnings })
 }

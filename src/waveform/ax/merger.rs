@@ -129,6 +129,29 @@ pub struct GirsParameters {
     pub q_factor: f64,
     /// C = (c/2)(1 + 1/κ)^{1+κ} = f̂(t → −∞), so ω(t → −∞) = ω_QNM(1 − C).
     pub fhat_max: f64,
+    /// Which form of the amplitude, Eq. `amp`, is used (see [`GirsAmplitude`]).
+    pub amplitude_form: GirsAmplitude,
+}
+
+/// The two forms of the gIRS strain amplitude.
+///
+/// The IRS amplitude follows from energy balance (Baker et al. 2008, PRD 78, 044046, §V; Kelly et
+/// al. 2011, PRD 84, 084009; East et al. 2013, PRD 87, 043004, App. A): the implicit source loses
+/// rotational energy at the rate −dE/dt = (dE/dω)|ω̇| with dE/dω ∝ 1/[1 + α(f̂² − f̂⁴)], and the
+/// radiated flux is (r²/16π)|ḣ|² ≈ (r²/16π)ω²|h|², so |h| = (A₀/ω)·sqrt(|ḟ̂|/[1 + α(f̂² − f̂⁴)]).
+/// The seed's Eq. `amp` prints the bracket without the square root. That cannot be right
+/// dimensionally for a flux balance, and it makes the merger amplitude grow by a factor 10–15
+/// from the earliest feasible attachment point to the peak (NR: ≈ 1.3–1.5), giving ax IMR
+/// waveforms with up to 4× the SNR of IMRPhenomD at M = 60 M☉. The square-root form is also what
+/// Buskirk & Babiuc-Hamilton (2019, Eur. J. Phys. 40, 025201, Eq. 16), who implement this same
+/// gIRS calibration, use.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum GirsAmplitude {
+    /// A = (A₀/ω)·sqrt(|ḟ̂|/[1 + α(f̂² − f̂⁴)]) (energy balance). The default.
+    #[default]
+    EnergyBalance,
+    /// A = (A₀/ω)·|ḟ̂|/[1 + α(f̂² − f̂⁴)], seed Eq. `amp` as printed (kept for comparison).
+    SeedPrinted,
 }
 
 impl GirsParameters {
@@ -151,7 +174,18 @@ impl GirsParameters {
         let kappa = kappa_of_eta(eta);
         let alpha = alpha_of(eta, q_factor);
         let fhat_max = 0.5 * c * (1.0 + 1.0 / kappa).powf(1.0 + kappa);
-        let p = GirsParameters { eta, s_fin, omega_qnm, b, c, kappa, alpha, q_factor, fhat_max };
+        let p = GirsParameters {
+            eta,
+            s_fin,
+            omega_qnm,
+            b,
+            c,
+            kappa,
+            alpha,
+            q_factor,
+            fhat_max,
+            amplitude_form: GirsAmplitude::default(),
+        };
         // The fits are smooth on the accepted range; these guard the invariants the formulas
         // below rely on (ω > 0 everywhere needs C < 1).
         let ok = p.b > 0.0 && p.c > 0.0 && p.kappa > 0.0 && p.omega_qnm > 0.0 && p.fhat_max < 1.0 && p.alpha >= 0.0;
@@ -243,14 +277,27 @@ impl GirsParameters {
         Ok(-0.5 * self.b * (ln_y + self.kappa.ln()))
     }
 
-    /// Amplitude, seed Eq. `amp`: A(t) = (A₀/ω)|ḟ̂|/[1 + α(f̂² − f̂⁴)].
+    /// The same parameters with another amplitude form.
+    pub fn with_amplitude_form(mut self, form: GirsAmplitude) -> Self {
+        self.amplitude_form = form;
+        self
+    }
+
+    /// Amplitude, seed Eq. `amp` in the form [`GirsParameters::amplitude_form`]:
+    /// A(t) = (A₀/ω)·B^p with B = |ḟ̂|/[1 + α(f̂² − f̂⁴)], p = 1/2 (energy balance) or 1 (as printed).
     pub fn amplitude(&self, t: f64, a0: f64) -> f64 {
         let f = self.fhat(t);
         let f2 = f * f;
-        a0 * self.fhat_dot(t).abs() / (self.omega_qnm * (1.0 - f) * (1.0 + self.alpha * (f2 - f2 * f2)))
+        let bracket = self.fhat_dot(t).abs() / (1.0 + self.alpha * (f2 - f2 * f2));
+        let shaped = match self.amplitude_form {
+            GirsAmplitude::EnergyBalance => bracket.sqrt(),
+            GirsAmplitude::SeedPrinted => bracket,
+        };
+        a0 * shaped / (self.omega_qnm * (1.0 - f))
     }
 
-    /// (dA/dt)/A = f̂''/ḟ̂ − ω̇/ω − α(2f̂ − 4f̂³)ḟ̂/[1 + α(f̂² − f̂⁴)], from Eq. `amp`, in 1/M.
+    /// (dA/dt)/A = p[f̂''/ḟ̂ − α(2f̂ − 4f̂³)ḟ̂/(1 + α(f̂² − f̂⁴))] − ω̇/ω, from Eq. `amp` (p as in
+    /// [`GirsParameters::amplitude`]), in 1/M.
     pub fn amplitude_log_derivative(&self, t: f64) -> f64 {
         let s = self.state(t);
         let f = self.fhat(t);
@@ -260,7 +307,12 @@ impl GirsParameters {
         let fdd_over_fd = -2.0 / self.b * (s.z - self.kappa * s.w);
         let omega_rate = self.omega_dot(t) / self.omega(t);
         let d = 1.0 + self.alpha * (f2 - f2 * f2);
-        fdd_over_fd - omega_rate - self.alpha * (2.0 * f - 4.0 * f2 * f) * fd / d
+        let bracket_rate = fdd_over_fd - self.alpha * (2.0 * f - 4.0 * f2 * f) * fd / d;
+        let power = match self.amplitude_form {
+            GirsAmplitude::EnergyBalance => 0.5,
+            GirsAmplitude::SeedPrinted => 1.0,
+        };
+        power * bracket_rate - omega_rate
     }
 
     /// dA/dt of Eq. `amp`.
@@ -393,8 +445,34 @@ mod tests {
         q / ((1.0 + q) * (1.0 + q))
     }
 
+    /// Every tested mass ratio, in both amplitude forms.
     fn all_params() -> Vec<GirsParameters> {
-        [1.0, 1.5, 2.5, 4.0, 6.5, 10.0, 15.0].iter().map(|&q| GirsParameters::new(eta_of_q(q)).unwrap()).collect()
+        let base: Vec<GirsParameters> =
+            [1.0, 1.5, 2.5, 4.0, 6.5, 10.0, 15.0].iter().map(|&q| GirsParameters::new(eta_of_q(q)).unwrap()).collect();
+        let printed = base.iter().map(|p| p.with_amplitude_form(GirsAmplitude::SeedPrinted));
+        base.iter().copied().chain(printed).collect()
+    }
+
+    #[test]
+    fn energy_balance_amplitude_is_the_square_root_form() {
+        let p = GirsParameters::new(0.2).unwrap();
+        assert_eq!(p.amplitude_form, GirsAmplitude::EnergyBalance);
+        let q = p.with_amplitude_form(GirsAmplitude::SeedPrinted);
+        for &t in &[-80.0, -10.0, 0.0, 5.0, 30.0] {
+            // (ω A_EB)² = ω A_printed for A₀ = 1: the flux ω²|h|² is ∝ |ḟ̂|/(1 + α(f̂² − f̂⁴)).
+            let (w, a_eb, a_pr) = (p.omega(t), p.amplitude(t, 1.0), q.amplitude(t, 1.0));
+            assert!(((w * a_eb).powi(2) / (w * a_pr) - 1.0).abs() < 1e-12, "t = {t}");
+            // the rate of the bracket is halved by the square root
+            let eb_rate = p.amplitude_log_derivative(t) + p.omega_dot(t) / w;
+            let pr_rate = q.amplitude_log_derivative(t) + q.omega_dot(t) / w;
+            assert!((2.0 * eb_rate - pr_rate).abs() < 1e-12 * pr_rate.abs().max(1e-3), "t = {t}");
+        }
+        // The amplitude grows far less between ω = 1.01 ω_min and the peak of |h| in the
+        // energy-balance form: the seed-printed form is what made ax IMR signals up to 4x too loud.
+        let t0 = p.time_of_omega(1.01 * p.omega_min()).unwrap();
+        let peak = |g: &GirsParameters| (0..4000).map(|k| g.amplitude(t0 + 0.05 * k as f64, 1.0)).fold(0.0, f64::max);
+        let (growth_eb, growth_pr) = (peak(&p) / p.amplitude(t0, 1.0), peak(&q) / q.amplitude(t0, 1.0));
+        assert!(growth_eb * growth_eb < 1.01 * growth_pr && growth_eb < 0.5 * growth_pr, "{growth_eb} {growth_pr}");
     }
 
     /// Central difference of order h⁴.
@@ -457,11 +535,13 @@ mod tests {
             // t → +∞: ω → ω_QNM, A → 0.
             let late = 40.0 * p.b;
             assert!((p.omega(late) / p.omega_qnm - 1.0).abs() < 1e-15, "{p:?}");
-            assert!(p.amplitude(late, 1.0) < 1e-30);
+            // |ḟ̂| ~ e^{−80} there; the energy-balance form takes its square root
+            let tiny = if p.amplitude_form == GirsAmplitude::SeedPrinted { 1e-30 } else { 1e-15 };
+            assert!(p.amplitude(late, 1.0) < tiny);
             // t → −∞: ω → ω_QNM(1 − C) (not 0), A → 0.
             let early = -400.0 * p.b;
             assert!((p.omega(early) / p.omega_min() - 1.0).abs() < 1e-12, "{}", p.omega(early));
-            assert!(p.amplitude(early, 1.0) < 1e-30);
+            assert!(p.amplitude(early, 1.0) < tiny);
             assert!(p.omega(-1e6).is_finite() && p.phase(-1e6).is_finite() && p.amplitude(-1e6, 1.0) >= 0.0);
             // |ḟ̂| peaks at t = 0 with the value c/b.
             assert!((p.fhat_dot(0.0) + p.c / p.b).abs() < 1e-15);
