@@ -18,13 +18,14 @@ const PRESETS: &[(&str, &str)] = &[
     ("gw150914", include_str!("../../campaigns/gw150914.toml")),
     ("gw151226", include_str!("../../campaigns/gw151226.toml")),
     ("paper", include_str!("../../campaigns/paper.toml")),
+    ("paper-nonspin", include_str!("../../campaigns/paper-nonspin.toml")),
 ];
 
 #[derive(Args, Debug)]
 pub struct CampaignCmd {
     /// Campaign configuration (TOML); see campaigns/*.toml.
     pub config: Option<PathBuf>,
-    /// A shipped preset instead of a file: quick, gw150914, gw151226, paper.
+    /// A shipped preset instead of a file: quick, gw150914, gw151226, paper, paper-nonspin.
     #[arg(long, conflicts_with = "config")]
     pub preset: Option<String>,
     /// Output directory (default: results/<name>).

@@ -6,6 +6,7 @@ mod bench;
 mod campaign;
 mod campaign_run;
 mod matching;
+mod model_maps;
 mod overlap;
 mod psd;
 mod report;
@@ -61,6 +62,10 @@ pub enum Command {
     AxAttachMap(ax::AttachMapCmd),
     /// The ax model at zero eccentricity against IMRPhenomD over a mass grid.
     AxValidate(ax::ValidateCmd),
+    /// Residual eccentricity at the ISCO over (m1, m2) for e0 at 15 Hz (seed Fig. mer_ecc_15hz_3pn).
+    EccMap(model_maps::EccMapCmd),
+    /// GW cycles to the ISCO of the 3.5PN and 6PN radiative orders over (m1, m2) (seed Fig. cycles_15hz).
+    Cycles(model_maps::CyclesCmd),
     /// Bank → injections → scan → report from a configuration or a shipped preset (resumable).
     Campaign(campaign_run::CampaignCmd),
     /// Performance comparisons against a baseline measured in the same run.
@@ -124,6 +129,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Report(c) => report::run(c, out),
         Command::AxAttachMap(c) => ax::run_map(c, out),
         Command::AxValidate(c) => ax::run_validate(c, out),
+        Command::EccMap(c) => model_maps::run_ecc_map(c, out),
+        Command::Cycles(c) => model_maps::run_cycles(c, out),
         Command::Campaign(c) => campaign_run::run(c, out),
         Command::Bench(c) => bench::run(c, out),
     }

@@ -16,6 +16,7 @@
 pub mod colormap;
 pub mod figures;
 pub mod html;
+pub mod model_maps;
 pub mod plots;
 pub mod tables;
 

@@ -24,6 +24,7 @@ pub mod calibration;
 pub mod enhancement;
 pub mod imr;
 pub mod inspiral;
+pub mod maps;
 pub mod merger;
 pub mod orbit;
 pub mod radiation;
