@@ -200,6 +200,14 @@ pub fn earliest_feasible_radius(insp: &AxInspiral) -> Result<f64, WaveformError>
     )
 }
 
+/// Smallest r/M over the last 500 M of the inspiral (several orbits at its end radius, where the
+/// separation is smallest), without re-evaluating every sample.
+fn innermost_radius(insp: &AxInspiral) -> f64 {
+    let dt_m = insp.hplus.delta_t_s / insp.total_mass_s();
+    let tail = ((500.0 / dt_m).ceil() as usize).min(insp.len());
+    (insp.len() - tail..insp.len()).filter_map(|k| insp.sample(k)).map(|s| s.r_over_m).fold(f64::INFINITY, f64::min)
+}
+
 /// The attachment point where h and ḣ are most nearly continuous (the seed's two conditions): of
 /// all inspiral samples from the earliest feasible one on, the one with the smallest
 /// [`AttachmentInfo::hdot_jump_rel`]; its r/M.
@@ -243,7 +251,7 @@ pub fn ax_waveform(p: &AxParams, opts: &AxImrOptions) -> Result<AxWaveform, Wave
     let warnings = insp.warnings.clone();
     // the map's r*, but never inside the innermost radius the PN evolution reached (where it
     // broke down first, the merger is attached at its last valid sample)
-    let r_innermost = insp.separation_m().iter().copied().fold(f64::INFINITY, f64::min);
+    let r_innermost = innermost_radius(&insp);
     let r_star = match r_star {
         Some(r) => r.max(r_innermost),
         None => continuous_attachment_radius(&insp, opts.amplitude_form)?,
