@@ -131,3 +131,22 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every shipped preset parses, carries its own name, and its stages name real subcommands'
+    /// arguments (the bank stage starts with a builder, the injection stage with a generator).
+    #[test]
+    fn shipped_presets_parse() {
+        for (name, text) in PRESETS {
+            let c: Config = toml::from_str(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(&c.name, name);
+            assert!(!c.description.is_empty(), "{name}");
+            assert!(matches!(c.bank.args.first().map(String::as_str), Some("grid" | "stochastic")), "{name}");
+            assert!(matches!(c.injections.args.first().map(String::as_str), Some("grid" | "random")), "{name}");
+            assert!(c.scan.args.iter().any(|a| a == "--f-lower"), "{name}");
+        }
+    }
+}
