@@ -154,3 +154,118 @@ fn refine_never_loses_and_reaches_one_off_grid() {
         );
     }
 }
+
+/// The example bank (138 non-spinning IMRPhenomD templates, m₁, m₂ ∈ [8, 12] M☉).
+fn example_bank() -> Vec<Template> {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("banks/examples/bbh-8-12-nonspinning.bank");
+    fitfactor::bank::Bank::read(&p).unwrap().templates
+}
+
+/// 200 seeded random injections over the example bank's range (and a little beyond it).
+fn two_hundred(approximant: &str, eccentricity_max: f64) -> InjectionSet {
+    let spec = fitfactor::injection::RandomSpec {
+        n: 200,
+        mass1_min: 7.5,
+        mass1_max: 12.5,
+        mass2_min: 7.5,
+        mass2_max: 12.5,
+        uniform_in_mtotal_q: false,
+        mtotal_min: 0.0,
+        mtotal_max: 1e9,
+        q_max: 1e9,
+        eccentricity_min: 0.0,
+        eccentricity_max,
+        random_mean_anomaly: eccentricity_max > 0.0,
+        random_orientation: false,
+    };
+    let mut s = InjectionSet::random(&spec, 11, 20.0, 14.0).unwrap();
+    s.meta.approximant = approximant.into();
+    s
+}
+
+/// Acceptance 1, second half: on a 200-injection sample, `--exhaustive` and the pre-filtered scan
+/// give identical fitting factors (and best templates), with a window that does exclude templates.
+fn exhaustive_equals_prefiltered(bank: &[Template], inj: &InjectionSet, window: f64, name: &str) {
+    let set =
+        ScanSettings { f_lower_hz: 20.0, sample_rate_hz: 1024.0, mchirp_window: window, ..ScanSettings::default() };
+    let a = finished(
+        run_scan(bank, inj, &set, Shard::WHOLE, &tmp(&format!("{name}-pre")), &ScanControl::default()).unwrap(),
+    );
+    let ex = ScanSettings { exhaustive: true, ..set.clone() };
+    let b =
+        finished(run_scan(bank, inj, &ex, Shard::WHOLE, &tmp(&format!("{name}-ex")), &ScanControl::default()).unwrap());
+    let (mut differ, mut excluded, mut recovered) = (Vec::new(), 0usize, 0usize);
+    for (ra, rb) in a.results.iter().zip(&b.results) {
+        let (Some(xa), Some(xb)) = (ra.recovery(), rb.recovery()) else {
+            assert_eq!(ra.recovery().is_none(), rb.recovery().is_none(), "injection {}", ra.injection_index);
+            continue;
+        };
+        recovered += 1;
+        assert_eq!(xb.n_candidates, bank.len());
+        excluded += bank.len() - xa.n_candidates;
+        if xa.fitting_factor != xb.fitting_factor || xa.template_index != xb.template_index {
+            differ.push((
+                ra.injection_index,
+                xa.fitting_factor,
+                xb.fitting_factor,
+                xa.template_index,
+                xb.template_index,
+            ));
+        }
+    }
+    eprintln!(
+        "{name}: {recovered} recovered of {}; the window excluded {:.1} templates per injection on average; {} differ",
+        inj.len(),
+        excluded as f64 / recovered.max(1) as f64,
+        differ.len()
+    );
+    assert!(recovered >= 190, "{name}: only {recovered} injections recovered");
+    assert!(excluded > 0, "{name}: the window excluded nothing, the comparison would be empty");
+    assert!(
+        differ.is_empty(),
+        "{name}: (index, FF pre-filtered, FF exhaustive, template pre, template ex): {differ:?}"
+    );
+}
+
+#[test]
+fn exhaustive_equals_prefiltered_on_200_quasicircular_injections() {
+    // TaylorF2 signals against IMRPhenomD templates: the best template is never the signal itself
+    exhaustive_equals_prefiltered(&example_bank(), &two_hundred("TaylorF2", 0.0), 0.1, "taylorf2");
+}
+
+/// A wide non-spinning grid bank, m₂ ≤ m₁ ∈ [5, 40] M☉: its longest template lasts far longer than
+/// any candidate of a heavy injection.
+fn wide_bank() -> Vec<Template> {
+    let masses: Vec<f64> = (0..15).map(|i| 5.0 * 1.16f64.powi(i)).collect();
+    let mut t = Vec::new();
+    for &m1 in &masses {
+        for &m2 in &masses {
+            if m2 <= m1 {
+                t.push(Template { mass1: m1, mass2: m2, spin1z: 0.0, spin2z: 0.0 });
+            }
+        }
+    }
+    t
+}
+
+#[test]
+fn exhaustive_equals_prefiltered_on_200_injections_with_a_wide_bank() {
+    let spec = fitfactor::injection::RandomSpec {
+        n: 200,
+        mass1_min: 6.0,
+        mass1_max: 38.0,
+        mass2_min: 6.0,
+        mass2_max: 38.0,
+        uniform_in_mtotal_q: false,
+        mtotal_min: 0.0,
+        mtotal_max: 1e9,
+        q_max: 1e9,
+        eccentricity_min: 0.0,
+        eccentricity_max: 0.0,
+        random_mean_anomaly: false,
+        random_orientation: false,
+    };
+    let mut inj = InjectionSet::random(&spec, 5, 20.0, 14.0).unwrap();
+    inj.meta.approximant = "IMRPhenomXAS".into();
+    exhaustive_equals_prefiltered(&wide_bank(), &inj, 0.3, "wide");
+}

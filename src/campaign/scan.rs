@@ -134,11 +134,12 @@ impl<'a> Engine<'a> {
         Ok(tools)
     }
 
-    /// Candidate template indices, and the window used (`None`: whole bank).
-    fn candidates(&self, mchirp_signal: f64) -> (Vec<usize>, Option<f64>, bool) {
-        if self.settings.exhaustive {
-            return ((0..self.templates.len()).collect(), None, false);
-        }
+    /// The chirp-mass window's candidates (widened ×2 until non-empty), the window used and
+    /// whether it was widened. An exhaustive scan filters the whole bank but still computes this
+    /// set: it fixes the analysis grid (so both modes filter on the same grid) and the exact
+    /// re-evaluation includes the window's best screened templates (so an exhaustive FF differs
+    /// from the pre-filtered one only when a template outside the window does better).
+    fn window_candidates(&self, mchirp_signal: f64) -> (Vec<usize>, f64, bool) {
         let mut window = self.settings.mchirp_window;
         let mut widened = false;
         loop {
@@ -146,7 +147,7 @@ impl<'a> Engine<'a> {
                 .filter(|&i| (self.template_mchirp[i] / mchirp_signal - 1.0).abs() <= window)
                 .collect();
             if !c.is_empty() || window > 1e3 {
-                return (c, Some(window), widened);
+                return (c, window, widened);
             }
             window *= 2.0;
             widened = true;
@@ -195,16 +196,22 @@ impl<'a> Engine<'a> {
             r
         };
         let params = inj.binary_params(&set.meta);
-        let (candidates, window, widened) = self.candidates(chirp_mass(inj.mass1, inj.mass2));
-        if candidates.is_empty() {
+        let (in_window, window, widened) = self.window_candidates(chirp_mass(inj.mass1, inj.mass2));
+        if in_window.is_empty() {
             return skip(result, "the bank is empty".into());
         }
-        let longest_template = candidates
+        // the grid is set by the window's candidates in both modes (see `window_candidates`)
+        let longest_template = in_window
             .iter()
             .map(|&i| {
                 newtonian_chirp_time_s(self.templates[i].mass1, self.templates[i].mass2, self.settings.f_lower_hz)
             })
             .fold(0.0, f64::max);
+        let (candidates, window, widened) = if self.settings.exhaustive {
+            ((0..self.templates.len()).collect::<Vec<usize>>(), None, false)
+        } else {
+            (in_window.clone(), Some(window), widened)
+        };
         let tools = match self.grid_tools(duration_estimate_s(&params).max(longest_template)) {
             Ok(t) => t,
             Err(e) => return skip(result, e),
@@ -225,7 +232,19 @@ impl<'a> Engine<'a> {
             .collect();
         // best first; ties by template index, so the order never depends on thread scheduling
         screened.sort_by(|a, b| b.1.overlap.total_cmp(&a.1.overlap).then(a.0.cmp(&b.0)));
-        let top: Vec<usize> = screened.iter().take(self.settings.exact_top.max(1)).map(|x| x.0).collect();
+        let n_exact = self.settings.exact_top.max(1);
+        let mut top: Vec<usize> = screened.iter().take(n_exact).map(|x| x.0).collect();
+        if self.settings.exhaustive {
+            // also the window's best screened templates: the exact set is then a superset of the
+            // pre-filtered scan's, and the FF can differ only where the window loses something
+            let mut is_in_window = vec![false; self.templates.len()];
+            in_window.iter().for_each(|&i| is_in_window[i] = true);
+            for &(i, _) in screened.iter().filter(|x| is_in_window[x.0]).take(n_exact) {
+                if !top.contains(&i) {
+                    top.push(i);
+                }
+            }
+        }
         let mut exact: Vec<(usize, crate::filter::Overlap)> = top
             .par_iter()
             .map_init(
