@@ -29,7 +29,8 @@ pub struct InjectCommon {
     /// Starting GW frequency of the signals, Hz.
     #[arg(long, default_value_t = 15.0)]
     pub f_lower: f64,
-    /// Output file: `.csv` for CSV, anything else for the native format.
+    /// Output file: `.csv` for CSV, `.hdf`/`.h5`/`.hdf5` for a PyCBC-style HDF5 injection file
+    /// (needs the `hdf5` feature), anything else for the native format.
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -93,6 +94,8 @@ fn write_set(mut set: InjectionSet, common: &InjectCommon, out: Output) -> Resul
     let _: fitfactor::waveform::Approximant = common.approximant.parse()?;
     if common.out.extension().is_some_and(|e| e == "csv") {
         set.write_csv(&common.out)?;
+    } else if fitfactor::injection::is_hdf5_name(&common.out) {
+        set.write_hdf5(&common.out)?;
     } else {
         set.write(&common.out)?;
     }
@@ -187,7 +190,7 @@ pub struct ScanCmd {
     /// Template bank (native bank file, or CSV with mass1,mass2,spin1z,spin2z).
     #[arg(long)]
     pub bank: PathBuf,
-    /// Injection set (native, or CSV).
+    /// Injection set (native, CSV, or PyCBC-style HDF5 `.hdf`/`.h5`/`.hdf5` with the `hdf5` feature).
     #[arg(long)]
     pub injections: PathBuf,
     /// Run directory (results.csv, results.ffr, summary.json, checkpoint.ckpt).

@@ -15,6 +15,14 @@ use crate::error::FormatError;
 use crate::io::native;
 use crate::waveform::params::{BinaryParams, DEFAULT_F_ECC_HZ};
 
+#[cfg(feature = "hdf5")]
+pub mod hdf5;
+
+/// File names read and written as PyCBC-style HDF5 injection files.
+pub fn is_hdf5_name(path: &Path) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| matches!(e, "hdf" | "h5" | "hdf5"))
+}
+
 /// Native file kind and schema version of injection sets.
 pub const FILE_KIND: &str = "injections";
 pub const SCHEMA_VERSION: u32 = 1;
@@ -72,6 +80,14 @@ impl Injection {
         p.f_ecc = meta.f_ecc_hz;
         p.f_ref = meta.f_lower_hz;
         p
+    }
+}
+
+#[cfg(not(feature = "hdf5"))]
+fn no_hdf5(path: &Path) -> FormatError {
+    FormatError::Invalid {
+        path: path.display().to_string(),
+        message: "HDF5 injection files need fitfactor built with `--features hdf5` (and the system libhdf5)".into(),
     }
 }
 
@@ -231,11 +247,31 @@ impl InjectionSet {
     }
 
     /// Read a native file, a CSV written by [`Self::write_csv`], or (with the `hdf5` feature) a
-    /// PyCBC-style HDF5 file, by extension.
+    /// PyCBC-style HDF5 file (`.hdf`, `.h5`, `.hdf5`), by extension.
     pub fn read(path: &Path) -> Result<Self, FormatError> {
         match path.extension().and_then(|e| e.to_str()) {
             Some("csv") => Self::read_csv(path),
+            _ if is_hdf5_name(path) => Self::read_hdf5(path),
             _ => native::read(path, FILE_KIND, SCHEMA_VERSION),
+        }
+    }
+
+    /// Read a PyCBC-style HDF5 injection file ([`hdf5`]; needs the `hdf5` feature).
+    pub fn read_hdf5(path: &Path) -> Result<Self, FormatError> {
+        #[cfg(feature = "hdf5")]
+        return hdf5::read(path);
+        #[cfg(not(feature = "hdf5"))]
+        Err(no_hdf5(path))
+    }
+
+    /// Write a PyCBC-style HDF5 injection file ([`hdf5`]; needs the `hdf5` feature).
+    pub fn write_hdf5(&self, path: &Path) -> Result<(), FormatError> {
+        #[cfg(feature = "hdf5")]
+        return hdf5::write(self, path);
+        #[cfg(not(feature = "hdf5"))]
+        {
+            let _ = self;
+            Err(no_hdf5(path))
         }
     }
 
