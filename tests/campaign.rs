@@ -269,3 +269,74 @@ fn exhaustive_equals_prefiltered_on_200_injections_with_a_wide_bank() {
     inj.meta.approximant = "IMRPhenomXAS".into();
     exhaustive_equals_prefiltered(&wide_bank(), &inj, 0.3, "wide");
 }
+
+/// Acceptance 5 on 50 injections: `--refine` never ends below the bank's FF, and on a quasi-circular
+/// set (IMRPhenomD signals, the templates' own model, between the example bank's templates) it
+/// reaches FF ≥ 0.999 on every injection.
+#[test]
+fn refine_on_50_quasicircular_injections_reaches_0999() {
+    let mut inj = two_hundred("IMRPhenomD", 0.0);
+    inj.injections.truncate(50);
+    // inside the bank's range, so the continuous maximum is 1
+    inj.injections.iter_mut().for_each(|x| {
+        x.mass1 = 8.0 + (x.mass1 - 7.5) * 0.8;
+        x.mass2 = 8.0 + (x.mass2 - 7.5) * 0.8;
+    });
+    let set = ScanSettings { f_lower_hz: 20.0, sample_rate_hz: 1024.0, refine: true, ..ScanSettings::default() };
+    let r = finished(
+        run_scan(&example_bank(), &inj, &set, Shard::WHOLE, &tmp("refine50"), &ScanControl::default()).unwrap(),
+    );
+    let (mut worst_bank, mut worst_refined) = (1.0f64, 1.0f64);
+    for res in &r.results {
+        let x = res.recovery().unwrap_or_else(|| panic!("injection {} skipped", res.injection_index));
+        let refined = x.fitting_factor_refined.unwrap();
+        assert!(
+            refined >= x.fitting_factor,
+            "injection {}: refined {refined} < bank {}",
+            res.injection_index,
+            x.fitting_factor
+        );
+        assert!(
+            refined >= 0.999,
+            "injection {}: refined FF {refined} (bank {})",
+            res.injection_index,
+            x.fitting_factor
+        );
+        worst_bank = worst_bank.min(x.fitting_factor);
+        worst_refined = worst_refined.min(refined);
+    }
+    eprintln!("50 quasi-circular injections: min FF_bank {worst_bank:.6}, min FF_refined {worst_refined:.6}");
+}
+
+/// Acceptance 5, first half, on 50 eccentric ax injections (e₀ ≤ 0.1 at 14 Hz): FF_refined ≥
+/// FF_bank on every recovered injection.
+#[test]
+fn refine_on_50_eccentric_injections_never_loses() {
+    let mut inj = two_hundred("ax", 0.1);
+    inj.injections.truncate(50);
+    let set = ScanSettings { f_lower_hz: 20.0, sample_rate_hz: 1024.0, refine: true, ..ScanSettings::default() };
+    let r = finished(
+        run_scan(&example_bank(), &inj, &set, Shard::WHOLE, &tmp("refine50ax"), &ScanControl::default()).unwrap(),
+    );
+    let mut gains = Vec::new();
+    for res in &r.results {
+        let Some(x) = res.recovery() else { continue };
+        let refined = x.fitting_factor_refined.unwrap();
+        assert!(
+            refined >= x.fitting_factor,
+            "injection {}: refined {refined} < bank {}",
+            res.injection_index,
+            x.fitting_factor
+        );
+        gains.push(refined - x.fitting_factor);
+    }
+    assert!(gains.len() >= 40, "only {} of 50 eccentric injections recovered", gains.len());
+    gains.sort_by(f64::total_cmp);
+    eprintln!(
+        "{} of 50 eccentric injections recovered; FF_refined − FF_bank: min {:.2e}, median {:.2e}, max {:.2e}",
+        gains.len(),
+        gains[0],
+        gains[gains.len() / 2],
+        gains[gains.len() - 1]
+    );
+}
