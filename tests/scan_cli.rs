@@ -97,3 +97,30 @@ fn max_time_exits_with_the_checkpoint_code_and_resumes() {
         std::fs::read(dir.join("whole/results.csv")).unwrap()
     );
 }
+
+#[test]
+fn a_corrupted_checkpoint_tail_is_detected_and_only_that_record_redone() {
+    let dir = tmp("corrupt");
+    setup(&dir);
+    assert!(scan(&dir, "whole", false).status().unwrap().success());
+    let want = std::fs::read(dir.join("whole/results.csv")).unwrap();
+    let st = scan(&dir, "run", false).args(["--max-injections", "4"]).status().unwrap();
+    assert!(st.success());
+    // flip a byte inside the last record's payload (its CRC no longer matches)
+    let ckpt = dir.join("run/checkpoint.ckpt");
+    let mut bytes = std::fs::read(&ckpt).unwrap();
+    let n = bytes.len();
+    bytes[n - 3] ^= 0x5a;
+    std::fs::write(&ckpt, &bytes).unwrap();
+    // the damaged record is dropped, the three before it kept: one more injection makes four done
+    let quiet_json = |c: &mut Command| {
+        let out = c.arg("--json").output().unwrap();
+        assert!(out.status.success());
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let partial = quiet_json(scan(&dir, "run", true).args(["--max-injections", "1"]));
+    assert_eq!((partial["done"].as_u64(), partial["remaining"].as_u64()), (Some(4), Some(6)), "{partial}");
+    let done = quiet_json(&mut scan(&dir, "run", true));
+    assert_eq!(done["finished"], true);
+    assert_eq!(std::fs::read(dir.join("run/results.csv")).unwrap(), want);
+}

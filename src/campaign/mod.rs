@@ -62,7 +62,9 @@ pub struct ScanSettings {
     pub template_approximant: Approximant,
     /// Pre-filter: candidates have |𝓜_t/𝓜_s − 1| ≤ this (widened ×2 until a candidate is found).
     pub mchirp_window: f64,
-    /// Filter the whole bank (no pre-filter).
+    /// Filter the whole bank (no pre-filter). The analysis grid is still set by the pre-filter's
+    /// window, and the window's best screened templates are among those re-evaluated exactly, so an
+    /// exhaustive FF differs from the pre-filtered one only where a template outside the window wins.
     pub exhaustive: bool,
     /// Number of best screened candidates re-evaluated with the exact peak refinement.
     pub exact_top: usize,

@@ -199,7 +199,8 @@ pub struct ScanCmd {
     /// Continue an interrupted run from its checkpoint.
     #[arg(long)]
     pub resume: bool,
-    /// Filter the whole bank (no chirp-mass pre-filter).
+    /// Filter the whole bank (no chirp-mass pre-filter), on the grid the pre-filter would use: the
+    /// FF equals the pre-filtered one unless a template outside the window does better.
     #[arg(long)]
     pub exhaustive: bool,
     /// Deterministic partition K/N of the injections (for job arrays).
