@@ -7,7 +7,8 @@ Issue 6, acceptance 4: the same bank, injections and PSD go through
              get_fd_waveform, then pycbc.filter.match(template, signal, psd, f_lower) -- the plain
              per-pair loop of a banksim-style script, one process;
   fitfactor  `fitfactor scan --exhaustive` (every template of the bank against every injection),
-             one process using the machine's cores (rayon).
+             one process using the machine's cores (rayon); and once more with RAYON_NUM_THREADS=1
+             for the per-core comparison.
 
 Both sides work on the grid the scan chooses for each injection (delta_f = sample_rate/N, N the
 power of two of fitfactor's analysis_grid rule: 1.25 x the longest of the signal's chirp time from
@@ -26,6 +27,18 @@ Usage (from the repository root, after `cargo build --release`)
         [--n-templates 138] [--sample-rate 4096] [--fitfactor target/release/fitfactor] [--json]
 
 Needs: pip install pycbc lalsuite numpy. Nothing of PyCBC is copied; it is only run.
+
+Measured (2026-12-14, the 2-core development machine shared with other jobs, load average ~5,
+everything under nice -n 19; pycbc 2.11.0, lalsuite 8.0.2; release build; defaults: 20 injections x
+138 templates = 2760 pairs, delta_f 1/32 Hz at 4096 Hz):
+
+    run 1: fitfactor 316.8 pairs/s, PyCBC loop 23.4 pairs/s: 13.5x (PyCBC match calls alone 31.5 pairs/s: 10.1x)
+    run 2: fitfactor 281.2 pairs/s (one thread 289.0), PyCBC loop 22.8 pairs/s: 12.4x
+           (match calls alone 32.3 pairs/s: 8.7x; one fitfactor thread vs the PyCBC process: 12.7x)
+
+On that loaded machine the second rayon thread gained nothing; on idle cores the two-thread figure
+should be up to twice the one-thread one. fitfactor's FF equalled PyCBC's optimized_match with the
+same best template to 2.6e-14; PyCBC's whole-sample `match` read up to 3.4e-3 lower.
 """
 
 import argparse
@@ -170,14 +183,21 @@ def main():
     print(f"{len(injections)} injections x {len(bank)} templates = {n_pairs} pairs; IMRPhenomD signals and "
           f"templates, aLIGOZeroDetHighPower, f_lower {F_LOWER} Hz, sample rate {a.sample_rate} Hz, delta_f {grids}")
 
+    def scan(out_dir, threads=None):
+        env = dict(os.environ)
+        if threads:
+            env["RAYON_NUM_THREADS"] = str(threads)
+        t0 = time.perf_counter()
+        p = subprocess.run(
+            [a.fitfactor, "--json", "scan", "--bank", bank_csv, "--injections", inj_csv, "--out", out_dir,
+             "--exhaustive", "--f-lower", str(F_LOWER), "--sample-rate", str(a.sample_rate)],
+            check=True, capture_output=True, text=True, env=env,
+        )
+        return time.perf_counter() - t0, p
+
     out_dir = os.path.join(work, "scan")
-    t0 = time.perf_counter()
-    p = subprocess.run(
-        [a.fitfactor, "--json", "scan", "--bank", bank_csv, "--injections", inj_csv, "--out", out_dir, "--exhaustive",
-         "--f-lower", str(F_LOWER), "--sample-rate", str(a.sample_rate)],
-        check=True, capture_output=True, text=True,
-    )
-    ff_wall = time.perf_counter() - t0
+    ff_wall, p = scan(out_dir)
+    ff_wall_1, _ = scan(os.path.join(work, "scan-1thread"), threads=1)
     ff_summary = json.loads(p.stdout.strip().splitlines()[-1])
     ff_results = read_rows(os.path.join(out_dir, "results.csv"))
     ff_ffs = [float(r["fitting_factor"]) for r in ff_results]
@@ -192,10 +212,12 @@ def main():
     diff = np.array(ff_ffs) - np.array(py_ffs)
     print(f"fitfactor scan --exhaustive: {ff_wall:8.2f} s  {ff_rate:10.1f} pairs/s  "
           f"(its own count, screening + exact re-evaluations: {ff_summary['pairs_per_s']:.0f} overlaps/s)")
+    print(f"fitfactor, one thread (RAYON_NUM_THREADS=1): {ff_wall_1:8.2f} s  {n_pairs / ff_wall_1:10.1f} pairs/s")
     print(f"PyCBC get_fd_waveform + match loop: {py_wall:8.2f} s  {py_rate:10.1f} pairs/s  "
           f"(match calls alone: {py_match_only:.2f} s, {n_pairs / py_match_only:.1f} pairs/s)")
     print(f"ratio fitfactor / PyCBC: {ff_rate / py_rate:.1f}x  (against PyCBC's match calls alone: "
-          f"{ff_rate / (n_pairs / py_match_only):.1f}x); cores: {os.cpu_count()}")
+          f"{ff_rate / (n_pairs / py_match_only):.1f}x; one fitfactor thread against the one-process PyCBC loop: "
+          f"{py_wall / ff_wall_1:.1f}x); cores: {os.cpu_count()}")
     print(f"FF check: fitfactor FF - PyCBC max-over-bank match per injection: min {diff.min():.2e}, "
           f"max {diff.max():.2e} (whole-sample peaks read low); |fitfactor FF - optimized_match with the same "
           f"best template|: max {opt_dev:.2e}")
@@ -204,6 +226,7 @@ def main():
             "n_injections": len(injections), "n_templates": len(bank), "n_pairs": n_pairs,
             "sample_rate": a.sample_rate, "delta_f": grids,
             "fitfactor_wall_s": ff_wall, "fitfactor_pairs_per_s": ff_rate,
+            "fitfactor_1thread_wall_s": ff_wall_1, "fitfactor_1thread_pairs_per_s": n_pairs / ff_wall_1,
             "pycbc_wall_s": py_wall, "pycbc_pairs_per_s": py_rate,
             "pycbc_match_only_s": py_match_only, "ratio": ff_rate / py_rate,
             "ff_minus_pycbc_min": float(diff.min()), "ff_minus_pycbc_max": float(diff.max()),
