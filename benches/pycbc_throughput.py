@@ -46,6 +46,7 @@ import csv
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -156,6 +157,7 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--fitfactor", default=os.path.join(REPO, "target/release/fitfactor"))
     ap.add_argument("--json", action="store_true", help="print one JSON object as the last line")
+    ap.add_argument("--keep", action="store_true", help="keep the temporary bank, injections and scan results")
     a = ap.parse_args()
 
     rows = read_rows(a.bank)[: a.n_templates]
@@ -221,6 +223,10 @@ def main():
     print(f"FF check: fitfactor FF - PyCBC max-over-bank match per injection: min {diff.min():.2e}, "
           f"max {diff.max():.2e} (whole-sample peaks read low); |fitfactor FF - optimized_match with the same "
           f"best template|: max {opt_dev:.2e}")
+    if a.keep:
+        print(f"inputs and results kept in {work}")
+    else:
+        shutil.rmtree(work, ignore_errors=True)
     if a.json:
         print(json.dumps({
             "n_injections": len(injections), "n_templates": len(bank), "n_pairs": n_pairs,
