@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::{RunIdentity, Shard, Template};
 use crate::error::FormatError;
 use crate::io::native;
+use crate::waveform::{chi_eff_mass_weighted, chi_eff_seed};
 
 /// Native file kind and schema version of a results file.
 pub const FILE_KIND: &str = "scan-results";
@@ -42,6 +43,34 @@ pub struct Recovery {
     /// With `--refine`: the bank-independent maximum from a continuous search.
     pub fitting_factor_refined: Option<f64>,
     pub template_refined: Option<Template>,
+}
+
+impl Recovery {
+    /// The fitting factor to report: the refined, bank-independent one when the scan ran with
+    /// `--refine` (never below the bank's), else the bank's.
+    pub fn reported_fitting_factor(&self) -> f64 {
+        self.fitting_factor_refined.map_or(self.fitting_factor, |r| r.max(self.fitting_factor))
+    }
+
+    /// The template behind [`Self::reported_fitting_factor`].
+    pub fn reported_template(&self) -> Template {
+        match (self.fitting_factor_refined, self.template_refined) {
+            (Some(r), Some(t)) if r >= self.fitting_factor => t,
+            _ => self.template,
+        }
+    }
+
+    /// χ_eff (mass-weighted) of [`Self::reported_template`].
+    pub fn reported_chi_eff(&self) -> f64 {
+        let t = self.reported_template();
+        chi_eff_mass_weighted(t.mass1, t.mass2, t.spin1z, t.spin2z)
+    }
+
+    /// The seed's χ_eff (Eq. chi_eff) of [`Self::reported_template`].
+    pub fn reported_chi_eff_seed(&self) -> f64 {
+        let t = self.reported_template();
+        chi_eff_seed(t.mass1, t.mass2, t.spin1z, t.spin2z)
+    }
 }
 
 /// What happened to one injection.
@@ -197,11 +226,12 @@ pub struct Summary {
 impl Summary {
     pub fn of(results: &[InjectionResult]) -> Self {
         let rec: Vec<&Recovery> = results.iter().filter_map(|r| r.recovery()).collect();
-        let mut ff: Vec<f64> = rec.iter().map(|r| r.fitting_factor).collect();
+        // the refined FF where the scan ran with --refine (`Recovery::reported_fitting_factor`)
+        let mut ff: Vec<f64> = rec.iter().map(|r| r.reported_fitting_factor()).collect();
         ff.sort_by(f64::total_cmp);
         let (num, den) = rec.iter().fold((0.0, 0.0), |(n, d), r| {
             let s3 = r.sigma_signal.powi(3);
-            (n + r.fitting_factor.powi(3) * s3, d + s3)
+            (n + r.reported_fitting_factor().powi(3) * s3, d + s3)
         });
         let srf = if den > 0.0 { num / den } else { f64::NAN };
         Summary {

@@ -84,7 +84,7 @@ pub fn render_all(
     let mut out = Vec::new();
     let auto_floor = ff_axis_floor(res);
     let floor = opts.ff_min.unwrap_or(auto_floor);
-    let ff = |r: &InjectionResult| r.recovery().map(|x| x.fitting_factor);
+    let ff = |r: &InjectionResult| r.recovery().map(|x| x.reported_fitting_factor());
     let floor_note = match opts.ff_min {
         Some(f) => format!("colour scale [{f}, 1] (--ff-min)"),
         None => format!("colour scale [{floor:.2}, 1] (the lowest FF rounded down to 0.05; set with --ff-min)"),
@@ -140,8 +140,8 @@ pub fn render_all(
 
     let chi = |r: &InjectionResult| {
         r.recovery().map(|x| match opts.chi_eff {
-            ChiEffKind::Seed => x.chi_eff_seed,
-            ChiEffKind::MassWeighted => x.chi_eff,
+            ChiEffKind::Seed => x.reported_chi_eff_seed(),
+            ChiEffKind::MassWeighted => x.reported_chi_eff(),
         })
     };
     let chi_max = res.iter().filter_map(chi).map(f64::abs).fold(0.0, f64::max);
@@ -319,7 +319,7 @@ pub fn render_all(
         let mut ff: Vec<f64> = e0_groups(res)
             .into_iter()
             .find(|g| g.label == d.e0_label)
-            .map(|g| g.members.iter().filter_map(|&i| res[i].recovery()).map(|x| x.fitting_factor).collect())
+            .map(|g| g.members.iter().filter_map(|&i| res[i].recovery()).map(|x| x.reported_fitting_factor()).collect())
             .unwrap_or_default();
         ff.sort_by(f64::total_cmp);
         let n = ff.len().max(1) as f64;

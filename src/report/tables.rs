@@ -229,7 +229,7 @@ fn percentile(sorted: &[f64], p: f64) -> Option<f64> {
 }
 
 fn recovered_ff(results: &[&InjectionResult]) -> Vec<f64> {
-    let mut ff: Vec<f64> = results.iter().filter_map(|r| r.recovery()).map(|x| x.fitting_factor).collect();
+    let mut ff: Vec<f64> = results.iter().filter_map(|r| r.recovery()).map(|x| x.reported_fitting_factor()).collect();
     ff.sort_by(f64::total_cmp);
     ff
 }
@@ -413,7 +413,7 @@ fn system_row(results: &[InjectionResult], group: &E0Group, spec: &SystemSpec) -
     let r = &results[i];
     let rel = d / (spec.mass1 + spec.mass2);
     let (status, ff, reason) = match &r.outcome {
-        Outcome::Recovered(x) => ("ok", Some(x.fitting_factor), None),
+        Outcome::Recovered(x) => ("ok", Some(x.reported_fitting_factor()), None),
         Outcome::Skipped { reason } => ("skipped", None, Some(reason.clone())),
     };
     Some(SystemRow {
@@ -469,7 +469,8 @@ fn histogram(ff: &[f64], lo: f64) -> (Vec<f64>, Vec<usize>, Vec<f64>) {
 /// The lower end of the FF axes: the lowest recovered FF rounded down to a multiple of 0.05, at most
 /// 0.95 (1 when there is nothing).
 pub fn ff_axis_floor(results: &[InjectionResult]) -> f64 {
-    let min = results.iter().filter_map(|r| r.recovery()).map(|x| x.fitting_factor).fold(f64::INFINITY, f64::min);
+    let min =
+        results.iter().filter_map(|r| r.recovery()).map(|x| x.reported_fitting_factor()).fold(f64::INFINITY, f64::min);
     if !min.is_finite() {
         return 0.9;
     }
@@ -622,6 +623,13 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64]) -> Tables {
             .to_string(),
         "FF percentiles: nearest rank; the median is Summary's upper median.".to_string(),
     ];
+    let n_refined = res.iter().filter_map(|r| r.recovery()).filter(|x| x.fitting_factor_refined.is_some()).count();
+    if n_refined > 0 {
+        notes.push(format!(
+            "FF and χ_eff are those of the refined (bank-independent, --refine) maximum for the {n_refined} \
+             injections that have one, never below the bank's FF."
+        ));
+    }
     if groups.iter().any(|g| !g.exact) {
         notes.push(format!(
             "More than {MAX_EXACT_E0_GROUPS} distinct e0 values: e0 is binned in centred bins of width \
