@@ -101,7 +101,21 @@ pub fn attach(
             h_ins.len()
         )));
     }
-    let s = [h_ins[j_attach - 2], h_ins[j_attach - 1], h_ins[j_attach]];
+    attach_samples([h_ins[j_attach - 2], h_ins[j_attach - 1], h_ins[j_attach]], dt_m, j_attach, girs)
+}
+
+/// [`attach`] from the three samples j_attach − 2, j_attach − 1, j_attach alone (`s`), so a caller
+/// need not build the whole face-on series.
+pub fn attach_samples(
+    s: [Complex64; 3],
+    dt_m: f64,
+    j_attach: usize,
+    girs: &GirsParameters,
+) -> Result<Attachment, WaveformError> {
+    WaveformError::check_min(MODEL, "sample spacing dt (M)", dt_m, 0.0, true)?;
+    if j_attach < 2 {
+        return Err(invalid(format!("attachment index {j_attach} needs two earlier samples")));
+    }
     if s.iter().any(|h| !(h.norm() > 0.0 && h.norm().is_finite())) {
         return Err(invalid(format!("inspiral samples {}..={j_attach} are zero or not finite: {s:?}", j_attach - 2)));
     }

@@ -26,9 +26,7 @@
 //! h₊ = ½(1 + cos²ι) Re h, h× = −cos ι Im h of the face-on h = h₊ − i h×. Before t* the inspiral's
 //! own polarisations (with their sin²ι term) are used.
 
-use num_complex::Complex64;
-
-use super::attach::{attach, check_attachment_eccentricity, stitch};
+use super::attach::{attach, attach_samples, check_attachment_eccentricity, merger_ringdown_after};
 use super::inspiral::{ax_inspiral, AxInspiral, AxParams};
 use super::merger::{GirsAmplitude, GirsParameters};
 use crate::error::WaveformError;
@@ -160,13 +158,22 @@ pub fn attach_merger(
     let girs = GirsParameters::new(insp.eta)?.with_amplitude_form(amplitude_form);
     let dt_s = insp.hplus.delta_t_s;
     let dt_m = dt_s / insp.total_mass_s();
-    let h = insp.h_face_on();
-    let att = attach(&h, dt_m, j, &girs)?;
-    let full: Vec<Complex64> = stitch(&h[..=j], &att, &girs, dt_m, ringdown_m)?;
+    let sample_h = |k: usize| {
+        insp.h_face_on_at(k)
+            .ok_or_else(|| WaveformError::Numerical { model: MODEL, message: format!("no sample {k} in the inspiral") })
+    };
+    if j < 2 {
+        return Err(WaveformError::Numerical { model: MODEL, message: format!("attachment at sample {j}: too early") });
+    }
+    let att = attach_samples([sample_h(j - 2)?, sample_h(j - 1)?, sample_h(j)?], dt_m, j, &girs)?;
+    WaveformError::check_min(MODEL, "ringdown duration (M)", ringdown_m, 0.0, false)?;
+    let merger = merger_ringdown_after(&att, &girs, dt_m, (ringdown_m / dt_m).ceil() as usize);
     let c = p.inclination_rad.cos();
-    let mut hp = insp.hplus.data[..=j].to_vec();
-    let mut hc = insp.hcross.data[..=j].to_vec();
-    for z in &full[j + 1..] {
+    let mut hp = Vec::with_capacity(j + 1 + merger.len());
+    let mut hc = Vec::with_capacity(j + 1 + merger.len());
+    hp.extend_from_slice(&insp.hplus.data[..=j]);
+    hc.extend_from_slice(&insp.hcross.data[..=j]);
+    for z in &merger {
         hp.push(0.5 * (1.0 + c * c) * z.re);
         hc.push(-c * z.im);
     }
