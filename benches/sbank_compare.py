@@ -18,8 +18,21 @@ Run with the Python of the lalsuite venv (sbank and h5py installed there):
     /opt/lalenv/bin/python benches/sbank_compare.py                    # the issue's region, N = 20
     /opt/lalenv/bin/python benches/sbank_compare.py --convergence-threshold 100 --verify 1000
 
-Prints a table and a JSON summary (also written to WORKDIR/summary.json). The acceptance target is
-fitfactor's size <= 1.1 x sbank's and a shorter wall time.
+Both builders run one after the other (never at the same time), each under `nice -n 19` (--nice),
+timed the same way (wall clock around the process, and its user + system CPU time); sbank is
+single-threaded, fitfactor uses --threads (default: all cores), so both wall and CPU time are
+reported. The two use different random generators (same seed number), so their banks are different
+samples of the same process; sizes agree only to within that noise.
+
+The issue's full region at sbank's default threshold takes sbank hours on a 2-core machine; the run
+quoted in results/bank_sbank_compare.json is a smaller identical region:
+
+    nice -n 19 /opt/lalenv/bin/python benches/sbank_compare.py --mass1-min 8 --mass1-max 10 \
+        --spin-min -0.2 --spin-max 0.2 --convergence-threshold 30 --verify 500 \
+        --workdir /tmp/sbank_cmp --summary-out results/bank_sbank_compare.json
+
+Prints a table and a JSON summary (also written to WORKDIR/summary.json and --summary-out). The
+acceptance target is fitfactor's size <= 1.1 x sbank's and a shorter wall time.
 """
 
 import argparse
@@ -38,13 +51,16 @@ def children_cpu():
 
 
 def timed(cmd, log):
+    """Run cmd (stdout and stderr to log); its wall time and CPU time (user + system, children)."""
     print("+ " + " ".join(cmd), flush=True)
+    load = os.getloadavg()[0]
     t0, c0 = time.perf_counter(), children_cpu()
     with open(log, "w") as f:
         p = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
     wall, cpu = time.perf_counter() - t0, children_cpu() - c0
     if p.returncode != 0:
         sys.exit(f"{cmd[0]} failed (exit {p.returncode}); see {log}")
+    print(f"  wall {wall:.1f} s, cpu {cpu:.1f} s (load average before: {load:.2f})", flush=True)
     return wall, cpu
 
 
@@ -66,7 +82,9 @@ def main():
     ap.add_argument("--seed", type=int, default=1729)
     ap.add_argument("--threads", type=int, default=None, help="fitfactor worker threads (default: all cores)")
     ap.add_argument("--verify", type=int, default=0, help="verify both banks with N points (0: skip)")
+    ap.add_argument("--nice", type=int, default=19, help="run both builders under `nice -n N` (-1: not niced)")
     ap.add_argument("--workdir", default="sbank_compare_out")
+    ap.add_argument("--summary-out", default=None, help="also write the JSON summary here")
     ap.add_argument("--skip-sbank", action="store_true", help="reuse WORKDIR/sbank.h5 and its timing")
     args = ap.parse_args()
     m2min = args.mass2_min if args.mass2_min is not None else args.mass1_min
@@ -74,12 +92,22 @@ def main():
     os.makedirs(args.workdir, exist_ok=True)
     w = lambda name: os.path.join(args.workdir, name)
     ff = os.path.abspath(args.fitfactor)
+    niced = ["nice", "-n", str(args.nice)] if args.nice >= 0 else []
 
     summary = {"region": {"mass1": [args.mass1_min, args.mass1_max], "mass2": [m2min, m2max],
                           "spin": [args.spin_min, args.spin_max]},
                "f_lower": args.f_lower, "f_upper": args.sample_rate / 2, "min_match": args.min_match,
                "convergence_threshold": args.convergence_threshold, "seed": args.seed,
-               "approximant": "IMRPhenomD", "psd": "aLIGOZeroDetHighPower"}
+               "approximant": "IMRPhenomD", "psd": "aLIGOZeroDetHighPower", "nice": args.nice,
+               "cores": os.cpu_count(), "fitfactor_threads": args.threads or os.cpu_count(), "sbank_threads": 1,
+               "date_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
+    try:
+        from importlib.metadata import version
+
+        summary["sbank_version"] = version("sbank")
+        summary["lalsuite_version"] = version("lalsuite")
+    except Exception:  # noqa: BLE001 -- versions are informative only
+        pass
 
     # --- sbank -----------------------------------------------------------------------------
     sb_out = w("sbank.h5")
@@ -99,7 +127,7 @@ def main():
                   "--noise-model", "aLIGOZeroDetHighPower", "--fhigh-max", str(args.sample_rate / 2),
                   "--convergence-threshold", str(int(args.convergence_threshold)), "--seed", str(args.seed),
                   "--cache-waveforms", "--output-filename", sb_out, "--verbose"]
-        sb_wall, sb_cpu = timed(sb_cmd, w("sbank.log"))
+        sb_wall, sb_cpu = timed(niced + sb_cmd, w("sbank.log"))
         with open(timing, "w") as f:
             json.dump([sb_wall, sb_cpu], f)
     import h5py
@@ -123,20 +151,29 @@ def main():
               "--seed", str(args.seed), "--no-checkpoint", "--out", ff_out]
     if args.threads:
         ff_cmd += ["--threads", str(args.threads)]
-    ff_wall, ff_cpu = timed(ff_cmd, w("fitfactor.json"))
+    ff_wall, ff_cpu = timed(niced + ff_cmd, w("fitfactor.json"))
     with open(w("fitfactor.json")) as f:
         ff_stats = json.loads(f.read().strip().splitlines()[-1])
     ff_n = ff_stats["templates"]
 
     summary["sbank"] = {"templates": sb_n, "wall_s": sb_wall, "cpu_s": sb_cpu}
+    # sbank --verbose ends its log with its totals
+    if os.path.exists(w("sbank.log")):
+        with open(w("sbank.log")) as f:
+            for line in f:
+                for key, label in (("proposals", "total number of proposed templates:"),
+                                   ("matches", "total number of match calculations:")):
+                    if line.startswith(label):
+                        summary["sbank"][key] = int(line.split(":")[1])
     summary["fitfactor"] = {"templates": ff_n, "wall_s": ff_wall, "cpu_s": ff_cpu,
                             "proposals": ff_stats["stats"]["proposals"],
-                            "matches": ff_stats["stats"]["counters"]["matches"]}
+                            "matches": ff_stats["stats"]["counters"]["matches"],
+                            "stop_reason": ff_stats["stop_reason"]}
 
     # --- the same verification for both ----------------------------------------------------
     if args.verify > 0:
         sb_bank = w("sbank.bank")
-        subprocess.run([ff, "--quiet", "bank", "import", w("sbank.csv"), "--approximant", "IMRPhenomD",
+        subprocess.run(niced + [ff, "--quiet", "bank", "import", w("sbank.csv"), "--approximant", "IMRPhenomD",
                         "--f-lower", str(args.f_lower), "--sample-rate", str(args.sample_rate),
                         "--out", sb_bank], check=True)
         # verify both against the region fitfactor was asked for (the imported bank only knows
@@ -146,7 +183,7 @@ def main():
                    "--min-match", str(args.min_match), "--points-out", w(f"{name}_points.csv")]
             if name == "sbank":
                 cmd += ["--region-from", ff_out]
-            out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+            out = subprocess.run(niced + cmd, check=True, capture_output=True, text=True).stdout
             v = json.loads(out.strip().splitlines()[-1])
             summary[name]["verify"] = {k: v[k] for k in
                                        ("n_points", "fraction_above", "ff_min", "ff_p01", "ff_p05", "ff_median")}
@@ -166,8 +203,9 @@ def main():
                   f"1 % {v['ff_p01']:.4f}, 5 % {v['ff_p05']:.4f}, median {v['ff_median']:.4f}")
     print(f"size ratio fitfactor/sbank = {ff_n / sb_n:.3f} (target <= 1.10: {'ok' if size_ok else 'NOT MET'}); "
           f"speed-up (wall) = {sb_wall / ff_wall:.1f}x ({'ok' if faster else 'NOT MET'})")
-    with open(w("summary.json"), "w") as f:
-        json.dump(summary, f, indent=1)
+    for path in [w("summary.json")] + ([args.summary_out] if args.summary_out else []):
+        with open(path, "w") as f:
+            json.dump(summary, f, indent=1)
     print(json.dumps(summary))
 
 
