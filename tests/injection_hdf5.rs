@@ -11,6 +11,15 @@ use fitfactor::injection::{InjectionBuilder, InjectionSet};
 
 const BIN: &str = env!("CARGO_BIN_EXE_fitfactor");
 
+/// The tests of this file run one at a time: HDF5 opens files without close-on-exec, so a child
+/// `fitfactor` spawned by one test while another test has a file open inherits that descriptor and
+/// its lock, and the other test's next open of the file fails with EAGAIN (seen once in CI).
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("ff-injhdf5-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -20,6 +29,7 @@ fn tmp(name: &str) -> PathBuf {
 
 #[test]
 fn a_file_written_by_pycbc_is_read() {
+    let _one_at_a_time = serial();
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/pycbc_injections.hdf");
     let set = InjectionSet::read(&p).unwrap();
     assert_eq!(set.len(), 6);
@@ -37,6 +47,7 @@ fn a_file_written_by_pycbc_is_read() {
 
 #[test]
 fn inject_and_scan_take_hdf5_by_extension() {
+    let _one_at_a_time = serial();
     let dir = tmp("cli");
     let mut bank = String::from("mass1,mass2,spin1z,spin2z\n");
     for (m1, m2) in [(12.0, 11.0), (13.0, 12.0), (14.0, 12.0), (15.0, 13.0)] {
