@@ -16,7 +16,7 @@
 
 use std::path::Path;
 
-use h5::types::{FixedAscii, FixedUnicode, TypeDescriptor, VarLenAscii, VarLenUnicode};
+use h5::types::VarLenUnicode;
 use hdf5_metno as h5;
 
 use super::format::{common_value, parse_approximant, ImportedTable};
@@ -31,7 +31,7 @@ fn err(path: &Path, what: impl std::fmt::Display) -> BankError {
 }
 
 fn vlen(s: &str, path: &Path) -> Result<VarLenUnicode, BankError> {
-    s.parse::<VarLenUnicode>().map_err(|e| err(path, format!("string '{s}': {e}")))
+    crate::io::hdf5::vlen(s).map_err(|m| err(path, m))
 }
 
 /// Write a bank in PyCBC's HDF5 layout (replacing the file; written beside it and renamed).
@@ -76,26 +76,8 @@ fn write_to(bank: &Bank, path: &Path) -> Result<(), BankError> {
     Ok(())
 }
 
-/// Strings of a dataset or attribute of any HDF5 string type.
 fn read_strings(c: &h5::Container, path: &Path, what: &str) -> Result<Vec<String>, BankError> {
-    let e = |x: h5::Error| err(path, format!("{what}: {x}"));
-    let desc = c.dtype().map_err(e)?.to_descriptor().map_err(e)?;
-    let trim = |s: &str| s.trim_end_matches('\0').trim().to_string();
-    Ok(match desc {
-        TypeDescriptor::VarLenUnicode => {
-            c.read_raw::<VarLenUnicode>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect()
-        }
-        TypeDescriptor::VarLenAscii => {
-            c.read_raw::<VarLenAscii>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect()
-        }
-        TypeDescriptor::FixedAscii(n) if n <= 256 => {
-            c.read_raw::<FixedAscii<256>>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect()
-        }
-        TypeDescriptor::FixedUnicode(n) if n <= 256 => {
-            c.read_raw::<FixedUnicode<256>>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect()
-        }
-        other => return Err(err(path, format!("{what}: expected strings, found {other:?}"))),
-    })
+    crate::io::hdf5::read_strings(c, what).map_err(|m| err(path, m))
 }
 
 fn read_floats(f: &h5::File, name: &str, n: Option<usize>, path: &Path) -> Result<Option<Vec<f64>>, BankError> {

@@ -10,7 +10,7 @@ use fitfactor::waveform::ax::merger::GirsAmplitude;
 use fitfactor::waveform::ax::radiation::QuasiCircularCorrections;
 use rayon::prelude::*;
 
-use super::{Output, PsdArgs};
+use super::{mass_pairs, Output, PsdArgs};
 
 /// Model variants of the ax waveform used by the calibration commands.
 #[derive(Args, Debug)]
@@ -41,9 +41,26 @@ impl AxModelArgs {
     }
 }
 
-/// Attachment radii r_min … r_max in n steps.
-fn radii(r_min: f64, r_max: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|i| r_min + (r_max - r_min) * i as f64 / (n.max(2) - 1) as f64).collect()
+/// The attachment radii scanned for t*_opt.
+#[derive(Args, Debug)]
+pub struct RadiusScanArgs {
+    /// Smallest attachment radius scanned, M (the ax inspiral's end radius floor is 3M).
+    #[arg(long, default_value_t = 3.05)]
+    pub r_min: f64,
+    /// Largest attachment radius scanned, M (the seed's window ends at 8M).
+    #[arg(long, default_value_t = 8.0)]
+    pub r_max: f64,
+    /// Number of radii (the seed used 200).
+    #[arg(long, default_value_t = 50)]
+    pub n_r: usize,
+}
+
+impl RadiusScanArgs {
+    /// r_min … r_max in n_r equal steps.
+    fn radii(&self) -> Vec<f64> {
+        let n = self.n_r;
+        (0..n).map(|i| self.r_min + (self.r_max - self.r_min) * i as f64 / (n.max(2) - 1) as f64).collect()
+    }
 }
 
 #[derive(Args, Debug)]
@@ -54,15 +71,8 @@ pub struct AttachMapCmd {
     /// Mass ratios q = m1/m2 ≥ 1.
     #[arg(long, value_delimiter = ',', default_value = "1,1.5,2,3,4,6,8,10,15")]
     pub q: Vec<f64>,
-    /// Smallest attachment radius scanned, M (the ax inspiral's end radius floor is 3M).
-    #[arg(long, default_value_t = 3.05)]
-    pub r_min: f64,
-    /// Largest attachment radius scanned, M (the seed's window ends at 8M).
-    #[arg(long, default_value_t = 8.0)]
-    pub r_max: f64,
-    /// Number of radii (the seed used 200).
-    #[arg(long, default_value_t = 50)]
-    pub n_r: usize,
+    #[command(flatten)]
+    pub radii: RadiusScanArgs,
     #[command(flatten)]
     pub psd: PsdArgs,
     #[command(flatten)]
@@ -73,7 +83,7 @@ pub struct AttachMapCmd {
 
 pub fn run_map(c: AttachMapCmd, out: Output) -> Result<()> {
     let (spec, psd) = c.psd.load()?;
-    let radii = radii(c.r_min, c.r_max, c.n_r);
+    let radii = c.radii.radii();
     let s = c.model.settings()?;
     let jobs: Vec<(f64, f64)> = c.mtotal.iter().flat_map(|&m| c.q.iter().map(move |&q| (m, q))).collect();
     let points: Vec<_> =
@@ -87,9 +97,9 @@ pub fn run_map(c: AttachMapCmd, out: Output) -> Result<()> {
         spec.label(),
         s.f_lower_hz,
         s.sample_rate_hz,
-        c.r_min,
-        c.r_max,
-        c.n_r,
+        c.radii.r_min,
+        c.radii.r_max,
+        c.radii.n_r,
         s.qc_corrections,
         s.amplitude_form
     );
@@ -127,12 +137,8 @@ pub struct ValidateCmd {
     /// `--r-min`..`--r-max` (e0 = 0 only): the best the model can do at that pair.
     #[arg(long)]
     pub optimise: bool,
-    #[arg(long, default_value_t = 3.05)]
-    pub r_min: f64,
-    #[arg(long, default_value_t = 8.0)]
-    pub r_max: f64,
-    #[arg(long, default_value_t = 50)]
-    pub n_r: usize,
+    #[command(flatten)]
+    pub radii: RadiusScanArgs,
     #[command(flatten)]
     pub psd: PsdArgs,
     #[command(flatten)]
@@ -147,13 +153,8 @@ pub fn run_validate(c: ValidateCmd, out: Output) -> Result<()> {
     if c.optimise && c.eccentricity != 0.0 {
         anyhow::bail!("--optimise calibrates the attachment at e0 = 0; drop --eccentricity");
     }
-    let radii = radii(c.r_min, c.r_max, c.n_r);
-    let mut pairs = Vec::new();
-    for (i, &m1) in c.masses.iter().enumerate() {
-        for &m2 in &c.masses[..=i] {
-            pairs.push((m1, m2));
-        }
-    }
+    let radii = c.radii.radii();
+    let pairs = mass_pairs(&c.masses);
     let rows: Vec<(f64, f64, Result<f64, String>)> = pairs
         .par_iter()
         .map(|&(m1, m2)| {

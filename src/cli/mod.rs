@@ -72,6 +72,11 @@ pub enum Command {
     Bench(bench::BenchCmd),
 }
 
+/// The (m1, m2) pairs with m1 ≥ m2 of a mass list (each unordered pair once, in list order).
+pub(crate) fn mass_pairs(masses: &[f64]) -> Vec<(f64, f64)> {
+    masses.iter().enumerate().flat_map(|(i, &a)| masses[..=i].iter().map(move |&b| (a, b))).collect()
+}
+
 /// Which PSD: a model name, or a two-column file.
 #[derive(Args, Debug, Clone)]
 pub struct PsdArgs {

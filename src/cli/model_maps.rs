@@ -9,18 +9,7 @@ use fitfactor::waveform::ax::maps::{cycles_to_isco, residual_eccentricity_at_isc
 use fitfactor::waveform::ax::radiation::QuasiCircularCorrections;
 use rayon::prelude::*;
 
-use super::Output;
-
-/// The (m1 ≥ m2) pairs of a mass list.
-fn pairs(masses: &[f64]) -> Vec<(f64, f64)> {
-    let mut v = Vec::new();
-    for (i, &a) in masses.iter().enumerate() {
-        for &b in &masses[..=i] {
-            v.push((a, b));
-        }
-    }
-    v
-}
+use super::{mass_pairs as pairs, Output};
 
 #[derive(Args, Debug)]
 pub struct EccMapCmd {

@@ -27,7 +27,7 @@
 
 use std::path::Path;
 
-use h5::types::{FixedAscii, FixedUnicode, TypeDescriptor, VarLenAscii, VarLenUnicode};
+use h5::types::VarLenUnicode;
 use hdf5_metno as h5;
 
 use super::{Injection, InjectionBuilder, InjectionMeta, InjectionSet};
@@ -42,7 +42,7 @@ fn invalid(path: &Path, message: impl std::fmt::Display) -> FormatError {
 }
 
 fn vlen(s: &str, path: &Path) -> Result<VarLenUnicode, FormatError> {
-    s.parse::<VarLenUnicode>().map_err(|e| invalid(path, format!("string '{s}': {e}")))
+    crate::io::hdf5::vlen(s).map_err(|m| invalid(path, m))
 }
 
 /// Write `set` in PyCBC's injection layout (replacing the file: written beside it and renamed).
@@ -103,26 +103,8 @@ fn write_to(set: &InjectionSet, path: &Path) -> Result<(), FormatError> {
     f.close().map_err(e)
 }
 
-/// Strings of a dataset or attribute of any HDF5 string type.
 fn read_strings(c: &h5::Container, path: &Path, what: &str) -> Result<Vec<String>, FormatError> {
-    let e = |x: h5::Error| invalid(path, format!("{what}: {x}"));
-    let desc = c.dtype().map_err(e)?.to_descriptor().map_err(e)?;
-    let trim = |s: &str| s.trim_end_matches('\0').trim().to_string();
-    Ok(match desc {
-        TypeDescriptor::VarLenUnicode => {
-            c.read_raw::<VarLenUnicode>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect()
-        }
-        TypeDescriptor::VarLenAscii => {
-            c.read_raw::<VarLenAscii>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect()
-        }
-        TypeDescriptor::FixedAscii(n) if n <= 256 => {
-            c.read_raw::<FixedAscii<256>>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect()
-        }
-        TypeDescriptor::FixedUnicode(n) if n <= 256 => {
-            c.read_raw::<FixedUnicode<256>>().map_err(e)?.iter().map(|s| trim(s.as_str())).collect()
-        }
-        other => return Err(invalid(path, format!("{what}: expected strings, found {other:?}"))),
-    })
+    crate::io::hdf5::read_strings(c, what).map_err(|m| invalid(path, m))
 }
 
 /// One parameter: its dataset (n values), or a static attribute (repeated), or `None`.
