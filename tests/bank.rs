@@ -284,6 +284,52 @@ fn library_interrupt_and_resume_give_the_same_bank() {
     assert!(!ck.exists(), "the checkpoint of a finished build is removed");
 }
 
+/// The stopping criteria may change on resume: the checkpoint's record is replayed under the new
+/// ones, so the result is the bank a fresh build with them gives, whether they stop before the
+/// checkpoint (the bank is cut back) or after it (the build goes on).
+#[test]
+fn resuming_under_new_stopping_criteria_gives_their_fresh_bank() {
+    let dir = tmp("lib-resume-criteria");
+    let config = ci_config(11);
+    let reference = finished(build(&config, &BuildOptions::default()).unwrap());
+    let ck = dir.join("b.ckpt");
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let stop_at = |p: &fitfactor::bank::stochastic::BuildProgress| {
+        if p.templates >= reference.len() / 2 {
+            flag.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+    };
+    let options = BuildOptions {
+        checkpoint: Some(ck.clone()),
+        checkpoint_every_templates: 5,
+        interrupt: Some(flag.clone()),
+        progress: Some(&stop_at),
+        ..BuildOptions::default()
+    };
+    assert!(matches!(build(&config, &options).unwrap(), BuildOutcome::Interrupted { .. }));
+    let saved = Checkpoint::read(&ck).unwrap();
+    let outcomes = saved.replay_outcomes().unwrap();
+    assert_eq!(outcomes.len() as u64, saved.proposals());
+    assert_eq!(outcomes.iter().filter(|&&a| a).count(), saved.templates().len());
+    assert!(outcomes[0], "the first proposal is always kept");
+    let kept_at_ck = saved.templates().len();
+    for (convergence, cut_back) in [
+        (Convergence { max_templates: Some(kept_at_ck / 2), ..Default::default() }, true),
+        (Convergence::sbank(3.0), true),
+        (Convergence::sbank(300.0), false),
+    ] {
+        let new = StochasticConfig { convergence, ..config.clone() };
+        let fresh = finished(build(&new, &BuildOptions::default()).unwrap());
+        assert_eq!(fresh.len() < kept_at_ck, cut_back, "{} vs {kept_at_ck}", fresh.len());
+        let copy = dir.join("copy.ckpt");
+        std::fs::copy(&ck, &copy).unwrap();
+        let resume = BuildOptions { checkpoint: Some(copy.clone()), resume: true, ..BuildOptions::default() };
+        let resumed = finished(build(&new, &resume).unwrap());
+        assert!(resumed.to_bytes().unwrap() == fresh.to_bytes().unwrap(), "{new:?}");
+        assert!(!copy.exists());
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // 5. Interrupted builds through the binary: SIGKILL and SIGINT
 // ---------------------------------------------------------------------------------------------

@@ -225,7 +225,25 @@ pub fn covers(
 struct Entry {
     tau0: f64,
     tau3: f64,
+    /// τ₃ with the 1.5PN spin–orbit term ([`spin_corrected_tau3`]), for the ordering only.
+    tau3_spin: f64,
     index: usize,
+}
+
+/// The 1.5PN spin–orbit coefficient β = (1/12) Σᵢ χᵢ (113 mᵢ²/M² + 75η) (Poisson & Will 1995,
+/// Eq. 2.4b; it enters the 1.5PN phase and chirp time as 4π → 4π − β).
+pub fn spin_orbit_beta(t: &Template) -> f64 {
+    let m = t.mass1 + t.mass2;
+    let eta = t.mass1 * t.mass2 / (m * m);
+    let term = |mi: f64, chi: f64| chi * (113.0 * (mi / m) * (mi / m) + 75.0 * eta);
+    (term(t.mass1, t.spin1z) + term(t.mass2, t.spin2z)) / 12.0
+}
+
+/// τ₃ scaled by (4π − β)/(4π): the chirp time the aligned spins mimic. Templates close in (τ₀, this)
+/// match well even when their non-spinning τ₃ differ (the mass–spin degeneracy), so candidates are
+/// tried in this order; the window itself stays in the non-spinning τ₃.
+pub fn spin_corrected_tau3(t: &Template, tau3: f64) -> f64 {
+    tau3 * (1.0 - spin_orbit_beta(t) / (4.0 * std::f64::consts::PI))
 }
 
 /// Templates sorted by τ₀ (then by index), for window queries.
@@ -242,15 +260,22 @@ impl NeighbourIndex {
         self.entries.is_empty()
     }
 
-    /// Add template `index` with chirp times (τ₀, τ₃).
-    pub fn insert(&mut self, tau0: f64, tau3: f64, index: usize) {
+    /// Add template `index` with chirp times (τ₀, τ₃) and the spin-corrected τ₃ it is ordered by.
+    pub fn insert(&mut self, tau0: f64, tau3: f64, tau3_spin: f64, index: usize) {
         let at = self.entries.partition_point(|e| e.tau0 < tau0 || (e.tau0 == tau0 && e.index < index));
-        self.entries.insert(at, Entry { tau0, tau3, index });
+        self.entries.insert(at, Entry { tau0, tau3, tau3_spin, index });
     }
 
-    /// Indices of the templates in `window` around (τ₀, τ₃) with index ≥ `min_index`, nearest
-    /// first (ties by index), written into `out`.
-    pub fn candidates(&self, tau0: f64, tau3: f64, window: &Window, min_index: usize, out: &mut Vec<(f64, usize)>) {
+    /// Indices of the templates in `window` around (τ₀, τ₃) with index ≥ `min_index`, nearest in
+    /// (τ₀, spin-corrected τ₃) first (ties by index), written into `out`. The order only decides how
+    /// soon a covering template is found, never whether one is.
+    pub fn candidates(
+        &self,
+        (tau0, tau3, tau3_spin): (f64, f64, f64),
+        window: &Window,
+        min_index: usize,
+        out: &mut Vec<(f64, usize)>,
+    ) {
         out.clear();
         let lo = self.entries.partition_point(|e| e.tau0 < tau0 - window.tau0_s);
         let hi = self.entries.partition_point(|e| e.tau0 <= tau0 + window.tau0_s);
@@ -265,7 +290,8 @@ impl NeighbourIndex {
                 continue;
             }
             let d0 = (e.tau0 - tau0) / s0;
-            out.push((d0 * d0 + (d3 / s3) * (d3 / s3), e.index));
+            let ds = (e.tau3_spin - tau3_spin) / s3;
+            out.push((d0 * d0 + ds * ds, e.index));
         }
         out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     }
@@ -345,7 +371,7 @@ impl TemplateStore {
         let index = self.templates.len();
         let (tau0, tau3) = t.chirp_times(self.f_lower_hz);
         self.templates.push(t);
-        self.index.insert(tau0, tau3, index);
+        self.index.insert(tau0, tau3, spin_corrected_tau3(&t, tau3), index);
         let keep = waveform.filter(|w| self.cached_bytes + Self::bytes_per_waveform(w.len()) <= self.budget_bytes);
         let stored = keep.map(|w| {
             self.cached_bytes += Self::bytes_per_waveform(w.len());
@@ -373,7 +399,7 @@ impl TemplateStore {
     /// Candidate templates around `t` (see [`NeighbourIndex::candidates`]).
     pub fn candidates(&self, t: &Template, window: &Window, min_index: usize, out: &mut Vec<(f64, usize)>) {
         let (tau0, tau3) = t.chirp_times(self.f_lower_hz);
-        self.index.candidates(tau0, tau3, window, min_index, out);
+        self.index.candidates((tau0, tau3, spin_corrected_tau3(t, tau3)), window, min_index, out);
     }
 
     /// The waveform of template `i` in `scratch`: the cached one, or generated (and rounded the same
@@ -411,16 +437,33 @@ mod tests {
         let mut ix = NeighbourIndex::default();
         for (i, (t0, t3)) in [(10.0, 1.0), (10.2, 1.05), (9.7, 0.98), (12.0, 1.2), (10.1, 2.0)].into_iter().enumerate()
         {
-            ix.insert(t0, t3, i);
+            ix.insert(t0, t3, t3, i);
         }
         let mut out = Vec::new();
-        ix.candidates(10.05, 1.01, &Window { tau0_s: 0.5, tau3_s: Some(0.1) }, 0, &mut out);
+        ix.candidates((10.05, 1.01, 1.01), &Window { tau0_s: 0.5, tau3_s: Some(0.1) }, 0, &mut out);
         let idx: Vec<usize> = out.iter().map(|c| c.1).collect();
         assert_eq!(idx, vec![0, 1, 2]);
-        ix.candidates(10.05, 1.01, &Window { tau0_s: 0.5, tau3_s: None }, 1, &mut out);
+        ix.candidates((10.05, 1.01, 1.01), &Window { tau0_s: 0.5, tau3_s: None }, 1, &mut out);
         let idx: Vec<usize> = out.iter().map(|c| c.1).collect();
         assert_eq!(idx, vec![1, 2, 4]);
-        ix.candidates(10.05, 1.01, &Window::EVERYTHING, 0, &mut out);
+        ix.candidates((10.05, 1.01, 1.01), &Window::EVERYTHING, 0, &mut out);
         assert_eq!(out.len(), 5);
+        // the order follows the spin-corrected τ₃, the window the plain one
+        let mut ix = NeighbourIndex::default();
+        ix.insert(10.0, 1.0, 1.09, 0);
+        ix.insert(10.1, 1.05, 1.0, 1);
+        ix.insert(10.0, 1.2, 1.0, 2);
+        ix.candidates((10.0, 1.0, 1.0), &Window { tau0_s: 0.5, tau3_s: Some(0.1) }, 0, &mut out);
+        assert_eq!(out.iter().map(|c| c.1).collect::<Vec<_>>(), vec![1, 0]);
+    }
+
+    #[test]
+    fn spin_orbit_beta_and_chirp_time() {
+        // equal masses, equal spins: β = χ(113 − 76η)/12
+        let t = Template::new(10.0, 10.0, 0.5, 0.5);
+        assert!((spin_orbit_beta(&t) - 0.5 * (113.0 - 19.0) / 12.0).abs() < 1e-14);
+        assert_eq!(spin_corrected_tau3(&Template::new(10.0, 5.0, 0.0, 0.0), 2.0), 2.0);
+        // aligned spins lengthen the signal: a smaller effective τ₃ (less 1.5PN shortening)
+        assert!(spin_corrected_tau3(&t, 1.0) < 1.0);
     }
 }

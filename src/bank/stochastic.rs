@@ -137,6 +137,16 @@ pub struct StochasticConfig {
 }
 
 impl StochasticConfig {
+    /// Equal in everything but the stopping criteria, so that both draw and keep the same proposals
+    /// (one bank is a prefix of the other).
+    pub fn same_bank_as(&self, other: &Self) -> bool {
+        self.region == other.region
+            && self.settings == other.settings
+            && self.min_match == other.min_match
+            && self.seed == other.seed
+            && self.window == other.window
+    }
+
     pub fn validate(&self) -> Result<(), BankError> {
         self.region.validate()?;
         self.settings.validate()?;
@@ -273,8 +283,43 @@ pub struct Checkpoint {
 }
 
 impl Checkpoint {
+    /// The accept/reject record of every proposal so far, recovered without a single match: the
+    /// proposals are redrawn from the seed, and the templates are exactly the accepted ones, in
+    /// order. Also checks that the redrawn generator ends in the checkpoint's state.
+    pub fn replay_outcomes(&self) -> Result<Vec<bool>, String> {
+        let f_lower = self.config.settings.f_lower_hz;
+        let tau_box = self.config.region.chirp_time_box(f_lower);
+        let mut rng = Xoshiro256StarStar::seed_from_u64(self.config.seed);
+        let mut next = self.templates.iter().peekable();
+        let mut outcomes = Vec::with_capacity(self.proposals as usize);
+        for _ in 0..self.proposals {
+            let p = self.config.region.propose(&mut rng, f_lower, &tau_box);
+            let accepted = next.peek().is_some_and(|t| **t == p);
+            if accepted {
+                next.next();
+            }
+            outcomes.push(accepted);
+        }
+        if next.next().is_some() || rng != self.rng {
+            return Err(format!(
+                "its templates are not the accepted proposals of seed {} (inconsistent checkpoint)",
+                self.config.seed
+            ));
+        }
+        Ok(outcomes)
+    }
+
+    /// sbank's mean proposals per acceptance over the last ten acceptances, at the checkpoint.
+    pub fn proposals_per_acceptance(&self) -> f64 {
+        self.state.proposals_per_acceptance()
+    }
+
     pub fn proposals(&self) -> u64 {
         self.proposals
+    }
+    /// The work done so far (all runs of the build).
+    pub fn counters(&self) -> MatchCounters {
+        self.counters
     }
     pub fn templates(&self) -> &[Template] {
         &self.templates
@@ -426,12 +471,52 @@ pub fn build(config: &StochasticConfig, options: &BuildOptions) -> Result<BuildO
     let mut resumed_from = 0;
     if let (true, Some(path)) = (options.resume, &options.checkpoint) {
         if path.exists() {
-            let ck = Checkpoint::read(path)?;
-            if ck.config != *config {
+            let mut ck = Checkpoint::read(path)?;
+            if !ck.config.same_bank_as(config) {
                 return Err(BankError::Checkpoint {
                     path: path.display().to_string(),
-                    message: "written by a build with different settings; remove it or use the same arguments".into(),
+                    message: "written by a build with different settings (only the stopping criteria may change on resume); remove it or use the same arguments".into(),
                 });
+            }
+            if ck.config.convergence != config.convergence {
+                // New stopping criteria: replay the checkpoint's acceptance record under them. Where
+                // they would have stopped earlier, the bank is the prefix kept up to that proposal —
+                // exactly what a fresh build with these criteria gives.
+                let outcomes = ck
+                    .replay_outcomes()
+                    .map_err(|message| BankError::Checkpoint { path: path.display().to_string(), message })?;
+                let mut s = ConvergenceState::new();
+                let mut kept = 0;
+                for (n, &accepted) in outcomes.iter().enumerate() {
+                    if let Some(reason) = s.stop(&config.convergence, kept, n as u64) {
+                        let stats = BuildStats {
+                            proposals: n as u64,
+                            templates: kept,
+                            counters: ck.counters,
+                            cached_templates: 0,
+                            cached_bytes: 0,
+                            wall_s: started.elapsed().as_secs_f64(),
+                            resumed_from: ck.proposals,
+                            delta_f_hz: engine.delta_f_hz(),
+                            f_upper_hz: engine.f_upper_hz(),
+                            band_bins: engine.band_len(),
+                        };
+                        ck.templates.truncate(kept);
+                        let bank = Bank::new(
+                            config.settings.clone(),
+                            config.region.clone(),
+                            config.builder(),
+                            Some(config.min_match),
+                            Some(config.seed),
+                            ck.templates,
+                        );
+                        let _ = std::fs::remove_file(path);
+                        return Ok(BuildOutcome::Finished { bank, reason, stats });
+                    }
+                    s.record(accepted, &config.convergence);
+                    kept += accepted as usize;
+                }
+                ck.state = s;
             }
             for t in &ck.templates {
                 store.push(*t, None);

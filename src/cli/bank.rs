@@ -14,7 +14,7 @@ use fitfactor::bank::format::{bank_from_table, read_csv, write_csv, ImportOption
 use fitfactor::bank::grid::{Axis, GridSpec, MassAxes, Spacing};
 use fitfactor::bank::matcher::{Window, DEFAULT_TAU0_WINDOW_S, DEFAULT_TAU3_WINDOW_S};
 use fitfactor::bank::stochastic::{
-    build, BuildOptions, BuildOutcome, BuildProgress, Convergence, StochasticConfig,
+    build, BuildOptions, BuildOutcome, BuildProgress, Checkpoint, Convergence, StochasticConfig,
     SBANK_DEFAULT_CONVERGENCE_THRESHOLD, SBANK_DEFAULT_SEED,
 };
 use fitfactor::bank::verify::{verify, PointDistribution, VerifyConfig};
@@ -334,7 +334,9 @@ pub struct StochasticCmd {
     /// … or this many seconds, whichever comes first.
     #[arg(long, default_value_t = 30.0)]
     pub checkpoint_seconds: f64,
-    /// Continue from the checkpoint (same arguments); starts afresh when there is none.
+    /// Continue from the checkpoint (same arguments); starts afresh when there is none. The stopping
+    /// criteria may differ from the checkpointed build's: the record is replayed under the new ones,
+    /// so a looser criterion ends where a fresh build would have stopped.
     #[arg(long)]
     pub resume: bool,
     /// Memory for cached template waveforms, MiB (templates beyond it are regenerated per match).
@@ -653,7 +655,50 @@ pub struct InfoCmd {
     pub bank: PathBuf,
 }
 
+/// `bank info` on a stochastic build's checkpoint: how far it got and how fast it is converging.
+fn run_checkpoint_info(path: &Path, out: Output) -> Result<()> {
+    let ck = Checkpoint::read(path)?;
+    let outcomes = ck.replay_outcomes().map_err(|m| anyhow::anyhow!("{}: {m}", path.display()))?;
+    // acceptance fractions over the last 1000 and 10000 proposals
+    let recent = |k: usize| {
+        let tail = &outcomes[outcomes.len().saturating_sub(k)..];
+        (tail.iter().filter(|&&a| a).count() as f64 / tail.len().max(1) as f64, tail.len())
+    };
+    let (r1, n1) = recent(1000);
+    let (r10, n10) = recent(10_000);
+    let args: serde_json::Map<String, serde_json::Value> =
+        ck.config().builder().arguments.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect();
+    if out.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "file": path, "kind": "stochastic-checkpoint", "proposals": ck.proposals(),
+                "templates": ck.templates().len(), "proposals_per_acceptance": ck.proposals_per_acceptance(),
+                "acceptance_last_1000": r1, "acceptance_last_10000": r10, "counters": ck.counters(),
+                "acceptance_per_1000": outcomes.chunks(1000)
+                    .map(|c| c.iter().filter(|&&a| a).count() as f64 / c.len() as f64).collect::<Vec<_>>(),
+                "arguments": args,
+            })
+        );
+    } else if !out.quiet {
+        println!("file         {} (checkpoint of a stochastic build)", path.display());
+        println!("proposals    {}", ck.proposals());
+        println!("templates    {}", ck.templates().len());
+        println!("sbank ratio  {:.1} proposals per acceptance (last ten)", ck.proposals_per_acceptance());
+        println!("acceptance   {r1:.4} over the last {n1}, {r10:.4} over the last {n10} proposals");
+        let w = ck.counters();
+        println!("work         {} matches ({} exact), {} regenerated", w.matches, w.exact, w.regenerated);
+        for (k, v) in &ck.config().builder().arguments {
+            println!("  --{k} {v}");
+        }
+    }
+    Ok(())
+}
+
 fn run_info(c: InfoCmd, out: Output) -> Result<()> {
+    if c.bank.extension().is_some_and(|e| e == "ckpt") {
+        return run_checkpoint_info(&c.bank, out);
+    }
     let bank = Bank::read(&c.bank)?;
     let ranges = bank.parameter_ranges();
     let names = ["mass1", "mass2", "spin1z", "spin2z", "mtotal", "mchirp"];
