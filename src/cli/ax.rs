@@ -15,8 +15,10 @@ use super::{mass_pairs, Output, PsdArgs};
 /// Model variants of the ax waveform used by the calibration commands.
 #[derive(Args, Debug)]
 pub struct AxModelArgs {
-    /// Quasi-circular add-ons of the inspiral: `6pn` (seed Eq. dxdtT4_byho, the IMR model) or
-    /// `3.5pn` (Eq. def_35pn only).
+    /// Quasi-circular add-ons of the inspiral: `6pn` (seed Eq. dxdtT4_byho, the IMR model),
+    /// `3.5pn` (Eq. def_35pn only), or the diagnostics `4.5pn-complete` (3.5PN + the complete
+    /// comparable-mass 4PN and 4.5PN terms, Blanchet et al. 2023) and `6pn-complete4.5` (the seed's
+    /// 5–6PN terms on top of those).
     #[arg(long, default_value = "6pn")]
     pub qc_corrections: String,
     /// gIRS amplitude: `energy-balance` (with the square root, default) or `seed-printed` (Eq. amp
@@ -30,7 +32,9 @@ impl AxModelArgs {
         let qc_corrections = match self.qc_corrections.as_str() {
             "6pn" => QuasiCircularCorrections::SixPn,
             "3.5pn" => QuasiCircularCorrections::ThreePointFivePn,
-            other => anyhow::bail!("--qc-corrections {other}: expected 6pn or 3.5pn"),
+            "4.5pn-complete" => QuasiCircularCorrections::CompleteFourPointFivePn,
+            "6pn-complete4.5" => QuasiCircularCorrections::SixPnWithComplete4p5Pn,
+            other => anyhow::bail!("--qc-corrections {other}: expected 6pn, 3.5pn, 4.5pn-complete or 6pn-complete4.5"),
         };
         let amplitude_form = match self.girs_amplitude.as_str() {
             "energy-balance" => GirsAmplitude::EnergyBalance,

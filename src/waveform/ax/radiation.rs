@@ -55,6 +55,13 @@ pub enum QuasiCircularCorrections {
     /// The seed's IMR model. The default.
     #[default]
     SixPn,
+    /// `def_35pn` + the complete comparable-mass 4PN and 4.5PN TaylorT4 terms
+    /// ([`a_coefficients_4_4p5pn_complete`]), nothing beyond. Not the seed's model: a diagnostic of
+    /// its 4–4.5PN terms, whose η-dependence predates the 4PN flux.
+    CompleteFourPointFivePn,
+    /// The seed's a₅, a_{11/2}, a₆ with the complete a₄, a_{9/2} in place of the seed's. Not the
+    /// seed's model (see [`Self::CompleteFourPointFivePn`]).
+    SixPnWithComplete4p5Pn,
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -206,6 +213,38 @@ pub fn x_dot_35pn(x: f64, eta: f64) -> f64 {
     64.0 / 5.0 * eta * x.powi(8) * x.sqrt() * a7
 }
 
+/// The complete 4PN and 4.5PN coefficients a₄, a_{9/2} of the TaylorT4 M ẋ = (64/5)η x⁵[… + a₄x⁴ +
+/// a_{9/2}x^{9/2}] at (η, ln x): the re-expansion of −F/(dE/dx) with the 4.5PN flux of Blanchet,
+/// Faye, Henry, Larrouturou & Trestini (2023, arXiv:2304.11186, Eq. 6.11; ancillary file) and the
+/// 4PN energy (Blanchet, Living Rev. Rel. 17, 2 (2014), Eq. 233). Derived (and checked against
+/// the seed's a₄, a_{9/2}: their η⁰ parts agree exactly, and the seed's η-dependent parts are what
+/// the same re-expansion gives with the test-particle 4PN/4.5PN flux and the self-force energy of
+/// its α₀ with the 4PN log 448/15) by `benches/ax_6pn_coefficients.py`.
+pub fn a_coefficients_4_4p5pn_complete(eta: f64, lx: f64) -> [f64; 2] {
+    use std::f64::consts::{LN_2, PI};
+    let (g, ln3, pi2) = (EULER_GAMMA, 3f64.ln(), PI * PI);
+    let a4_0 = 124741.0 * lx / 8820.0 - 47385.0 * ln3 / 1568.0 - 361.0 * pi2 / 126.0
+        + 124741.0 * g / 4410.0
+        + 127751.0 * LN_2 / 1470.0
+        + 3959271176713.0 / 25427001600.0;
+    let a4_1 = -29125.0 * lx / 441.0
+        - 1472377.0 * pi2 / 16128.0
+        - 317589100793.0 / 391184640.0
+        - 850042.0 * LN_2 / 2205.0
+        - 58250.0 * g / 441.0
+        + 47385.0 * ln3 / 392.0;
+    let a4_2 = 504221849.0 / 326592.0 - 22099.0 * pi2 / 384.0;
+    let a4 = a4_0 + eta * (a4_1 + eta * (a4_2 + eta * (-1909807.0 / 62208.0 + eta * 917.0 / 1152.0)));
+    let a92_0 =
+        PI * (-3424.0 * lx / 105.0 - 13696.0 * LN_2 / 105.0 - 6848.0 * g / 105.0 + 343801320119.0 / 745113600.0);
+    let a92 = a92_0
+        + eta
+            * PI
+            * ((-516333533.0 / 532224.0 + 451.0 * pi2 / 12.0)
+                + eta * (-6821669.0 / 41472.0 + eta * (-24107249.0 / 266112.0)));
+    [a4, a92]
+}
+
 /// a₄, a_{9/2}, a₅, a_{11/2}, a₆ of seed Eq. `dxdtT4_byho` / App. C at (η, ln x), transcribed from
 /// the machine form of reference §3.4 (log = natural log, γ = γ_E).
 pub fn a_coefficients_4_to_6pn(eta: f64, lx: f64) -> [f64; 5] {
@@ -332,8 +371,28 @@ pub struct SixPnCoefficients {
 impl SixPnCoefficients {
     /// Split the a_k at symmetric mass ratio `eta`.
     pub fn new(eta: f64) -> Self {
-        let (m, z, p) =
-            (a_coefficients_4_to_6pn(eta, -1.0), a_coefficients_4_to_6pn(eta, 0.0), a_coefficients_4_to_6pn(eta, 1.0));
+        Self::split(|lx| a_coefficients_4_to_6pn(eta, lx))
+    }
+
+    /// The 4–6PN terms of `corrections` at `eta` (all zero for [`QuasiCircularCorrections::ThreePointFivePn`]).
+    pub fn for_corrections(eta: f64, corrections: QuasiCircularCorrections) -> Self {
+        let complete = |lx: f64| a_coefficients_4_4p5pn_complete(eta, lx);
+        Self::split(|lx| {
+            let seed = a_coefficients_4_to_6pn(eta, lx);
+            let [a4, a92] = complete(lx);
+            match corrections {
+                QuasiCircularCorrections::ThreePointFivePn => [0.0; 5],
+                QuasiCircularCorrections::SixPn => seed,
+                QuasiCircularCorrections::CompleteFourPointFivePn => [a4, a92, 0.0, 0.0, 0.0],
+                QuasiCircularCorrections::SixPnWithComplete4p5Pn => [a4, a92, seed[2], seed[3], seed[4]],
+            }
+        })
+    }
+
+    /// [c₀, c₁, c₂] of a_k = c₀ + c₁ ln x + c₂ ln²x from three evaluations (exact: the a_k are
+    /// quadratic in ln x).
+    fn split(a: impl Fn(f64) -> [f64; 5]) -> Self {
+        let (m, z, p) = (a(-1.0), a(0.0), a(1.0));
         let mut c = [[0.0; 3]; 5];
         for k in 0..5 {
             c[k] = [z[k], 0.5 * (p[k] - m[k]), 0.5 * (p[k] + m[k]) - z[k]];
@@ -542,7 +601,7 @@ impl RadiationReaction {
             corrections,
             x0,
             a7: TaylorT4Coefficients::new(eta, PnOrder::ThreePointFivePn).a7,
-            six: SixPnCoefficients::new(eta),
+            six: SixPnCoefficients::for_corrections(eta, corrections),
         }
     }
 
@@ -562,7 +621,7 @@ impl RadiationReaction {
         let t35 = 64.0 / 5.0 * self.eta * x.powi(8) * x.sqrt() * self.a7;
         match self.corrections {
             QuasiCircularCorrections::ThreePointFivePn => t35,
-            QuasiCircularCorrections::SixPn => t35 + self.six.x_dot(x, self.eta),
+            _ => t35 + self.six.x_dot(x, self.eta),
         }
     }
 
@@ -600,6 +659,31 @@ pub fn e_dot(x: f64, e: f64, eta: f64, variant: EdotVariant, x0: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The complete 4–4.5PN coefficients: spot values from the sympy re-expansion in
+    /// `benches/ax_6pn_coefficients.py` (η = 1/4, x = 0.15: a₄ = −245.08, a_{9/2} = 734.24), and
+    /// the test-particle limit, where they must equal the seed's (whose η⁰ parts are verified).
+    #[test]
+    fn complete_four_point_five_pn_coefficients() {
+        let [a4, a92] = a_coefficients_4_4p5pn_complete(0.25, 0.15f64.ln());
+        assert!((a4 + 245.08).abs() < 0.01 && (a92 - 734.24).abs() < 0.01, "{a4} {a92}");
+        for lx in [-3.0, -1.5, 0.0] {
+            let seed = a_coefficients_4_to_6pn(0.0, lx);
+            let c = a_coefficients_4_4p5pn_complete(0.0, lx);
+            assert!((c[0] - seed[0]).abs() < 1e-10 * seed[0].abs() && (c[1] - seed[1]).abs() < 1e-10 * seed[1].abs());
+        }
+        // the variants assemble what they say
+        let x = 0.12;
+        let rr = |c| RadiationReaction::new(0.2, EdotVariant::Corrected, c, 1.0).x_dot_quasi_circular(x);
+        let t35 = rr(QuasiCircularCorrections::ThreePointFivePn);
+        let [a4, a92] = a_coefficients_4_4p5pn_complete(0.2, x.ln());
+        let pre = 64.0 / 5.0 * 0.2 * x.powi(5);
+        let want = t35 + pre * (a4 * x.powi(4) + a92 * x.powi(4) * x.sqrt());
+        assert!((rr(QuasiCircularCorrections::CompleteFourPointFivePn) - want).abs() < 1e-12 * want.abs());
+        let seed = a_coefficients_4_to_6pn(0.2, x.ln());
+        let hybrid = want + pre * (seed[2] * x.powi(5) + seed[3] * x.powi(5) * x.sqrt() + seed[4] * x.powi(6));
+        assert!((rr(QuasiCircularCorrections::SixPnWithComplete4p5Pn) - hybrid).abs() < 1e-12 * hybrid.abs());
+    }
     use crate::waveform::ax::enhancement::{EDotEnhancement, XDotEnhancement};
 
     fn rel(a: f64, b: f64) -> f64 {
