@@ -26,8 +26,10 @@
 //! h₊ = ½(1 + cos²ι) Re h, h× = −cos ι Im h of the face-on h = h₊ − i h×. Before t* the inspiral's
 //! own polarisations (with their sin²ι term) are used.
 
+use num_complex::Complex64;
+
 use super::attach::{attach, attach_samples, check_attachment_eccentricity, merger_ringdown_after};
-use super::inspiral::{ax_inspiral, AxInspiral, AxParams};
+use super::inspiral::{ax_inspiral, ax_inspiral_reserving, AxInspiral, AxParams};
 use super::merger::{GirsAmplitude, GirsParameters};
 use crate::error::WaveformError;
 use crate::series::TimeSeries;
@@ -136,7 +138,8 @@ pub fn mapped_attachment_radius(total_mass_msun: f64, mass_ratio: f64) -> Option
     Some((1.0 - tm) * ((1.0 - tq) * a + tq * c) + tm * ((1.0 - tq) * b + tq * d))
 }
 
-/// Attach the gIRS merger-ringdown to a computed inspiral at r*/M. Returns (h₊, h×, info).
+/// Attach the gIRS merger-ringdown to a computed inspiral at r*/M. Returns (h₊, h×, info). The
+/// inspiral is kept (the polarisations are copied); [`ax_waveform`] uses [`attach_merger_owned`].
 pub fn attach_merger(
     insp: &AxInspiral,
     p: &AxParams,
@@ -144,6 +147,55 @@ pub fn attach_merger(
     ringdown_m: f64,
     amplitude_form: GirsAmplitude,
 ) -> Result<(TimeSeries, TimeSeries, AttachmentInfo), WaveformError> {
+    let (j, merger, info) = merger_at(insp, r_attach_m, ringdown_m, amplitude_form)?;
+    let series = |h: &TimeSeries| TimeSeries {
+        data: Vec::with_capacity(j + 1 + merger.len()),
+        delta_t_s: h.delta_t_s,
+        epoch_s: h.epoch_s,
+    };
+    let (mut hp, mut hc) = (series(&insp.hplus), series(&insp.hcross));
+    hp.data.extend_from_slice(&insp.hplus.data[..=j]);
+    hc.data.extend_from_slice(&insp.hcross.data[..=j]);
+    append_merger(&mut hp, &mut hc, &merger, p.inclination_rad);
+    Ok((hp, hc, info))
+}
+
+/// [`attach_merger`] consuming the inspiral: its polarisations are cut at the attachment sample
+/// and extended in place (no copy of the inspiral, which is most of a long waveform's memory).
+pub fn attach_merger_owned(
+    insp: AxInspiral,
+    p: &AxParams,
+    r_attach_m: f64,
+    ringdown_m: f64,
+    amplitude_form: GirsAmplitude,
+) -> Result<(TimeSeries, TimeSeries, AttachmentInfo), WaveformError> {
+    let (j, merger, info) = merger_at(&insp, r_attach_m, ringdown_m, amplitude_form)?;
+    let (mut hp, mut hc) = (insp.hplus, insp.hcross);
+    hp.data.truncate(j + 1);
+    hc.data.truncate(j + 1);
+    append_merger(&mut hp, &mut hc, &merger, p.inclination_rad);
+    Ok((hp, hc, info))
+}
+
+/// h₊, h× of the merger-ringdown for an observer at inclination ι: the face-on h₊ − ih× = z times
+/// ((1 + cos²ι)/2, cos ι), appended after the inspiral.
+fn append_merger(hp: &mut TimeSeries, hc: &mut TimeSeries, merger: &[Complex64], inclination_rad: f64) {
+    let c = inclination_rad.cos();
+    hp.data.reserve(merger.len());
+    hc.data.reserve(merger.len());
+    for z in merger {
+        hp.data.push(0.5 * (1.0 + c * c) * z.re);
+        hc.data.push(-c * z.im);
+    }
+}
+
+/// The attachment sample j at r*/M, the face-on merger-ringdown after it and the attachment info.
+fn merger_at(
+    insp: &AxInspiral,
+    r_attach_m: f64,
+    ringdown_m: f64,
+    amplitude_form: GirsAmplitude,
+) -> Result<(usize, Vec<Complex64>, AttachmentInfo), WaveformError> {
     let j = insp.first_index_at_radius(r_attach_m).ok_or_else(|| WaveformError::OutOfRange {
         model: MODEL,
         parameter: "attachment radius r*/M (the inspiral ended before reaching it)",
@@ -168,15 +220,6 @@ pub fn attach_merger(
     let att = attach_samples([sample_h(j - 2)?, sample_h(j - 1)?, sample_h(j)?], dt_m, j, &girs)?;
     WaveformError::check_min(MODEL, "ringdown duration (M)", ringdown_m, 0.0, false)?;
     let merger = merger_ringdown_after(&att, &girs, dt_m, (ringdown_m / dt_m).ceil() as usize);
-    let c = p.inclination_rad.cos();
-    let mut hp = Vec::with_capacity(j + 1 + merger.len());
-    let mut hc = Vec::with_capacity(j + 1 + merger.len());
-    hp.extend_from_slice(&insp.hplus.data[..=j]);
-    hc.extend_from_slice(&insp.hcross.data[..=j]);
-    for z in &merger {
-        hp.push(0.5 * (1.0 + c * c) * z.re);
-        hc.push(-c * z.im);
-    }
     let info = AttachmentInfo {
         t_s: insp.time_s(j),
         r_over_m: sample.r_over_m,
@@ -184,11 +227,7 @@ pub fn attach_merger(
         omega: att.omega_attach,
         hdot_jump_rel: att.hdot_jump_rel,
     };
-    Ok((
-        TimeSeries { data: hp, delta_t_s: dt_s, epoch_s: insp.hplus.epoch_s },
-        TimeSeries { data: hc, delta_t_s: dt_s, epoch_s: insp.hcross.epoch_s },
-        info,
-    ))
+    Ok((j, merger, info))
 }
 
 /// The earliest sample at which the merger can be attached: the first where the inspiral's GW
@@ -254,7 +293,10 @@ pub fn ax_waveform(p: &AxParams, opts: &AxImrOptions) -> Result<AxWaveform, Wave
         Some(r) => p.r_end_m.min((r - 0.03).max(SEARCH_R_END_M - 0.04)),
         None => p.r_end_m.min(SEARCH_R_END_M),
     };
-    let insp = ax_inspiral(&pi)?;
+    // room for the merger-ringdown after the inspiral's last sample
+    let dt_m = 1.0 / (p.sample_rate_hz * p.total_mass_msun() * crate::constants::MTSUN_SI);
+    let merger_samples = (opts.ringdown_m / dt_m).ceil().clamp(0.0, 1e7) as usize + 2;
+    let insp = ax_inspiral_reserving(&pi, merger_samples)?;
     let warnings = insp.warnings.clone();
     // the map's r*, but never inside the innermost radius the PN evolution reached (where it
     // broke down first, the merger is attached at its last valid sample)
@@ -263,6 +305,6 @@ pub fn ax_waveform(p: &AxParams, opts: &AxImrOptions) -> Result<AxWaveform, Wave
         Some(r) => r.max(r_innermost),
         None => continuous_attachment_radius(&insp, opts.amplitude_form)?,
     };
-    let (hplus, hcross, info) = attach_merger(&insp, p, r_star, opts.ringdown_m, opts.amplitude_form)?;
+    let (hplus, hcross, info) = attach_merger_owned(insp, p, r_star, opts.ringdown_m, opts.amplitude_form)?;
     Ok(AxWaveform { hplus, hcross, attachment: Some(info), warnings })
 }

@@ -828,17 +828,25 @@ pub fn ax_inspiral(p: &AxParams) -> Result<AxInspiral, WaveformError> {
     ax_inspiral_with(p, &Internals::default())
 }
 
+/// [`ax_inspiral`] with room for `extra_samples` more in the polarisations, so that the merger
+/// appended after it does not move them.
+pub(super) fn ax_inspiral_reserving(p: &AxParams, extra_samples: usize) -> Result<AxInspiral, WaveformError> {
+    ax_inspiral_with(p, &Internals { extra_capacity: extra_samples, ..Internals::default() })
+}
+
 /// Switches of the numerical method (for tests that check the method against slower variants).
 #[derive(Debug, Clone, Copy)]
 struct Internals {
     /// Interpolate the orbit coefficients in time ([`CoefficientNodes`]) instead of evaluating them
     /// at every sample.
     interpolate_coefficients: bool,
+    /// Extra capacity of the output polarisations (for the merger-ringdown).
+    extra_capacity: usize,
 }
 
 impl Default for Internals {
     fn default() -> Self {
-        Self { interpolate_coefficients: true }
+        Self { interpolate_coefficients: true, extra_capacity: 0 }
     }
 }
 
@@ -934,7 +942,7 @@ fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, Wavefo
     let chi = p.coa_phase_rad;
     let observer = Observer { amplitude, c2: 1.0 + ci * ci, s2: si * si, ci, chi };
     let n_out_cap = (n_int_max - 1) / refinement + 1;
-    let mut out = Output::new(n_out_cap, observer);
+    let mut out = Output::new(n_out_cap, opts.extra_capacity, observer);
     let sample_reached_end = if e_low == 0.0 {
         sample_circular(&dense, &eo, n_out_cap, dt_m, r_end, &mut out)
     } else {
@@ -1054,13 +1062,14 @@ struct Output {
 }
 
 impl Output {
-    fn new(capacity: usize, observer: Observer) -> Self {
+    /// Room for `capacity` samples (and `extra` more in h₊, h× for what is appended later).
+    fn new(capacity: usize, extra: usize, observer: Observer) -> Self {
         let face_on_observer = Observer { c2: 2.0, s2: 0.0, ci: 1.0, ..observer };
         let inclined = observer.ci != 1.0 || observer.s2 != 0.0;
         Self {
             phi: Vec::with_capacity(capacity),
-            hp: Vec::with_capacity(capacity),
-            hc: Vec::with_capacity(capacity),
+            hp: Vec::with_capacity(capacity + extra),
+            hc: Vec::with_capacity(capacity + extra),
             face_on: inclined.then(|| Vec::with_capacity(capacity)),
             face_on_observer,
             rotor: Rotor::new(),
@@ -1574,7 +1583,7 @@ mod tests {
     fn coefficient_interpolation_is_exact_enough() {
         let p = params(10.0, 10.0, 0.4);
         let a = ax_inspiral(&p).unwrap();
-        let b = ax_inspiral_with(&p, &Internals { interpolate_coefficients: false }).unwrap();
+        let b = ax_inspiral_with(&p, &Internals { interpolate_coefficients: false, ..Internals::default() }).unwrap();
         assert_eq!(a.len(), b.len());
         let ov = overlap(&a.hplus.data, &b.hplus.data);
         let dphi = a.phi_rad.iter().zip(&b.phi_rad).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
