@@ -238,27 +238,32 @@ fn the_bank_does_not_depend_on_threads_or_batches() {
     assert_ne!(other.templates, reference.templates, "another seed gives another bank");
 }
 
+/// Build `config` with checkpoints in `ck`, interrupting it (through the library's flag) at the
+/// first batch boundary with at least half of the `full_len` templates of its uninterrupted bank.
+fn build_until_half(config: &StochasticConfig, full_len: usize, ck: &Path) -> BuildOutcome {
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let stop_at = |p: &fitfactor::bank::stochastic::BuildProgress| {
+        if p.templates >= full_len / 2 {
+            flag.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+    };
+    let options = BuildOptions {
+        checkpoint: Some(ck.to_path_buf()),
+        checkpoint_every_templates: 5,
+        interrupt: Some(flag.clone()),
+        progress: Some(&stop_at),
+        ..BuildOptions::default()
+    };
+    build(config, &options).unwrap()
+}
+
 #[test]
 fn library_interrupt_and_resume_give_the_same_bank() {
     let dir = tmp("lib-resume");
     let config = ci_config(9);
     let reference = finished(build(&config, &BuildOptions::default()).unwrap());
     let ck = dir.join("b.ckpt");
-    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let seen = std::sync::atomic::AtomicUsize::new(0);
-    let stop_at = |p: &fitfactor::bank::stochastic::BuildProgress| {
-        if p.templates >= reference.len() / 2 && seen.fetch_add(1, std::sync::atomic::Ordering::SeqCst) == 0 {
-            flag.store(true, std::sync::atomic::Ordering::SeqCst);
-        }
-    };
-    let options = BuildOptions {
-        checkpoint: Some(ck.clone()),
-        checkpoint_every_templates: 5,
-        interrupt: Some(flag.clone()),
-        progress: Some(&stop_at),
-        ..BuildOptions::default()
-    };
-    match build(&config, &options).unwrap() {
+    match build_until_half(&config, reference.len(), &ck) {
         BuildOutcome::Interrupted { checkpoint, stats } => {
             assert_eq!(checkpoint.as_deref(), Some(ck.as_path()));
             assert!(stats.templates < reference.len());
@@ -293,20 +298,7 @@ fn resuming_under_new_stopping_criteria_gives_their_fresh_bank() {
     let config = ci_config(11);
     let reference = finished(build(&config, &BuildOptions::default()).unwrap());
     let ck = dir.join("b.ckpt");
-    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let stop_at = |p: &fitfactor::bank::stochastic::BuildProgress| {
-        if p.templates >= reference.len() / 2 {
-            flag.store(true, std::sync::atomic::Ordering::SeqCst);
-        }
-    };
-    let options = BuildOptions {
-        checkpoint: Some(ck.clone()),
-        checkpoint_every_templates: 5,
-        interrupt: Some(flag.clone()),
-        progress: Some(&stop_at),
-        ..BuildOptions::default()
-    };
-    assert!(matches!(build(&config, &options).unwrap(), BuildOutcome::Interrupted { .. }));
+    assert!(matches!(build_until_half(&config, reference.len(), &ck), BuildOutcome::Interrupted { .. }));
     let saved = Checkpoint::read(&ck).unwrap();
     let outcomes = saved.replay_outcomes().unwrap();
     assert_eq!(outcomes.len() as u64, saved.proposals());

@@ -455,6 +455,18 @@ fn default_batch(threads: usize, proposals_per_acceptance: f64) -> usize {
     threads.max(1) * per_thread
 }
 
+/// The bank a finished build of `config` with these templates is.
+fn finished_bank(config: &StochasticConfig, templates: Vec<Template>) -> Bank {
+    Bank::new(
+        config.settings.clone(),
+        config.region.clone(),
+        config.builder(),
+        Some(config.min_match),
+        Some(config.seed),
+        templates,
+    )
+}
+
 /// Build (or resume) a stochastic bank. Runs on the current rayon pool.
 pub fn build(config: &StochasticConfig, options: &BuildOptions) -> Result<BuildOutcome, BankError> {
     config.validate()?;
@@ -502,14 +514,7 @@ pub fn build(config: &StochasticConfig, options: &BuildOptions) -> Result<BuildO
                             band_bins: engine.band_len(),
                         };
                         ck.templates.truncate(kept);
-                        let bank = Bank::new(
-                            config.settings.clone(),
-                            config.region.clone(),
-                            config.builder(),
-                            Some(config.min_match),
-                            Some(config.seed),
-                            ck.templates,
-                        );
+                        let bank = finished_bank(config, ck.templates);
                         let _ = std::fs::remove_file(path);
                         return Ok(BuildOutcome::Finished { bank, reason, stats });
                     }
@@ -639,14 +644,7 @@ pub fn build(config: &StochasticConfig, options: &BuildOptions) -> Result<BuildO
         }
     };
     let st = stats(&store, proposals, counters);
-    let bank = Bank::new(
-        config.settings.clone(),
-        config.region.clone(),
-        config.builder(),
-        Some(config.min_match),
-        Some(config.seed),
-        store.into_templates(),
-    );
+    let bank = finished_bank(config, store.into_templates());
     if let Some(path) = &options.checkpoint {
         if path.exists() {
             let _ = std::fs::remove_file(path);
