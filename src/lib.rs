@@ -14,6 +14,7 @@ pub mod error;
 pub mod filter;
 pub mod injection;
 pub mod io;
+pub mod platform;
 pub mod psd;
 pub mod report;
 pub mod rng;

@@ -10,6 +10,7 @@ use clap::Parser;
 
 fn main() {
     let args = cli::Cli::parse();
+    fitfactor::platform::keep_freed_buffers();
     if let Err(e) = cli::run(args) {
         eprintln!("error: {e:#}");
         std::process::exit(1);

@@ -322,6 +322,41 @@ fn resuming_under_new_stopping_criteria_gives_their_fresh_bank() {
     }
 }
 
+/// A finished bank can be extended under new stopping criteria: its build is recovered from the
+/// seed and goes on, giving the bank a fresh build with those criteria gives (stricter: more
+/// templates; looser: cut back; the same: the same bank). Other settings are refused.
+#[test]
+fn extending_a_finished_bank_gives_the_fresh_bank_of_the_new_criteria() {
+    let dir = tmp("lib-extend");
+    let loose = StochasticConfig { convergence: Convergence::sbank(20.0), ..ci_config(13) };
+    let done = finished(build(&loose, &BuildOptions::default()).unwrap());
+    for (convergence, more) in [
+        (Convergence::sbank(200.0), Some(true)),
+        (Convergence::sbank(20.0), None),
+        (Convergence { max_templates: Some(done.len() / 2), ..Default::default() }, Some(false)),
+    ] {
+        let new = StochasticConfig { convergence, ..loose.clone() };
+        let fresh = finished(build(&new, &BuildOptions::default()).unwrap());
+        match more {
+            Some(true) => assert!(fresh.len() > done.len(), "{} vs {}", fresh.len(), done.len()),
+            Some(false) => assert!(fresh.len() < done.len()),
+            None => assert_eq!(fresh.len(), done.len()),
+        }
+        let ck = dir.join("extend.ckpt");
+        let start = Checkpoint::from_finished_bank(&new, &done).unwrap();
+        assert_eq!(start.templates(), &done.templates[..]);
+        start.write_to(&ck).unwrap();
+        let resume = BuildOptions { checkpoint: Some(ck.clone()), resume: true, ..BuildOptions::default() };
+        let extended = finished(build(&new, &resume).unwrap());
+        assert!(extended.to_bytes().unwrap() == fresh.to_bytes().unwrap(), "{new:?}");
+    }
+    let other = StochasticConfig { min_match: 0.96, ..loose.clone() };
+    let e = Checkpoint::from_finished_bank(&other, &done).unwrap_err().to_string();
+    assert!(e.contains("other settings"), "{e}");
+    let other_seed = StochasticConfig { seed: 14, ..loose.clone() };
+    assert!(Checkpoint::from_finished_bank(&other_seed, &done).is_err());
+}
+
 // ---------------------------------------------------------------------------------------------
 // 5. Interrupted builds through the binary: SIGKILL and SIGINT
 // ---------------------------------------------------------------------------------------------

@@ -189,6 +189,17 @@ impl StochasticConfig {
     }
 }
 
+/// The builder arguments of the stopping criteria ([`StochasticConfig::builder`]): the only ones
+/// that may differ between a build and its resumption or extension.
+const CONVERGENCE_ARGUMENTS: [&str; 6] = [
+    "convergence-threshold",
+    "max-consecutive-rejects",
+    "min-acceptance-rate",
+    "acceptance-window",
+    "max-new-templates",
+    "max-proposals",
+];
+
 /// The convergence bookkeeping (part of a checkpoint).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 struct ConvergenceState {
@@ -307,6 +318,73 @@ impl Checkpoint {
             ));
         }
         Ok(outcomes)
+    }
+
+    /// The state of a build of `config` right after the last template of `bank` (a finished
+    /// stochastic bank of the same settings) was kept, recovered without a single match: the
+    /// proposals are redrawn from the seed up to the one that is the bank's last template. Its
+    /// stopping criterion is that point itself, so that [`build`] resuming from it under
+    /// `config`'s criteria replays the record under them (cutting the bank back where they stop
+    /// earlier) and otherwise goes on: the result is the bank a fresh build with `config` gives.
+    /// The proposals the finished build rejected after its last template are redrawn and
+    /// rejected again. The match counters start at zero (the bank file does not keep them).
+    pub fn from_finished_bank(config: &StochasticConfig, bank: &Bank) -> Result<Self, BankError> {
+        let refuse = |m: String| Err(BankError::Settings(format!("cannot extend this bank: {m}")));
+        let settings_args = |b: &Builder| -> Vec<(String, String)> {
+            b.arguments.iter().filter(|(k, _)| !CONVERGENCE_ARGUMENTS.contains(&k.as_str())).cloned().collect()
+        };
+        if bank.builder.name != "stochastic" {
+            return refuse(format!("it was made by the {} builder, not the stochastic one", bank.builder.name));
+        }
+        if settings_args(&bank.builder) != settings_args(&config.builder())
+            || bank.settings != config.settings
+            || bank.region != config.region
+            || bank.min_match != Some(config.min_match)
+            || bank.seed != Some(config.seed)
+        {
+            return refuse("it was built with other settings (only the stopping criteria may change); use its builder arguments (`bank info`)".into());
+        }
+        let f_lower = config.settings.f_lower_hz;
+        let tau_box = config.region.chirp_time_box(f_lower);
+        let mut rng = Xoshiro256StarStar::seed_from_u64(config.seed);
+        // A finished build makes at most sbank-threshold-many proposals per template on average;
+        // far beyond that the templates cannot be this seed's proposals.
+        let limit = 1_000_000u64.max(10_000 * bank.templates.len() as u64);
+        let mut proposals = 0u64;
+        for t in &bank.templates {
+            loop {
+                let p = config.region.propose(&mut rng, f_lower, &tau_box);
+                proposals += 1;
+                if p == *t {
+                    break;
+                }
+                if proposals >= limit {
+                    return refuse(format!(
+                        "its templates are not the proposals of seed {} ({limit} redrawn)",
+                        config.seed
+                    ));
+                }
+            }
+        }
+        let mut placeholder = config.clone();
+        placeholder.convergence = Convergence { max_proposals: Some(proposals), ..Convergence::default() };
+        let mut ck = Self {
+            config: placeholder,
+            rng,
+            proposals,
+            templates: bank.templates.clone(),
+            state: ConvergenceState::new(),
+            counters: MatchCounters::default(),
+        };
+        for accepted in ck.replay_outcomes().map_err(BankError::Settings)? {
+            ck.state.record(accepted, &ck.config.convergence);
+        }
+        Ok(ck)
+    }
+
+    /// Write the checkpoint (as a build does between batches).
+    pub fn write_to(&self, path: &Path) -> Result<(), BankError> {
+        self.write(path)
     }
 
     /// sbank's mean proposals per acceptance over the last ten acceptances, at the checkpoint.

@@ -339,6 +339,12 @@ pub struct StochasticCmd {
     /// so a looser criterion ends where a fresh build would have stopped.
     #[arg(long)]
     pub resume: bool,
+    /// Continue a finished stochastic bank (same arguments, new stopping criteria): its build is
+    /// recovered from the seed without a match and goes on, giving the bank a fresh build with
+    /// these criteria gives. Writes the checkpoint first; with --resume and an existing
+    /// checkpoint, that checkpoint is continued instead.
+    #[arg(long, value_name = "BANK", conflicts_with = "no_checkpoint")]
+    pub extend: Option<PathBuf>,
     /// Memory for cached template waveforms, MiB (templates beyond it are regenerated per match).
     #[arg(long, default_value_t = 2048)]
     pub cache_mb: usize,
@@ -385,30 +391,7 @@ fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
     PathBuf::from(s)
 }
 
-/// glibc hands freed blocks of more than a few MB straight back to the kernel (its mmap and trim
-/// thresholds), so the per-proposal buffers of a match (several MB at 4096 Hz) were page-faulted in
-/// afresh for every proposal: ~40 % of a build's time was spent in the kernel, and a proposal cost
-/// 7.8 ms instead of 4.7 ms (IMRPhenomD, 130 k bins). Raising both thresholds once keeps those blocks
-/// in the allocator for reuse. Other platforms and allocators are left as they are.
-fn keep_freed_buffers() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    {
-        extern "C" {
-            fn mallopt(param: i32, value: i32) -> i32;
-        }
-        const M_TRIM_THRESHOLD: i32 = -1;
-        const M_MMAP_THRESHOLD: i32 = -3;
-        // SAFETY: mallopt only changes glibc's allocation thresholds; any value is accepted or
-        // refused (return 0) without other effect. 32 MiB is glibc's largest mmap threshold.
-        unsafe {
-            mallopt(M_MMAP_THRESHOLD, 32 << 20);
-            mallopt(M_TRIM_THRESHOLD, 1 << 30);
-        }
-    }
-}
-
 fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    keep_freed_buffers();
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
         b = b.num_threads(n);
@@ -476,6 +459,25 @@ fn run_stochastic(c: StochasticCmd, out: Output) -> Result<()> {
         interrupt: Some(interrupt),
         progress: Some(&report),
     };
+    if let (Some(from), Some(ck)) = (&c.extend, &checkpoint) {
+        if !(c.resume && ck.exists()) {
+            let bank = Bank::read(from).with_context(|| format!("reading {}", from.display()))?;
+            let start = Checkpoint::from_finished_bank(&config, &bank)
+                .with_context(|| format!("extending {}", from.display()))?;
+            start.write_to(ck).with_context(|| format!("writing {}", ck.display()))?;
+            if !out.quiet && !out.json {
+                eprintln!(
+                    "extending {} ({} templates, {} proposals redrawn from seed {}) through {}",
+                    from.display(),
+                    start.templates().len(),
+                    start.proposals(),
+                    config.seed,
+                    ck.display()
+                );
+            }
+        }
+    }
+    let options = BuildOptions { resume: c.resume || c.extend.is_some(), ..options };
     let pool = thread_pool(c.threads)?;
     let outcome = pool.install(|| build(&config, &options))?;
     late.bar.finish_and_clear();

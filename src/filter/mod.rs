@@ -656,6 +656,7 @@ fn wrap_phase(a: f64) -> f64 {
 /// AVX2 — and chosen at run time. The summation order is fixed by the code (four partial sums), not
 /// by the vector width, so both versions give bit-identical results.
 mod kernels {
+    use crate::platform::has_avx2;
     use num_complex::Complex64;
 
     /// buf_k ← conj(buf_k) s_k in place (in place: no write-allocate traffic for a second
@@ -721,16 +722,6 @@ mod kernels {
     #[target_feature(enable = "avx2")]
     unsafe fn peak_avx2(buffer: &[Complex64]) -> (usize, f64) {
         peak_body(buffer)
-    }
-
-    fn has_avx2() -> bool {
-        #[cfg(target_arch = "x86_64")]
-        {
-            static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-            *AVX2.get_or_init(|| std::is_x86_feature_detected!("avx2"))
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        false
     }
 
     pub(super) fn product_in_place(buf: &mut [Complex64], signal: &[Complex64], inv_psd: &[f64]) -> f64 {

@@ -54,8 +54,9 @@ use std::f64::consts::{PI, TAU};
 
 use num_complex::Complex64;
 
-use super::orbit::{small_angle_cos_sin, EtaOrbit, KeplerPoint, OrbitCoefficients, ORBIT_COEFFICIENT_COUNT};
+use super::orbit::{EtaOrbit, KeplerPoint, OrbitCoefficients, ORBIT_COEFFICIENT_COUNT};
 use super::radiation::{EdotVariant, QuasiCircularCorrections, RadiationReaction};
+use super::trig::sin_cos_into;
 use crate::constants::{MPC_SI, MRSUN_SI, MTSUN_SI};
 use crate::error::{Bound, WaveformError};
 use crate::series::TimeSeries;
@@ -943,11 +944,12 @@ fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, Wavefo
     let observer = Observer { amplitude, c2: 1.0 + ci * ci, s2: si * si, ci, chi };
     let n_out_cap = (n_int_max - 1) / refinement + 1;
     let mut out = Output::new(n_out_cap, opts.extra_capacity, observer);
-    let sample_reached_end = if e_low == 0.0 {
+    let reached_end = if e_low == 0.0 {
         sample_circular(&dense, &eo, n_out_cap, dt_m, r_end, &mut out)
     } else {
         sample_eccentric(&dense, &eo, n_int_max, refinement, dti_m, r_end, opts.interpolate_coefficients, &mut out)
     };
+    let sample_reached_end = out.finish() && reached_end;
     if out.phi.is_empty() {
         return Err(WaveformError::Numerical {
             model: MODEL,
@@ -1013,43 +1015,26 @@ impl Observer {
     }
 }
 
-/// cos and sin of a slowly advancing angle: rotation by the increment δ (Taylor series of cos δ
-/// to δ¹⁴ and sin δ to δ¹³, exact to rounding for |δ| < 0.5), re-synchronised with `sin_cos`
-/// every 128 calls or when |δ| ≥ 0.5.
-#[derive(Debug, Clone, Copy)]
-struct Rotor {
-    last: f64,
-    c: f64,
-    s: f64,
-    count: u32,
+/// Samples staged before their polarisations are computed a block at a time.
+const STAGE_BLOCK: usize = 128;
+
+/// The staged samples of one block and the block's scratch space.
+struct Stage {
+    len: usize,
+    phi: [f64; STAGE_BLOCK],
+    r: [f64; STAGE_BLOCK],
+    rd: [f64; STAGE_BLOCK],
+    pd: [f64; STAGE_BLOCK],
+    angle: [f64; STAGE_BLOCK],
+    sin2: [f64; STAGE_BLOCK],
+    cos2: [f64; STAGE_BLOCK],
+    hp: [f64; STAGE_BLOCK],
+    hc: [f64; STAGE_BLOCK],
 }
 
-impl Rotor {
-    fn new() -> Self {
-        Self { last: f64::NAN, c: 1.0, s: 0.0, count: u32::MAX }
-    }
-
-    #[inline(always)]
-    fn at(&mut self, a: f64) -> (f64, f64) {
-        let d = a - self.last;
-        if self.count >= 128 || !(d.abs() < 0.5) {
-            let (s, c) = a.sin_cos();
-            self.c = c;
-            self.s = s;
-            self.count = 0;
-        } else {
-            let (cd, sd) = small_angle_cos_sin(d);
-            let (c, s) = (self.c * cd - self.s * sd, self.s * cd + self.c * sd);
-            self.c = c;
-            self.s = s;
-            self.count += 1;
-        }
-        self.last = a;
-        (self.c, self.s)
-    }
-}
-
-/// The per-sample outputs being filled.
+/// The per-sample outputs being filled. Samples are staged and their polarisations computed a
+/// block at a time (cos 2Φ, sin 2Φ by [`sin_cos_into`], which vectorises); a sample whose h₊, h×
+/// or φ is not finite ends the output before it.
 struct Output {
     phi: Vec<f64>,
     hp: Vec<f64>,
@@ -1057,8 +1042,10 @@ struct Output {
     /// The face-on h₊ − ih×, kept only for an inclined observer (face-on it is (hp, −hc)).
     face_on: Option<Vec<Complex64>>,
     face_on_observer: Observer,
-    rotor: Rotor,
     observer: Observer,
+    stage: Box<Stage>,
+    /// A staged sample was not finite: the output ended before it.
+    failed: bool,
 }
 
 impl Output {
@@ -1066,66 +1053,201 @@ impl Output {
     fn new(capacity: usize, extra: usize, observer: Observer) -> Self {
         let face_on_observer = Observer { c2: 2.0, s2: 0.0, ci: 1.0, ..observer };
         let inclined = observer.ci != 1.0 || observer.s2 != 0.0;
+        let z = [0.0; STAGE_BLOCK];
         Self {
             phi: Vec::with_capacity(capacity),
             hp: Vec::with_capacity(capacity + extra),
             hc: Vec::with_capacity(capacity + extra),
             face_on: inclined.then(|| Vec::with_capacity(capacity)),
             face_on_observer,
-            rotor: Rotor::new(),
             observer,
+            stage: Box::new(Stage { len: 0, phi: z, r: z, rd: z, pd: z, angle: z, sin2: z, cos2: z, hp: z, hc: z }),
+            failed: false,
         }
     }
 
-    /// Append one sample; false (nothing appended) if it is not finite.
+    /// Stage one sample (φ, r/M, dr/dt, M φ̇); false once a sample has been found not finite
+    /// (then nothing more is kept; the check runs a block at a time, so it may come a block late).
     #[inline(always)]
     fn push(&mut self, phi: f64, r: f64, rd: f64, pd: f64) -> bool {
-        let (c2, s2) = self.rotor.at(2.0 * (phi - self.observer.chi));
-        let (hp, hc) = self.observer.polarisations(r, rd, pd, c2, s2);
-        if !(hp.is_finite() && hc.is_finite() && phi.is_finite()) {
-            return false;
+        let st = &mut *self.stage;
+        let i = st.len;
+        st.phi[i] = phi;
+        st.r[i] = r;
+        st.rd[i] = rd;
+        st.pd[i] = pd;
+        st.len = i + 1;
+        if st.len == STAGE_BLOCK {
+            self.flush();
         }
-        self.phi.push(phi);
-        self.hp.push(hp);
-        self.hc.push(hc);
-        if let Some(f) = &mut self.face_on {
-            let (fp, fc) = self.face_on_observer.polarisations(r, rd, pd, c2, s2);
-            f.push(Complex64::new(fp, -fc));
-        }
-        true
+        !self.failed
     }
+
+    /// Compute and append the staged block (only the samples before a non-finite one).
+    fn flush(&mut self) {
+        let st = &mut *self.stage;
+        let n = st.len;
+        st.len = 0;
+        if n == 0 || self.failed {
+            return;
+        }
+        let finite = polarisations_of_stage(&self.observer, st, n);
+        let n_ok = if finite {
+            n
+        } else {
+            self.failed = true;
+            (0..n).position(|i| !(st.hp[i].is_finite() && st.hc[i].is_finite() && st.phi[i].is_finite())).unwrap_or(n)
+        };
+        self.phi.extend_from_slice(&st.phi[..n_ok]);
+        self.hp.extend_from_slice(&st.hp[..n_ok]);
+        self.hc.extend_from_slice(&st.hc[..n_ok]);
+        if let Some(f) = &mut self.face_on {
+            let fo = self.face_on_observer;
+            f.extend((0..n_ok).map(|i| {
+                let (fp, fc) = fo.polarisations(st.r[i], st.rd[i], st.pd[i], st.cos2[i], st.sin2[i]);
+                Complex64::new(fp, -fc)
+            }));
+        }
+    }
+
+    /// Flush what is staged; whether every sample pushed was finite (and kept).
+    fn finish(&mut self) -> bool {
+        self.flush();
+        !self.failed
+    }
+}
+
+/// h₊, h× of the first `n` staged samples (cos 2Φ, sin 2Φ included); whether all (and φ) are
+/// finite. Compiled for the baseline target and for AVX2, chosen at run time (identical bits).
+fn polarisations_of_stage(obs: &Observer, st: &mut Stage, n: usize) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if crate::platform::has_avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time).
+        return unsafe { polarisations_of_stage_avx2(obs, st, n) };
+    }
+    polarisations_of_stage_body(obs, st, n)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn polarisations_of_stage_avx2(obs: &Observer, st: &mut Stage, n: usize) -> bool {
+    polarisations_of_stage_body(obs, st, n)
+}
+
+#[inline(always)]
+fn polarisations_of_stage_body(obs: &Observer, st: &mut Stage, n: usize) -> bool {
+    for i in 0..n {
+        st.angle[i] = 2.0 * (st.phi[i] - obs.chi);
+    }
+    sin_cos_into(&st.angle[..n], &mut st.sin2[..n], &mut st.cos2[..n]);
+    let mut finite = true;
+    for i in 0..n {
+        let (hp, hc) = obs.polarisations(st.r[i], st.rd[i], st.pd[i], st.cos2[i], st.sin2[i]);
+        st.hp[i] = hp;
+        st.hc[i] = hc;
+        finite &= hp.is_finite() & hc.is_finite() & st.phi[i].is_finite();
+    }
+    finite
 }
 
 /// e ≡ 0: r = 1/x + c₀ + c₁x + c₂x², M φ̇ = x^{3/2}, ṙ = 0, φ = λ (W ≡ 0). Fills `out` up to the
 /// first sample with r ≤ r_end; returns whether that was reached.
 fn sample_circular(dense: &Dense<4>, eo: &EtaOrbit, n_out_cap: usize, dt_m: f64, r_end: f64, out: &mut Output) -> bool {
-    let [c0, c1, c2] = eo.circular_separation();
+    let c = eo.circular_separation();
     let segs = &dense.segments;
     let mut seg_idx = 0usize;
-    let mut ih = 1.0 / segs[0].h;
-    for j in 0..n_out_cap {
-        let t = j as f64 * dt_m;
-        while seg_idx + 1 < segs.len() && t > segs[seg_idx].t0 + segs[seg_idx].h {
+    let mut x = [0.0; STAGE_BLOCK];
+    let mut j = 0usize;
+    out.flush();
+    while j < n_out_cap {
+        // The segment of sample j: the first whose end is at or after t_j (the last one beyond).
+        while seg_idx + 1 < segs.len() && j as f64 * dt_m > segs[seg_idx].t0 + segs[seg_idx].h {
             seg_idx += 1;
-            ih = 1.0 / segs[seg_idx].h;
         }
         let sg = &segs[seg_idx];
-        let th = (t - sg.t0) * ih;
-        let om = 1.0 - th;
-        let cx = |i: usize| sg.c[0][i] + th * (sg.c[1][i] + om * (sg.c[2][i] + th * (sg.c[3][i] + om * sg.c[4][i])));
-        let (x, lambda) = (cx(0), cx(3));
-        if !(x > 0.0) {
+        let last_segment = seg_idx + 1 == segs.len();
+        // A run of samples j … j + m − 1 in this segment, evaluated together into the stage.
+        let mut m = 0;
+        while m < STAGE_BLOCK && j + m < n_out_cap && (last_segment || (j + m) as f64 * dt_m <= sg.t0 + sg.h) {
+            m += 1;
+        }
+        circular_orbit_block(sg, c, j, m, dt_m, &mut x, &mut out.stage);
+        // Keep the samples before the first with x ≤ 0, up to and including the first at r ≤ r_end.
+        let st = &out.stage;
+        let bad = (0..m).position(|i| !(x[i] > 0.0)).unwrap_or(m);
+        let end = (0..bad).position(|i| st.r[i] <= r_end);
+        out.stage.len = end.map_or(bad, |i| i + 1);
+        if !out.finish() {
             return false;
         }
-        let r = 1.0 / x + c0 + x * (c1 + x * c2);
-        if !out.push(lambda, r, 0.0, x * x.sqrt()) {
-            return false;
-        }
-        if r <= r_end {
+        if end.is_some() {
             return true;
         }
+        if bad < m {
+            return false;
+        }
+        j += m;
     }
     false
+}
+
+/// x, and into the stage λ, r = 1/x + c₀ + c₁x + c₂x², ṙ = 0, M φ̇ = x^{3/2}, of samples j … j + m − 1
+/// of segment `sg` (m ≤ [`STAGE_BLOCK`]). Compiled for the baseline target and for AVX2 (identical bits).
+fn circular_orbit_block(
+    sg: &Segment<4>,
+    c: [f64; 3],
+    j: usize,
+    m: usize,
+    dt_m: f64,
+    x: &mut [f64; STAGE_BLOCK],
+    st: &mut Stage,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::platform::has_avx2() {
+        // SAFETY: the CPU supports AVX2 (checked at run time).
+        return unsafe { circular_orbit_block_avx2(sg, c, j, m, dt_m, x, st) };
+    }
+    circular_orbit_block_body(sg, c, j, m, dt_m, x, st)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn circular_orbit_block_avx2(
+    sg: &Segment<4>,
+    c: [f64; 3],
+    j: usize,
+    m: usize,
+    dt_m: f64,
+    x: &mut [f64; STAGE_BLOCK],
+    st: &mut Stage,
+) {
+    circular_orbit_block_body(sg, c, j, m, dt_m, x, st)
+}
+
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // one index over five arrays: the form that vectorises
+fn circular_orbit_block_body(
+    sg: &Segment<4>,
+    c: [f64; 3],
+    j: usize,
+    m: usize,
+    dt_m: f64,
+    x: &mut [f64; STAGE_BLOCK],
+    st: &mut Stage,
+) {
+    let ih = 1.0 / sg.h;
+    let [c0, c1, c2] = c;
+    let k = &sg.c;
+    for i in 0..m.min(STAGE_BLOCK) {
+        let th = ((j + i) as f64 * dt_m - sg.t0) * ih;
+        let om = 1.0 - th;
+        let xi = k[0][0] + th * (k[1][0] + om * (k[2][0] + th * (k[3][0] + om * k[4][0])));
+        x[i] = xi;
+        st.phi[i] = k[0][3] + th * (k[1][3] + om * (k[2][3] + th * (k[3][3] + om * k[4][3])));
+        st.r[i] = 1.0 / xi + c0 + xi * (c1 + xi * c2);
+        st.rd[i] = 0.0;
+        st.pd[i] = xi * xi.sqrt();
+    }
 }
 
 /// Smallest node spacing (internal samples) for which the orbit coefficients are interpolated;

@@ -28,6 +28,7 @@ pub mod maps;
 pub mod merger;
 pub mod orbit;
 pub mod radiation;
+pub mod trig;
 
 pub use inspiral::{
     ax_inspiral, isco_frequency_hz, x_of_frequency, AxInspiral, AxParams, AxSample, AxStep, StopReason,

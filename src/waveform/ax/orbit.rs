@@ -560,20 +560,27 @@ pub struct KeplerGuess {
     pub v_minus_u: f64,
 }
 
-/// (cos d, sin d) for |d| < 0.5 from their Taylor series (remainders < 3e-17; fewer terms for
-/// |d| < 0.03, remainders < 1e-19).
+/// (cos d, sin d) for |d| < 0.5 from their Taylor series, with as many terms as |d| needs: the
+/// remainders are below 3e-17 absolute (|d| < 0.5) and below 1e-17·|d| for smaller |d|, where
+/// the tiers are |d| < 1e-6 (cos to d², sin to d³: the per-sample Newton/Halley corrections),
+/// < 0.005 (to d⁶, d⁵), < 0.03 (to d⁸, d⁷: the per-sample advance of the eccentric anomaly).
 #[inline(always)]
 pub fn small_angle_cos_sin(d: f64) -> (f64, f64) {
     let d2 = d * d;
+    if d2 < 1e-12 {
+        // Remainders d⁴/24 < 5e-26, d⁵/120 < 1e-32.
+        return (1.0 - 0.5 * d2, d * (1.0 - d2 * (1.0 / 6.0)));
+    }
+    if d2 < 2.5e-5 {
+        // Remainders d⁸/8! < 1e-23, d⁷/7! < 2e-20.
+        let sn = 1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0));
+        let cs = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0)));
+        return (cs, d * sn);
+    }
     if d2 < 9e-4 {
-        // sin to d⁹, cos to d¹⁰.
-        let sn =
-            1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0) * (1.0 - d2 * (1.0 / 72.0))));
-        let cs = 1.0
-            - d2 * 0.5
-                * (1.0
-                    - d2 * (1.0 / 12.0)
-                        * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0) * (1.0 - d2 * (1.0 / 90.0)))));
+        // Remainders d¹⁰/10! < 2e-22, d⁹/9! < 6e-20.
+        let sn = 1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0)));
+        let cs = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
         return (cs, d * sn);
     }
     const S: [f64; 6] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0, 1.0 / 72.0, 1.0 / 110.0, 1.0 / 156.0];
@@ -1056,6 +1063,30 @@ mod tests {
             0.045801768386373,
         ],
     ];
+
+    #[test]
+    fn small_angle_cos_sin_is_exact_to_rounding_in_every_tier() {
+        // Across and at the tier boundaries 1e-6, 0.005, 0.03 and up to 0.5.
+        let mut d = 1e-9;
+        while d < 0.5 {
+            for x in [d, -d, d * (1.0 + 1e-12), d * (1.0 - 1e-12)] {
+                let (c, s) = small_angle_cos_sin(x);
+                let (s0, c0) = x.sin_cos();
+                assert!(
+                    (c - c0).abs() <= 2.3e-16 && (s - s0).abs() <= 2.3e-16 * x.abs().max(0.1),
+                    "d = {x:e}: {c} {c0} {s} {s0}"
+                );
+            }
+            d *= 1.01;
+        }
+        for edge in [1e-6, 0.005, 0.03] {
+            for x in [edge * (1.0 - 1e-15), edge, edge * (1.0 + 1e-15)] {
+                let (c, s) = small_angle_cos_sin(x);
+                let (s0, c0) = x.sin_cos();
+                assert!((c - c0).abs() <= 2.3e-16 && (s - s0).abs() <= 2.3e-16 * x, "edge {x:e}");
+            }
+        }
+    }
 
     #[test]
     fn spot_values_72_conservative() {
