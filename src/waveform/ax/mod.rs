@@ -12,6 +12,7 @@
 //!   the Bessel-series definitions of φ, φ̃);
 //! - [`inspiral`]: the integration of (x, e, l, φ) and the polarisations h₊, h× (t = 0 at f_lower,
 //!   the seed's convention).
+//! - [`trig`]: sin and cos of a block of angles (vectorised), for the polarisations' cos 2Φ, sin 2Φ.
 //!
 //! Units: geometric (G = c = M = 1) inside; M☉, Hz, s, Mpc and rad at the edges (in field names).
 //!
