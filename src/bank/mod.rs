@@ -8,7 +8,7 @@
 //! - [`stochastic`]: sbank-style stochastic placement with a guaranteed minimal match,
 //!   deterministic for a seed whatever the thread count, checkpointed and resumable.
 //! - [`verify`]: fitting factors of random points in the region against a bank.
-//! - [`format`]: CSV export/import; [`hash`]: PyCBC's `template_hash`; `hdf5` (cargo feature
+//! - [`mod@format`]: CSV export/import; [`hash`]: PyCBC's `template_hash`; `hdf5` (cargo feature
 //!   `hdf5`): PyCBC's and sbank's HDF5 bank layouts.
 //! - [`matcher`]: the match between two quasi-circular templates on one analysis grid.
 //!
@@ -373,7 +373,7 @@ impl Region {
         e
     }
 
-    /// A box [τ₀] × [τ₃] (s, at f_lower) containing the allowed masses: their extents widened by 1 %
+    /// A box \[τ₀\] × \[τ₃\] (s, at f_lower) containing the allowed masses: their extents widened by 1 %
     /// on each side (proposals outside the region are rejected anyway).
     pub fn chirp_time_box(&self, f_lower_hz: f64) -> (Interval, Interval) {
         let e = self.extents(f_lower_hz);

@@ -256,7 +256,7 @@ impl InjectionSet {
         }
     }
 
-    /// Read a PyCBC-style HDF5 injection file ([`hdf5`]; needs the `hdf5` feature).
+    /// Read a PyCBC-style HDF5 injection file (module `hdf5`; needs the `hdf5` feature).
     pub fn read_hdf5(path: &Path) -> Result<Self, FormatError> {
         #[cfg(feature = "hdf5")]
         return hdf5::read(path);
@@ -264,7 +264,7 @@ impl InjectionSet {
         Err(no_hdf5(path))
     }
 
-    /// Write a PyCBC-style HDF5 injection file ([`hdf5`]; needs the `hdf5` feature).
+    /// Write a PyCBC-style HDF5 injection file (module `hdf5`; needs the `hdf5` feature).
     pub fn write_hdf5(&self, path: &Path) -> Result<(), FormatError> {
         #[cfg(feature = "hdf5")]
         return hdf5::write(self, path);
