@@ -43,3 +43,27 @@ pub(crate) fn has_avx2() -> bool {
     #[cfg(not(target_arch = "x86_64"))]
     false
 }
+
+/// `fn $name(args) -> ret` that runs `$body` (an `#[inline(always)]` function of the same
+/// arguments) compiled for AVX2 when the CPU has it, else as compiled for the baseline target.
+/// Without fused multiply-adds both give identical bits (see [`has_avx2`]).
+macro_rules! dispatch_avx2 {
+    ($(#[$m:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? => $body:path) => {
+        $(#[$m])*
+        $vis fn $name($($arg: $ty),*) $(-> $ret)? {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx2")]
+                unsafe fn avx2($($arg: $ty),*) $(-> $ret)? {
+                    $body($($arg),*)
+                }
+                if $crate::platform::has_avx2() {
+                    // SAFETY: the CPU supports AVX2 (checked at run time).
+                    return unsafe { avx2($($arg),*) };
+                }
+            }
+            $body($($arg),*)
+        }
+    };
+}
+pub(crate) use dispatch_avx2;

@@ -1117,21 +1117,10 @@ impl Output {
     }
 }
 
-/// h₊, h× of the first `n` staged samples (cos 2Φ, sin 2Φ included); whether all (and φ) are
-/// finite. Compiled for the baseline target and for AVX2, chosen at run time (identical bits).
-fn polarisations_of_stage(obs: &Observer, st: &mut Stage, n: usize) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if crate::platform::has_avx2() {
-        // SAFETY: the CPU supports AVX2 (checked at run time).
-        return unsafe { polarisations_of_stage_avx2(obs, st, n) };
-    }
-    polarisations_of_stage_body(obs, st, n)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn polarisations_of_stage_avx2(obs: &Observer, st: &mut Stage, n: usize) -> bool {
-    polarisations_of_stage_body(obs, st, n)
+crate::platform::dispatch_avx2! {
+    /// h₊, h× of the first `n` staged samples (cos 2Φ, sin 2Φ included); whether all (and φ) are
+    /// finite.
+    fn polarisations_of_stage(obs: &Observer, st: &mut Stage, n: usize) -> bool => polarisations_of_stage_body
 }
 
 #[inline(always)]
@@ -1191,37 +1180,18 @@ fn sample_circular(dense: &Dense<4>, eo: &EtaOrbit, n_out_cap: usize, dt_m: f64,
     false
 }
 
-/// x, and into the stage λ, r = 1/x + c₀ + c₁x + c₂x², ṙ = 0, M φ̇ = x^{3/2}, of samples j … j + m − 1
-/// of segment `sg` (m ≤ [`STAGE_BLOCK`]). Compiled for the baseline target and for AVX2 (identical bits).
-fn circular_orbit_block(
-    sg: &Segment<4>,
-    c: [f64; 3],
-    j: usize,
-    m: usize,
-    dt_m: f64,
-    x: &mut [f64; STAGE_BLOCK],
-    st: &mut Stage,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::platform::has_avx2() {
-        // SAFETY: the CPU supports AVX2 (checked at run time).
-        return unsafe { circular_orbit_block_avx2(sg, c, j, m, dt_m, x, st) };
-    }
-    circular_orbit_block_body(sg, c, j, m, dt_m, x, st)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn circular_orbit_block_avx2(
-    sg: &Segment<4>,
-    c: [f64; 3],
-    j: usize,
-    m: usize,
-    dt_m: f64,
-    x: &mut [f64; STAGE_BLOCK],
-    st: &mut Stage,
-) {
-    circular_orbit_block_body(sg, c, j, m, dt_m, x, st)
+crate::platform::dispatch_avx2! {
+    /// x, and into the stage λ, r = 1/x + c₀ + c₁x + c₂x², ṙ = 0, M φ̇ = x^{3/2}, of samples
+    /// j … j + m − 1 of segment `sg` (m ≤ [`STAGE_BLOCK`]).
+    fn circular_orbit_block(
+        sg: &Segment<4>,
+        c: [f64; 3],
+        j: usize,
+        m: usize,
+        dt_m: f64,
+        x: &mut [f64; STAGE_BLOCK],
+        st: &mut Stage,
+    ) => circular_orbit_block_body
 }
 
 #[inline(always)]

@@ -75,21 +75,9 @@ fn sin_cos_reduced(a: f64) -> (f64, f64) {
     (f64::from_bits(s0.to_bits() ^ sign_s), f64::from_bits(c0.to_bits() ^ sign_c))
 }
 
-/// sin and cos of every element of `a` into `sin`, `cos` (at least as long as `a`). Compiled
-/// for the baseline target and for AVX2, chosen at run time; both give identical bits.
-pub fn sin_cos_into(a: &[f64], sin: &mut [f64], cos: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if crate::platform::has_avx2() {
-        // SAFETY: the CPU supports AVX2 (checked at run time).
-        return unsafe { sin_cos_avx2(a, sin, cos) };
-    }
-    sin_cos_body(a, sin, cos)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn sin_cos_avx2(a: &[f64], sin: &mut [f64], cos: &mut [f64]) {
-    sin_cos_body(a, sin, cos)
+crate::platform::dispatch_avx2! {
+    /// sin and cos of every element of `a` into `sin`, `cos` (at least as long as `a`).
+    pub fn sin_cos_into(a: &[f64], sin: &mut [f64], cos: &mut [f64]) => sin_cos_body
 }
 
 #[inline(always)]
