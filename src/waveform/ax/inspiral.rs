@@ -35,10 +35,13 @@
 //!   orbit at the end (never needed at 8192 Hz above ~5 M☉). At e = 0, W ≡ 0. This is
 //!   mathematically φ = ∫φ̇ dt (the ODE of the x-model); tests compare it with φ integrated as a
 //!   fifth ODE component at tight tolerance.
-//! - On the sample grid, u comes from a warm-started Halley/Newton solve of the 3PN Kepler equation
-//!   ([`OrbitCoefficients::solve_kepler_near`]): a third-order predictor from the previous sample,
-//!   cos u, sin u by rotation and V = v − u by the atan addition formula (no transcendental call
-//!   per sample; re-synchronised every 64 samples), typically one step; then r, ṙ (analytic,
+//! - On the sample grid, u comes from a warm-started Halley solve of the 3PN Kepler equation, four
+//!   samples at a time, one per lane ([`OrbitCoefficients::solve_kepler_lanes`], written once for
+//!   f64 and for four lanes, [`super::lanes`]; [`OrbitCoefficients::solve_kepler_near`] for the
+//!   samples it leaves): a third-order predictor from the sample four before (the same lane of
+//!   the previous group), cos u, sin u by rotation and V = v − u by the atan addition formula (no
+//!   transcendental call per sample; re-synchronised every 256 samples), one or two steps; then
+//!   r, ṙ (analytic,
 //!   reference §2.5) and φ̇. cos 2Φ, sin 2Φ for h₊, h× likewise come from a rotation by the phase
 //!   increment (re-synchronised every 128 samples). No allocation per sample.
 //! - The orbit coefficients (everything in r, φ̇ and the Kepler equation that depends on x and e
@@ -54,7 +57,8 @@ use std::f64::consts::{PI, TAU};
 
 use num_complex::Complex64;
 
-use super::orbit::{EtaOrbit, KeplerPoint, OrbitCoefficients, ORBIT_COEFFICIENT_COUNT};
+use super::lanes::LANES;
+use super::orbit::{predicted_advance, EtaOrbit, KeplerPoint, OrbitCoefficients, ORBIT_COEFFICIENT_COUNT};
 use super::radiation::{EdotVariant, QuasiCircularCorrections, RadiationReaction};
 use super::trig::sin_cos_into;
 use crate::constants::{MPC_SI, MRSUN_SI, MTSUN_SI};
@@ -1323,9 +1327,10 @@ impl<'a> CoefficientNodes<'a> {
         }
     }
 
-    /// The coefficients at internal sample k (called with non-decreasing k), at θ of segment `sg`.
-    #[inline]
-    fn at(&mut self, k: usize, sg: &Segment<4>, th: f64) -> OrbitCoefficients {
+    /// The coefficients at internal sample k (called with non-decreasing k), at θ of segment `sg`,
+    /// into `out`.
+    #[inline(always)]
+    fn at(&mut self, k: usize, sg: &Segment<4>, th: f64, out: &mut OrbitCoefficients) {
         let kf = k as f64;
         while !self.exact && kf >= self.node_k[2] {
             // Shift: drop the oldest node, append the next one.
@@ -1341,7 +1346,8 @@ impl<'a> CoefficientNodes<'a> {
             }
         }
         if self.exact {
-            return OrbitCoefficients::new(self.eo, sg.eval_component(th, 0), sg.eval_component(th, 1).max(0.0));
+            *out = OrbitCoefficients::new(self.eo, sg.eval_component(th, 0), sg.eval_component(th, 1).max(0.0));
+            return;
         }
         let t = [kf - self.node_k[0], kf - self.node_k[1], kf - self.node_k[2], kf - self.node_k[3]];
         let w = [
@@ -1350,17 +1356,58 @@ impl<'a> CoefficientNodes<'a> {
             t[0] * t[1] * t[3] * self.inv_den[2],
             t[0] * t[1] * t[2] * self.inv_den[3],
         ];
-        let [c0, c1, c2, c3] = &self.node_c;
         let mut a = [0.0; ORBIT_COEFFICIENT_COUNT];
-        for i in 0..ORBIT_COEFFICIENT_COUNT {
-            a[i] = w[0] * c0[i] + w[1] * c1[i] + w[2] * c2[i] + w[3] * c3[i];
-        }
-        OrbitCoefficients::from_array(&a)
+        weighted_sum_of_nodes(&w, &self.node_c, &mut a);
+        out.set_from_array(&a);
+    }
+}
+
+crate::platform::dispatch_avx2! {
+    /// out = Σ_j w_j c_j, element by element (the Lagrange interpolation of the orbit coefficients).
+    fn weighted_sum_of_nodes(
+        w: &[f64; 4],
+        c: &[[f64; ORBIT_COEFFICIENT_COUNT]; 4],
+        out: &mut [f64; ORBIT_COEFFICIENT_COUNT],
+    ) => weighted_sum_of_nodes_body
+}
+
+#[inline(always)]
+fn weighted_sum_of_nodes_body(
+    w: &[f64; 4],
+    c: &[[f64; ORBIT_COEFFICIENT_COUNT]; 4],
+    out: &mut [f64; ORBIT_COEFFICIENT_COUNT],
+) {
+    let [c0, c1, c2, c3] = c;
+    for (i, a) in out.iter_mut().enumerate() {
+        *a = w[0] * c0[i] + w[1] * c1[i] + w[2] * c2[i] + w[3] * c3[i];
     }
 }
 
 /// Ring-buffer size of the streaming quadrature (≥ the 6-point stencil + lag).
 const RING: usize = 8;
+
+/// A solved sample of the eccentric inspiral, the start of the next solve of its lane.
+#[derive(Debug, Clone, Copy)]
+struct Solved {
+    /// Mean anomaly l (not reduced).
+    l: f64,
+    /// The solution at the reduced l.
+    kp: KeplerPoint,
+    /// β_φ and e of its orbit.
+    beta: f64,
+    e: f64,
+    /// Its 2π branch of l.
+    kr: f64,
+}
+
+/// All of `items`, if every one is there.
+fn transpose<T: Copy>(items: &[Option<T>; LANES]) -> Option<[T; LANES]> {
+    if items.iter().all(Option::is_some) {
+        Some(items.map(|v| v.expect("checked")))
+    } else {
+        None
+    }
+}
 
 /// e > 0: on the internal grid t_k = k·dti (k < n_int_max), solve the Kepler equation, evaluate
 /// r, ṙ, φ̇ and g = φ̇ − x^{3/2}; integrate W = ∫g dt with the six-point rule as soon as each
@@ -1395,9 +1442,12 @@ fn sample_eccentric(
     let mut reached = false;
     let mut n_valid = 0usize;
     let mut failed_emit = false;
-    let mut prev: Option<(f64, KeplerPoint, f64, f64)> = None; // (l, reduced solution, β_φ, e) of the previous sample
     let mut kr = 0.0_f64; // 2π branch of l at the current sample
-    let mut kr_prev = 0.0_f64;
+                          // The most recent solved sample, and per lane the sample LANES before (the same lane of the
+                          // previous group): the samples are solved in groups of LANES, lane j predicted from lane j of
+                          // the previous group, four Kepler solves at once (`solve_kepler_lanes`).
+    let mut last: Option<Solved> = None;
+    let mut lane_prev: [Option<Solved>; LANES] = [None; LANES];
     let mut ring_is_out = [false; RING];
     let mut out_countdown = 0usize; // internal samples until the next output sample
     let emit = |i: usize, w: f64, ring_o: &[[f64; 4]; RING], ring_is_out: &[bool; RING], out: &mut Output| -> bool {
@@ -1407,96 +1457,128 @@ fn sample_eccentric(
         let [r, rd, pd, lam] = ring_o[i % RING];
         out.push(lam + w, r, rd, pd)
     };
-    for k in 0..n_int_max {
-        let t = k as f64 * dti_m;
-        while seg_idx + 1 < segs.len() && t > segs[seg_idx].t0 + segs[seg_idx].h {
-            seg_idx += 1;
-            ih = 1.0 / segs[seg_idx].h;
-        }
-        let sg = &segs[seg_idx];
-        let th = (t - sg.t0) * ih;
-        let (l, lambda) = (sg.eval_component(th, 2), sg.eval_component(th, 3));
-        let oc = coefs.at(k, sg, th);
-        if !oc.is_valid() {
-            break;
-        }
-        let (x32, e) = (oc.x32(), oc.e);
-        // 2π branch of l (l increases slowly: adjust the previous branch instead of rounding).
-        let mut lr = l - kr * TAU;
-        while lr > PI {
-            kr += 1.0;
-            lr -= TAU;
-        }
-        while lr < -PI {
-            kr -= 1.0;
-            lr += TAU;
-        }
-        let kp = match &prev {
-            Some((lp, kpp, bp, ep)) => {
-                // Third-order predictor from the previous sample: u' = 1/l', u'' = −l''/l'³,
-                // u''' = (3l''² − l'l''')/l'⁵, with the Newtonian l'' ≈ e sin u, l''' ≈ e cos u,
-                // plus the drift of e between the samples, ∂u/∂e|_l = −(∂l/∂e)/l' ≈ sin u/l'
-                // (it dominates early: Δe ~ 5e-7 per sample at e = 0.4, 15 Hz, (5, 5) M☉).
-                // kpp.u is the previous reduced u; shift it into the current 2π branch.
-                let dl = l - lp;
-                let (dlp, esp, ecp) = (kpp.dl_du, e * kpp.sin_u, e * kpp.cos_u);
-                let i1 = kpp.inv_dl_du;
-                let i3 = i1 * i1 * i1;
-                let u2 = -esp * i3;
-                let u3 = (3.0 * esp * esp - dlp * ecp) * i3 * i1 * i1;
-                let du = dl * (i1 + dl * (0.5 * u2 + dl * (1.0 / 6.0) * u3)) + kpp.sin_u * (e - ep) * i1;
-                let mut base = *kpp;
-                base.u -= (kr - kr_prev) * TAU;
-                // Re-synchronise the rotated cos/sin/V with direct evaluations every 64 samples.
-                let guess = if k % 64 == 0 { oc.guess_at(base.u + du) } else { oc.guess_from(&base, *bp, du) };
-                oc.solve_kepler_near(lr, &guess)
+    // The group's orbits, l, λ, reduced l and 2π branch of l.
+    let mut orbits = [OrbitCoefficients::default(); LANES];
+    let (mut ls, mut lambdas, mut lrs, mut branch) = ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    let mut k0 = 0usize;
+    'groups: while k0 < n_int_max {
+        let kn = LANES.min(n_int_max - k0);
+        // The orbit at each sample of the group, up to the first invalid one.
+        let mut n_ok = 0;
+        for j in 0..kn {
+            let t = (k0 + j) as f64 * dti_m;
+            while seg_idx + 1 < segs.len() && t > segs[seg_idx].t0 + segs[seg_idx].h {
+                seg_idx += 1;
+                ih = 1.0 / segs[seg_idx].h;
             }
-            None => oc.solve_kepler(lr),
-        };
-        let Some(kp) = kp else { break };
-        if !(kp.dl_du > 0.0) {
-            break;
-        }
-        prev = Some((l, kp, oc.beta_phi, e));
-        kr_prev = kr;
-        let pd = oc.phi_dot_at(&kp);
-        ring_g[k % RING] = pd - x32;
-        n_valid = k + 1;
-        let is_out = out_countdown == 0;
-        out_countdown = if is_out { refinement - 1 } else { out_countdown - 1 };
-        ring_is_out[k % RING] = is_out;
-        let mut rk = f64::INFINITY;
-        if is_out {
-            rk = oc.separation(kp.cos_u);
-            ring_o[k % RING] = [rk, oc.r_dot(&kp), pd, lambda];
-        }
-        if k == 0 && !emit(0, 0.0, &ring_o, &ring_is_out, out) {
-            failed_emit = true;
-            break;
-        }
-        // Intervals whose interior stencil (j−2 … j+3, or 0 … 5 for j < 2) is complete.
-        while k >= 5 && w_next + 3 <= k {
-            let j = w_next;
-            let st = j.saturating_sub(2);
-            let ws = &wts[j - st];
-            let mut acc = 0.0;
-            for q in 0..6 {
-                acc += ws[q] * ring_g[(st + q) % RING];
-            }
-            w_val += dti_m * acc;
-            w_next += 1;
-            if !emit(w_next, w_val, &ring_o, &ring_is_out, out) {
-                failed_emit = true;
+            let sg = &segs[seg_idx];
+            let th = (t - sg.t0) * ih;
+            let (l, lambda) = (sg.eval_component(th, 2), sg.eval_component(th, 3));
+            coefs.at(k0 + j, sg, th, &mut orbits[j]);
+            if !orbits[j].is_valid() {
                 break;
             }
+            // 2π branch of l (l increases slowly: adjust the previous branch instead of rounding).
+            let mut lr = l - kr * TAU;
+            while lr > PI {
+                kr += 1.0;
+                lr -= TAU;
+            }
+            while lr < -PI {
+                kr -= 1.0;
+                lr += TAU;
+            }
+            (ls[j], lambdas[j], lrs[j], branch[j]) = (l, lambda, lr, kr);
+            n_ok = j + 1;
         }
-        if failed_emit {
-            break;
+        // The Kepler solves: four at once where every lane has its predecessor, else (and for
+        // lanes the vector step leaves) one by one. Each predecessor's u is shifted into the
+        // current 2π branch. The cos/sin/V carried along each lane's chain are re-synchronised
+        // with direct evaluations every 256 samples.
+        let resync = k0 % 256 < LANES;
+        let base = |p: &Solved, j: usize| KeplerPoint { u: p.kp.u - (branch[j] - p.kr) * TAU, ..p.kp };
+        let mut sol: [Option<KeplerPoint>; LANES] = [None; LANES];
+        if n_ok == LANES && !resync {
+            if let Some(pv) = transpose(&lane_prev) {
+                sol = OrbitCoefficients::solve_kepler_lanes(
+                    &orbits,
+                    &lrs,
+                    &std::array::from_fn(|j| base(&pv[j], j)),
+                    &pv.map(|p| p.beta),
+                    &std::array::from_fn(|j| ls[j] - pv[j].l),
+                    &std::array::from_fn(|j| orbits[j].e - pv[j].e),
+                );
+            }
         }
-        if is_out && rk <= r_end {
-            reached = true;
-            break;
+        for j in 0..n_ok {
+            let (oc, l, lr) = (&orbits[j], ls[j], lrs[j]);
+            if sol[j].is_none() {
+                sol[j] = match lane_prev[j].or(last) {
+                    Some(p) => {
+                        let b = base(&p, j);
+                        let du = predicted_advance(&b, l - p.l, oc.e, oc.e - p.e);
+                        let guess = if resync { oc.guess_at(b.u + du) } else { oc.guess_from(&b, p.beta, du) };
+                        oc.solve_kepler_near(lr, &guess)
+                    }
+                    None => oc.solve_kepler(lr),
+                };
+            }
+            match sol[j] {
+                Some(kp) if kp.dl_du > 0.0 => {
+                    last = Some(Solved { l, kp, beta: oc.beta_phi, e: oc.e, kr: branch[j] });
+                    lane_prev[j] = last;
+                }
+                _ => {
+                    n_ok = j;
+                    break;
+                }
+            }
         }
+        // Everything else, sample by sample.
+        for j in 0..n_ok {
+            let k = k0 + j;
+            let (oc, lambda) = (&orbits[j], lambdas[j]);
+            let Some(kp) = sol[j] else { break };
+            let pd = oc.phi_dot_at(&kp);
+            ring_g[k % RING] = pd - oc.x32();
+            n_valid = k + 1;
+            let is_out = out_countdown == 0;
+            out_countdown = if is_out { refinement - 1 } else { out_countdown - 1 };
+            ring_is_out[k % RING] = is_out;
+            let mut rk = f64::INFINITY;
+            if is_out {
+                rk = oc.separation(kp.cos_u);
+                ring_o[k % RING] = [rk, oc.r_dot(&kp), pd, lambda];
+            }
+            if k == 0 && !emit(0, 0.0, &ring_o, &ring_is_out, out) {
+                failed_emit = true;
+                break 'groups;
+            }
+            // Intervals whose interior stencil (j−2 … j+3, or 0 … 5 for j < 2) is complete.
+            while k >= 5 && w_next + 3 <= k {
+                let j = w_next;
+                let st = j.saturating_sub(2);
+                let ws = &wts[j - st];
+                let mut acc = 0.0;
+                for q in 0..6 {
+                    acc += ws[q] * ring_g[(st + q) % RING];
+                }
+                w_val += dti_m * acc;
+                w_next += 1;
+                if !emit(w_next, w_val, &ring_o, &ring_is_out, out) {
+                    failed_emit = true;
+                    break 'groups;
+                }
+            }
+            if is_out && rk <= r_end {
+                reached = true;
+                break 'groups;
+            }
+        }
+        if n_ok < kn {
+            break; // an invalid orbit or a failed Kepler solve ends the inspiral here
+        }
+        k0 += kn;
     }
     if failed_emit || n_valid == 0 {
         return false;

@@ -25,6 +25,7 @@ pub mod calibration;
 pub mod enhancement;
 pub mod imr;
 pub mod inspiral;
+pub mod lanes;
 pub mod maps;
 pub mod merger;
 pub mod orbit;

@@ -26,6 +26,8 @@
 
 use std::f64::consts::{PI, TAU};
 
+use super::lanes::{Real, F4, LANES};
+
 // ---------------------------------------------------------------------------------------------
 // Tables: coefficient of e^{2j + parity} is a0 + a1 η + a2 η² + a3 η³ + a4 π²η
 // ---------------------------------------------------------------------------------------------
@@ -426,7 +428,7 @@ impl EtaOrbit {
 // ---------------------------------------------------------------------------------------------
 
 /// The orbit at fixed (x, e, η): everything that does not depend on u, evaluated once.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct OrbitCoefficients {
     /// x = (Mω)^{2/3}.
     pub x: f64,
@@ -509,42 +511,103 @@ impl OrbitCoefficients {
         }
     }
 
+    /// Overwrite with [`Self::from_array`] of `a`, in place.
+    #[inline(always)]
+    pub fn set_from_array(&mut self, a: &[f64; ORBIT_COEFFICIENT_COUNT]) {
+        (self.x, self.e, self.s, self.mn, self.e_phi, self.beta_phi, self.r_a, self.r_b) =
+            (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]);
+        (self.k_s1, self.k_s3, self.k_v, self.kp, self.x32, self.b1) =
+            (a[8], a[9], a[10], [a[11], a[12], a[13]], a[14], a[15]);
+        self.b2 = [a[16], a[17], a[18], a[19]];
+        self.b3 = [a[20], a[21], a[22], a[23], a[24], a[25]];
+    }
+
     /// x^{3/2}.
     pub fn x32(&self) -> f64 {
         self.x32
     }
 }
 
-/// The Kepler equation and its u-derivative at one u.
+/// The Kepler equation and its u-derivative at one u (`T = f64`), or at one u per lane
+/// (`T = `[`F4`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct KeplerPoint {
+pub struct KeplerPoint<T = f64> {
     /// Eccentric anomaly u.
-    pub u: f64,
+    pub u: T,
     /// cos u.
-    pub cos_u: f64,
+    pub cos_u: T,
     /// sin u.
-    pub sin_u: f64,
+    pub sin_u: T,
     /// V = v − u (true minus eccentric anomaly, from e_φ).
-    pub v_minus_u: f64,
+    pub v_minus_u: T,
     /// l(u) (3PN Kepler equation).
-    pub l: f64,
+    pub l: T,
     /// ∂l/∂u.
-    pub dl_du: f64,
+    pub dl_du: T,
     /// 1/(∂l/∂u).
-    pub inv_dl_du: f64,
+    pub inv_dl_du: T,
+    /// ∂²l/∂u² (at the last iterate, within ~1e-6 relative of u: for predictions).
+    pub d2l_du2: T,
     /// 1/(1 − e cos u).
-    pub inv_d: f64,
+    pub inv_d: T,
 }
 
-/// The Kepler equation's parts at one u (see `OrbitCoefficients::kepler_parts_v`).
+impl KeplerPoint<F4> {
+    /// Lane j of each of `points`.
+    #[inline(always)]
+    fn gather(points: &[KeplerPoint; LANES]) -> Self {
+        KeplerPoint {
+            u: F4::gather(points, |p| p.u),
+            cos_u: F4::gather(points, |p| p.cos_u),
+            sin_u: F4::gather(points, |p| p.sin_u),
+            v_minus_u: F4::gather(points, |p| p.v_minus_u),
+            l: F4::gather(points, |p| p.l),
+            dl_du: F4::gather(points, |p| p.dl_du),
+            inv_dl_du: F4::gather(points, |p| p.inv_dl_du),
+            d2l_du2: F4::gather(points, |p| p.d2l_du2),
+            inv_d: F4::gather(points, |p| p.inv_d),
+        }
+    }
+
+    /// Lane j.
+    #[inline(always)]
+    fn lane(&self, j: usize) -> KeplerPoint {
+        KeplerPoint {
+            u: self.u.0[j],
+            cos_u: self.cos_u.0[j],
+            sin_u: self.sin_u.0[j],
+            v_minus_u: self.v_minus_u.0[j],
+            l: self.l.0[j],
+            dl_du: self.dl_du.0[j],
+            inv_dl_du: self.inv_dl_du.0[j],
+            d2l_du2: self.d2l_du2.0[j],
+            inv_d: self.inv_d.0[j],
+        }
+    }
+}
+
+/// The Kepler equation's parts at one u (see [`KeplerCoefficients::parts`]).
 #[derive(Debug, Clone, Copy)]
-struct KeplerParts {
-    lmu: f64,
-    dl: f64,
-    d2l: f64,
-    vp: f64,
-    vpp: f64,
-    id: f64,
+struct KeplerParts<T> {
+    lmu: T,
+    dl: T,
+    d2l: T,
+    vp: T,
+    vpp: T,
+    id: T,
+}
+
+/// The coefficients of the 3PN Kepler equation l(u) of one orbit (`T = f64`) or of one orbit per
+/// lane (`T = `[`F4`]): l = u − e sin u + k_s1 s/D + k_s3 s P(c)/D³ + k_v V (see
+/// [`OrbitCoefficients`]), with β_φ for V.
+#[derive(Debug, Clone, Copy)]
+struct KeplerCoefficients<T> {
+    e: T,
+    beta_phi: T,
+    k_s1: T,
+    k_s3: T,
+    k_v: T,
+    kp: [T; 3],
 }
 
 /// A starting point for [`OrbitCoefficients::solve_kepler_near`]: u with its cos, sin and V.
@@ -569,7 +632,7 @@ pub fn small_angle_cos_sin(d: f64) -> (f64, f64) {
     let d2 = d * d;
     if d2 < 1e-12 {
         // Remainders d⁴/24 < 5e-26, d⁵/120 < 1e-32.
-        return (1.0 - 0.5 * d2, d * (1.0 - d2 * (1.0 / 6.0)));
+        return tiny_angle_cos_sin(d);
     }
     if d2 < 2.5e-5 {
         // Remainders d⁸/8! < 1e-23, d⁷/7! < 2e-20.
@@ -583,28 +646,166 @@ pub fn small_angle_cos_sin(d: f64) -> (f64, f64) {
         let cs = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
         return (cs, d * sn);
     }
+    cos_sin_series(d)
+}
+
+/// (cos d, sin d) = (1 − d²/2, d − d³/6): for |d| < 1e-5 the remainders are below 5e-22 absolute.
+#[inline(always)]
+fn tiny_angle_cos_sin<T: Real>(d: T) -> (T, T) {
+    let d2 = d * d;
+    (-(d2 * 0.5) + 1.0, d * (-(d2 * (1.0 / 6.0)) + 1.0))
+}
+
+/// (cos d, sin d) for |d| < 0.5 from their Taylor series to d¹⁴, d¹³ (remainders < 3e-17).
+#[inline(always)]
+fn cos_sin_series<T: Real>(d: T) -> (T, T) {
     const S: [f64; 6] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0, 1.0 / 72.0, 1.0 / 110.0, 1.0 / 156.0];
     const C: [f64; 7] = [0.5, 1.0 / 12.0, 1.0 / 30.0, 1.0 / 56.0, 1.0 / 90.0, 1.0 / 132.0, 1.0 / 182.0];
-    let mut sn = 1.0;
+    let d2 = d * d;
+    let mut sn = T::splat(1.0);
     for k in (0..6).rev() {
-        sn = 1.0 - d2 * S[k] * sn;
+        sn = -(d2 * S[k] * sn) + 1.0;
     }
-    let mut cs = 1.0;
+    let mut cs = T::splat(1.0);
     for k in (0..7).rev() {
-        cs = 1.0 - d2 * C[k] * cs;
+        cs = -(d2 * C[k] * cs) + 1.0;
     }
     (cs, d * sn)
 }
 
 /// atan(w) for |w| < 0.1 from its Taylor series to w¹⁵ (remainder < 1e-18).
 #[inline(always)]
-pub fn small_atan(w: f64) -> f64 {
+pub fn small_atan<T: Real>(w: T) -> T {
     let w2 = w * w;
-    let mut a = 1.0 / 15.0;
+    let mut a = T::splat(1.0 / 15.0);
     for k in (0..7).rev() {
-        a = 1.0 / (2 * k + 1) as f64 - w2 * a;
+        a = -(w2 * a) + 1.0 / (2 * k + 1) as f64;
     }
     w * a
+}
+
+/// (cos, sin) of u + δ from (cos u, sin u) = (`c`, `s`) and (cos δ, sin δ) = (`cd`, `sd`).
+#[inline(always)]
+fn rotated<T: Real>(c: T, s: T, cd: T, sd: T) -> (T, T) {
+    (c * cd - s * sd, s * cd + c * sd)
+}
+
+/// The fourth-order prediction of the eccentric anomaly's advance δu from a solved point `prev`
+/// when l advances by `dl` and e by `de` (to `e`): the inverse-function derivatives u' = 1/l',
+/// u'' = −l''/l'³, u''' = (3l''² − l'l''')/l'⁵, u'''' = (10l'l''l''' − l'²l'''' − 15l''³)/l'⁷ with
+/// l' and l'' of the 3PN equation and the Newtonian l''' ≈ e cos u, l'''' ≈ −e sin u, plus the
+/// drift of e, ∂u/∂e|_l = −(∂l/∂e)/l' ≈ sin u/l' (it dominates early in the inspiral: Δe ~ 5e-7
+/// per sample at e = 0.4, 15 Hz, (5, 5) M☉, 8192 Hz).
+#[inline(always)]
+pub fn predicted_advance<T: Real>(prev: &KeplerPoint<T>, dl: T, e: T, de: T) -> T {
+    let (l1, l2, l3, l4) = (prev.dl_du, prev.d2l_du2, e * prev.cos_u, -(e * prev.sin_u));
+    let i1 = prev.inv_dl_du;
+    let i2 = i1 * i1;
+    let i3 = i2 * i1;
+    let u2 = -l2 * i3;
+    let u3 = (l2 * 3.0 * l2 - l1 * l3) * i3 * i2;
+    let u4 = (l1 * 10.0 * l2 * l3 - l1 * l1 * l4 - l2 * 15.0 * l2 * l2) * i3 * i3 * i1;
+    dl * (i1 + dl * (u2 * 0.5 + dl * (u3 * (1.0 / 6.0) + dl * (1.0 / 24.0) * u4))) + prev.sin_u * de * i1
+}
+
+/// The guess at u + δ from a solved point (`c`, `s`) = (cos u, sin u) of a nearby orbit with
+/// β_φ = `prev_beta`, for the orbit with β_φ = `beta`: (cos, sin) at u + δ and
+/// w = (z − z_prev)/(1 + z z_prev) with z = β sin u/(1 − β cos u), so that
+/// V = V_prev + 2 atan w (the atan addition formula).
+#[inline(always)]
+fn rotated_guess<T: Real>(beta: T, c: T, s: T, prev_beta: T, cd: T, sd: T) -> (T, T, T) {
+    let (c1, s1) = rotated(c, s, cd, sd);
+    // z = n/d, z_p = n_p/d_p: w = (n d_p − n_p d)/(d d_p + n n_p).
+    let (n, d) = (beta * s1, -(beta * c1) + 1.0);
+    let (np, dp) = (prev_beta * s, -(prev_beta * c) + 1.0);
+    let w = (n * dp - np * d) / (d * dp + n * np);
+    (c1, s1, w)
+}
+
+impl<T: Real> KeplerParts<T> {
+    /// V at u + δ by its second-order Taylor series (error ≲ |V'''|δ³/6 ≲ 1e-16 for |δ| < 1e-5).
+    #[inline(always)]
+    fn advanced_v(&self, v: T, du: T) -> T {
+        v + du * (self.vp + self.vpp * 0.5 * du)
+    }
+
+    /// One Halley step toward l(u) = `lr` from u: δ = δ_N/(1 + ε), ε = l''δ_N/(2l') ≪ 1, expanded
+    /// to ε³ (error ≲ 1e-20). Returns (δ, 1/l').
+    #[inline(always)]
+    fn halley_step(&self, u: T, lr: T) -> (T, T) {
+        let f = u + self.lmu - lr;
+        let idl = T::splat(1.0) / self.dl;
+        let dn = -f * idl;
+        let eps = self.d2l * 0.5 * dn * idl;
+        (dn * (-(eps * (-(eps * (-eps + 1.0)) + 1.0)) + 1.0), idl)
+    }
+}
+
+impl<T: Real> KeplerCoefficients<T> {
+    /// (l − u, ∂l/∂u, ∂²l/∂u², ∂V/∂u, ∂²V/∂u², 1/D) with one division: with D = 1 − e c and
+    /// B = 1 − 2βc + β², 1/D and 1/B come from 1/(D·B); ∂V/∂u = 2β(c − β)/B (reference §2.5),
+    /// ∂²V/∂u² = −2βs(1 − β²)/B². With h = s/D and g = sP(c)/D³ (P' = dP/dc):
+    /// h' = (c − e)/D², h'' = −s[D + 2e(c − e)]/D³; g' = A/D³ − 3eB/D⁴ with A = cP − s²P',
+    /// B = s²P, and g'' = A'/D³ − 3esA/D⁴ − 3eB'/D⁴ + 12e²sB/D⁵, A' = −sP − 3scP' + s³P'',
+    /// B' = 2scP − s³P'.
+    #[inline(always)]
+    fn parts(&self, c: T, s: T, v: T) -> KeplerParts<T> {
+        let e = self.e;
+        let b = self.beta_phi;
+        let d = -(e * c) + 1.0;
+        let bb = -(b * 2.0 * c) + 1.0 + b * b;
+        let inv = T::splat(1.0) / (d * bb);
+        let id = bb * inv;
+        let ib = d * inv;
+        let id2 = id * id;
+        let id3 = id2 * id;
+        let id4 = id3 * id;
+        let p = self.kp[0] + c * (self.kp[1] + c * self.kp[2]);
+        let dp = self.kp[1] + c * 2.0 * self.kp[2];
+        let ddp = self.kp[2] * 2.0;
+        let s2 = s * s;
+        let lmu = -e * s + self.k_s1 * s * id + self.k_s3 * s * p * id3 + self.k_v * v;
+        let vp = b * 2.0 * (c - b) * ib;
+        let vpp = -(b * 2.0) * s * (-(b * b) + 1.0) * ib * ib;
+        let a_ = c * p - s2 * dp;
+        let b_ = s2 * p;
+        let dl =
+            -(e * c) + 1.0 + self.k_s1 * (c - e) * id2 + self.k_s3 * (a_ * id3 - e * 3.0 * b_ * id4) + self.k_v * vp;
+        let da = -s * p - s * 3.0 * c * dp + s2 * s * ddp;
+        let db = s * 2.0 * c * p - s2 * s * dp;
+        let g2 = da * id3 - e * 3.0 * s * a_ * id4 - e * 3.0 * db * id4 + e * 12.0 * e * s * b_ * id4 * id;
+        let h2 = -s * (d + e * 2.0 * (c - e)) * id3;
+        let d2l = e * s + self.k_s1 * h2 + self.k_s3 * g2 + self.k_v * vpp;
+        KeplerParts { lmu, dl, d2l, vp, vpp, id }
+    }
+
+    /// The solved point after a last Halley step `du` (|du| < 4e-7, so the remaining error is
+    /// ≲ |l'''|δ³ ≲ 1e-19) from u with `kp` = parts at u and `idl` = 1/l'(u): cos, sin and V at
+    /// u + du by series, and l, l', 1/l', 1/D carried to u + du by Taylor series instead of a
+    /// re-evaluation (errors ≲ |l'''|δ²/2 ≲ 1e-13).
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // the state of one Halley iteration
+    fn converged(&self, kp: &KeplerParts<T>, u: T, c: T, s: T, v: T, du: T, idl: T) -> KeplerPoint<T> {
+        let (cd, sd) = tiny_angle_cos_sin(du);
+        let (c1, s1) = rotated(c, s, cd, sd);
+        let dl = kp.dl + kp.d2l * du;
+        let dd = kp.d2l * du * idl;
+        let inv_dl = idl * (-(dd * (-(dd * (-dd + 1.0)) + 1.0)) + 1.0);
+        let ed = self.e * (c1 - c) * kp.id; // 1/D_new = (1/D)/(1 − e Δc/D)
+        let inv_d = kp.id * (ed * (ed * (ed + 1.0) + 1.0) + 1.0);
+        let l = u + kp.lmu + du * (kp.dl + kp.d2l * 0.5 * du);
+        KeplerPoint {
+            u: u + du,
+            cos_u: c1,
+            sin_u: s1,
+            v_minus_u: kp.advanced_v(v, du),
+            l,
+            dl_du: dl,
+            inv_dl_du: inv_dl,
+            d2l_du2: kp.d2l,
+            inv_d,
+        }
+    }
 }
 
 /// Iteration limit of the Kepler solvers.
@@ -751,54 +952,34 @@ impl OrbitCoefficients {
         2.0 * (self.beta_phi * s / (1.0 - self.beta_phi * c)).atan()
     }
 
-    /// (l − u, ∂l/∂u) of the Kepler equation from cos u, sin u and V (no transcendental calls).
-    #[inline]
-    fn kepler_parts(&self, c: f64, s: f64, v: f64) -> (f64, f64, f64) {
-        let kp = self.kepler_parts_v(c, s, v);
-        (kp.lmu, kp.dl, kp.id)
-    }
-
     /// The solved point at (u, cos u, sin u, V).
     #[inline(always)]
     fn point(&self, u: f64, c: f64, s: f64, v: f64) -> KeplerPoint {
-        let (lmu, dl, id) = self.kepler_parts(c, s, v);
-        KeplerPoint { u, cos_u: c, sin_u: s, v_minus_u: v, l: u + lmu, dl_du: dl, inv_dl_du: 1.0 / dl, inv_d: id }
+        let kp = self.kepler_parts_v(c, s, v);
+        KeplerPoint {
+            u,
+            cos_u: c,
+            sin_u: s,
+            v_minus_u: v,
+            l: u + kp.lmu,
+            dl_du: kp.dl,
+            inv_dl_du: 1.0 / kp.dl,
+            inv_d: kp.id,
+            d2l_du2: kp.d2l,
+        }
     }
 
-    /// (l − u, ∂l/∂u, ∂²l/∂u², ∂V/∂u, ∂²V/∂u², 1/D) with one division: with D = 1 − e c and
-    /// B = 1 − 2βc + β², 1/D and 1/B come from 1/(D·B); ∂V/∂u = 2β(c − β)/B (reference §2.5),
-    /// ∂²V/∂u² = −2βs(1 − β²)/B². With h = s/D and g = sP(c)/D³ (P' = dP/dc):
-    /// h' = (c − e)/D², h'' = −s[D + 2e(c − e)]/D³; g' = A/D³ − 3eB/D⁴ with A = cP − s²P',
-    /// B = s²P, and g'' = A'/D³ − 3esA/D⁴ − 3eB'/D⁴ + 12e²sB/D⁵, A' = −sP − 3scP' + s³P'',
-    /// B' = 2scP − s³P'.
+    /// The coefficients of the Kepler equation alone.
     #[inline(always)]
-    fn kepler_parts_v(&self, c: f64, s: f64, v: f64) -> KeplerParts {
-        let e = self.e;
-        let b = self.beta_phi;
-        let d = 1.0 - e * c;
-        let bb = 1.0 - 2.0 * b * c + b * b;
-        let inv = 1.0 / (d * bb);
-        let id = bb * inv;
-        let ib = d * inv;
-        let id2 = id * id;
-        let id3 = id2 * id;
-        let id4 = id3 * id;
-        let p = self.kp[0] + c * (self.kp[1] + c * self.kp[2]);
-        let dp = self.kp[1] + 2.0 * c * self.kp[2];
-        let ddp = 2.0 * self.kp[2];
-        let s2 = s * s;
-        let lmu = -e * s + self.k_s1 * s * id + self.k_s3 * s * p * id3 + self.k_v * v;
-        let vp = 2.0 * b * (c - b) * ib;
-        let vpp = -2.0 * b * s * (1.0 - b * b) * ib * ib;
-        let a_ = c * p - s2 * dp;
-        let b_ = s2 * p;
-        let dl = 1.0 - e * c + self.k_s1 * (c - e) * id2 + self.k_s3 * (a_ * id3 - 3.0 * e * b_ * id4) + self.k_v * vp;
-        let da = -s * p - 3.0 * s * c * dp + s2 * s * ddp;
-        let db = 2.0 * s * c * p - s2 * s * dp;
-        let g2 = da * id3 - 3.0 * e * s * a_ * id4 - 3.0 * e * db * id4 + 12.0 * e * e * s * b_ * id4 * id;
-        let h2 = -s * (d + 2.0 * e * (c - e)) * id3;
-        let d2l = e * s + self.k_s1 * h2 + self.k_s3 * g2 + self.k_v * vpp;
-        KeplerParts { lmu, dl, d2l, vp, vpp, id }
+    fn kepler_coefficients(&self) -> KeplerCoefficients<f64> {
+        let (e, beta_phi, k_s1, k_s3, k_v, kp) = (self.e, self.beta_phi, self.k_s1, self.k_s3, self.k_v, self.kp);
+        KeplerCoefficients { e, beta_phi, k_s1, k_s3, k_v, kp }
+    }
+
+    /// [`KeplerCoefficients::parts`] of this orbit.
+    #[inline(always)]
+    fn kepler_parts_v(&self, c: f64, s: f64, v: f64) -> KeplerParts<f64> {
+        self.kepler_coefficients().parts(c, s, v)
     }
 
     /// The 3PN Kepler equation l(u) and ∂l/∂u (seed Eq. `ecc_anom`; reference §2.2, §2.5).
@@ -872,49 +1053,20 @@ impl OrbitCoefficients {
     /// the reduced u.
     pub fn solve_kepler_near(&self, lr: f64, guess: &KeplerGuess) -> Option<KeplerPoint> {
         let (mut c, mut s, mut v, mut u) = (guess.cos_u, guess.sin_u, guess.v_minus_u, guess.u);
-        let b = self.beta_phi;
+        let k = self.kepler_coefficients();
         for _ in 0..4 {
-            let kp = self.kepler_parts_v(c, s, v);
-            let f = u + kp.lmu - lr;
-            let idl = 1.0 / kp.dl;
-            let dn = -f * idl;
-            // Halley step δ = δ_N/(1 + ε), ε = l''δ_N/(2l') ≪ 1, expanded to ε³ (error ≲ 1e-20).
-            let eps = 0.5 * kp.d2l * dn * idl;
-            let du = dn * (1.0 - eps * (1.0 - eps * (1.0 - eps)));
+            let kp = k.parts(c, s, v);
+            let (du, idl) = kp.halley_step(u, lr);
             if !(du.abs() < 2e-3) {
                 break; // poor guess or non-finite: robust path
             }
-            let (cd, sd) = small_angle_cos_sin(du);
-            let (c1, s1) = (c * cd - s * sd, s * cd + c * sd);
             if du.abs() < 4e-7 {
-                // Converged (remaining error ≲ |l'''|δ³ ≲ 1e-19). Update l, l', 1/l', 1/D to the
-                // new u by Taylor series instead of re-evaluating: errors ≲ |l'''|δ²/2 ≲ 1e-13.
-                let dl = kp.dl + kp.d2l * du;
-                let dd = kp.d2l * du * idl;
-                let inv_dl = idl * (1.0 - dd * (1.0 - dd * (1.0 - dd)));
-                let ed = self.e * (c1 - c) * kp.id; // 1/D_new = (1/D)/(1 − e Δc/D)
-                let inv_d = kp.id * (1.0 + ed * (1.0 + ed * (1.0 + ed)));
-                let v1 = v + du * (kp.vp + 0.5 * du * kp.vpp);
-                let l = u + kp.lmu + du * (kp.dl + 0.5 * kp.d2l * du);
-                return Some(KeplerPoint {
-                    u: u + du,
-                    cos_u: c1,
-                    sin_u: s1,
-                    v_minus_u: v1,
-                    l,
-                    dl_du: dl,
-                    inv_dl_du: inv_dl,
-                    inv_d,
-                });
+                return Some(k.converged(&kp, u, c, s, v, du, idl));
             }
-            c = c1;
-            s = s1;
+            let (cd, sd) = small_angle_cos_sin(du);
+            (c, s) = rotated(c, s, cd, sd);
             u += du;
-            if du.abs() < 1e-5 {
-                v += du * (kp.vp + 0.5 * du * kp.vpp);
-            } else {
-                v = 2.0 * (b * s / (1.0 - b * c)).atan();
-            }
+            v = if du.abs() < 1e-5 { kp.advanced_v(v, du) } else { self.v_minus_u(c, s) };
         }
         self.solve_kepler(lr)
     }
@@ -935,14 +1087,28 @@ impl OrbitCoefficients {
             return self.guess_at(prev.u + delta);
         }
         let (cd, sd) = small_angle_cos_sin(delta);
-        let (c, s) = (prev.cos_u * cd - prev.sin_u * sd, prev.sin_u * cd + prev.cos_u * sd);
-        // z = n/d, z_p = n_p/d_p: w = (z − z_p)/(1 + z z_p) = (n d_p − n_p d)/(d d_p + n n_p).
-        let b = self.beta_phi;
-        let (n, d) = (b * s, 1.0 - b * c);
-        let (np, dp) = (prev_beta * prev.sin_u, 1.0 - prev_beta * prev.cos_u);
-        let w = (n * dp - np * d) / (d * dp + n * np);
-        let v = if w.abs() < 0.1 { prev.v_minus_u + 2.0 * small_atan(w) } else { 2.0 * (n / d).atan() };
+        let (c, s, w) = rotated_guess(self.beta_phi, prev.cos_u, prev.sin_u, prev_beta, cd, sd);
+        let v = if w.abs() < 0.1 { prev.v_minus_u + small_atan(w) * 2.0 } else { self.v_minus_u(c, s) };
         KeplerGuess { u: prev.u + delta, cos_u: c, sin_u: s, v_minus_u: v }
+    }
+
+    /// Four Kepler solves at once, one per lane (the orbits `orbits[j]`, the reduced mean
+    /// anomalies `lr[j]`), each started from a solved point `prev[j]` of a nearby orbit (shifted
+    /// into the 2π branch of `lr[j]`), with β_φ `prev_beta[j]`, mean anomaly behind by `dl[j]` and
+    /// eccentricity behind by `de[j]`: [`predicted_advance`], the guess by rotation and the atan
+    /// addition formula (as [`Self::guess_from`]), then one or two Halley steps as in
+    /// [`Self::solve_kepler_near`]. Lane j is `None` where that is not enough (the prediction is
+    /// more than 0.5 rad, the change of V too large for the series, the first Halley step ≥ 2e-3,
+    /// the last ≥ 4e-7, or anything non-finite): solve it with [`Self::solve_kepler_near`].
+    pub fn solve_kepler_lanes(
+        orbits: &[OrbitCoefficients; LANES],
+        lr: &[f64; LANES],
+        prev: &[KeplerPoint; LANES],
+        prev_beta: &[f64; LANES],
+        dl: &[f64; LANES],
+        de: &[f64; LANES],
+    ) -> [Option<KeplerPoint>; LANES] {
+        solve_kepler_lanes_dispatch(orbits, lr, prev, prev_beta, dl, de)
     }
 
     /// dr/dt (dimensionless) at a solved Kepler point: (∂r/∂u)·Mn/(∂l/∂u) (reference §2.5;
@@ -951,6 +1117,63 @@ impl OrbitCoefficients {
     pub fn r_dot(&self, kp: &KeplerPoint) -> f64 {
         self.dr_du(kp.sin_u) * self.mn * kp.inv_dl_du
     }
+}
+
+crate::platform::dispatch_avx2! {
+    fn solve_kepler_lanes_dispatch(
+        orbits: &[OrbitCoefficients; LANES],
+        lr: &[f64; LANES],
+        prev: &[KeplerPoint; LANES],
+        prev_beta: &[f64; LANES],
+        dl: &[f64; LANES],
+        de: &[f64; LANES],
+    ) -> [Option<KeplerPoint>; LANES] => solve_kepler_lanes_body
+}
+
+#[inline(always)]
+fn solve_kepler_lanes_body(
+    orbits: &[OrbitCoefficients; LANES],
+    lr: &[f64; LANES],
+    prev: &[KeplerPoint; LANES],
+    prev_beta: &[f64; LANES],
+    dl: &[f64; LANES],
+    de: &[f64; LANES],
+) -> [Option<KeplerPoint>; LANES] {
+    let k = KeplerCoefficients {
+        e: F4::gather(orbits, |o| o.e),
+        beta_phi: F4::gather(orbits, |o| o.beta_phi),
+        k_s1: F4::gather(orbits, |o| o.k_s1),
+        k_s3: F4::gather(orbits, |o| o.k_s3),
+        k_v: F4::gather(orbits, |o| o.k_v),
+        kp: [F4::gather(orbits, |o| o.kp[0]), F4::gather(orbits, |o| o.kp[1]), F4::gather(orbits, |o| o.kp[2])],
+    };
+    let lr = F4(*lr);
+    let p = KeplerPoint::<F4>::gather(prev);
+    let du0 = predicted_advance(&p, F4(*dl), k.e, F4(*de));
+    let (cd, sd) = cos_sin_series(du0);
+    let (c, s, w) = rotated_guess(k.beta_phi, p.cos_u, p.sin_u, F4(*prev_beta), cd, sd);
+    let v = p.v_minus_u + small_atan(w) * 2.0;
+    let u = p.u + du0;
+    let kp = k.parts(c, s, v);
+    let (du1, idl) = kp.halley_step(u, lr);
+    let (point, last_step) = if du1.abs().all_below(4e-7) {
+        (k.converged(&kp, u, c, s, v, du1, idl), du1)
+    } else {
+        // A second step, from u + δ₁ with V by the atan addition formula (|δ₁| < 2e-3).
+        let (cd, sd) = cos_sin_series(du1);
+        let (c2, s2, w2) = rotated_guess(k.beta_phi, c, s, k.beta_phi, cd, sd);
+        let (u2, v2) = (u + du1, v + small_atan(w2) * 2.0);
+        let kp2 = k.parts(c2, s2, v2);
+        let (du2, idl2) = kp2.halley_step(u2, lr);
+        (k.converged(&kp2, u2, c2, s2, v2, du2, idl2), du2)
+    };
+    let (du0, w, du1, last_step) = (du0.abs().0, w.abs().0, du1.abs().0, last_step.abs().0);
+    std::array::from_fn(|j| {
+        // |w₂| ≤ |δ₁| < 2e-3 needs no check.
+        let ok = du0[j] < 0.5 && w[j] < 0.1 && du1[j] < 2e-3 && last_step[j] < 4e-7;
+        let pt = point.lane(j);
+        (ok && (pt.l + pt.inv_dl_du + pt.inv_d + pt.v_minus_u).is_finite()).then_some(pt)
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1214,6 +1437,61 @@ mod tests {
             }
         }
         eprintln!("Kepler residual: worst {worst:.2e}");
+    }
+
+    /// The four-lane solver, started as the inspiral starts it (from the solution of a slightly
+    /// different orbit four samples back), agrees with the robust solver in every lane it
+    /// accepts, accepts the ordinary cases, and leaves a lane whose start is too far to the
+    /// scalar path.
+    #[test]
+    fn kepler_lanes_agree_with_the_robust_solver() {
+        let eo = EtaOrbit::new(0.25);
+        let (mut accepted, mut total) = (0, 0);
+        // Per-sample advances of l at 8192 Hz: (5, 5) M☉ at 15 Hz, and later in the inspiral
+        // (the last: 0.5 rad over four samples, the limit of the predictor).
+        for &(x, e, dl_step) in &[(0.02, 0.4, 0.0058), (0.05, 0.3, 0.02), (0.1, 0.1, 0.06), (0.15, 0.02, 0.12)] {
+            let (dx, de) = (1e-7, -2e-7); // the orbit's drift over four samples
+            let before = OrbitCoefficients::new(&eo, x - dx, e - de);
+            let now = OrbitCoefficients::new(&eo, x, e);
+            for k in 0..200 {
+                let l0: [f64; LANES] = std::array::from_fn(|j| -3.0 + 0.0297 * k as f64 + dl_step * j as f64);
+                let l1 = l0.map(|l| l + 4.0 * dl_step);
+                let prev = l0.map(|l| before.solve_kepler(l).unwrap());
+                let sol = OrbitCoefficients::solve_kepler_lanes(
+                    &[now; LANES],
+                    &l1,
+                    &prev,
+                    &[before.beta_phi; LANES],
+                    &[4.0 * dl_step; LANES],
+                    &[de; LANES],
+                );
+                for j in 0..LANES {
+                    total += 1;
+                    let Some(p) = sol[j] else { continue };
+                    accepted += 1;
+                    let exact = now.solve_kepler(l1[j]).unwrap();
+                    assert!((p.u - exact.u).abs() < 1e-13, "x={x} e={e} l={}: {} vs {}", l1[j], p.u, exact.u);
+                    assert!((p.cos_u - exact.cos_u).abs() < 1e-13 && (p.sin_u - exact.sin_u).abs() < 1e-13);
+                    assert!((p.v_minus_u - exact.v_minus_u).abs() < 1e-13);
+                    assert!((p.dl_du - exact.dl_du).abs() < 1e-12 && (p.inv_dl_du * exact.dl_du - 1.0).abs() < 1e-12);
+                    assert!((p.inv_d * (1.0 - e * exact.cos_u) - 1.0).abs() < 1e-13);
+                    assert!((p.l - l1[j]).abs() < 1e-13);
+                }
+            }
+        }
+        assert!(accepted * 100 >= 95 * total, "lanes accepted {accepted} of {total}");
+        // A start one radian away is left to the scalar path.
+        let now = OrbitCoefficients::new(&eo, 0.05, 0.3);
+        let prev = [now.solve_kepler(0.1).unwrap(); LANES];
+        let sol = OrbitCoefficients::solve_kepler_lanes(
+            &[now; LANES],
+            &[1.1, 0.1, 0.1, 0.1],
+            &prev,
+            &[now.beta_phi; LANES],
+            &[1.0, 0.0, 0.0, 0.0],
+            &[0.0; LANES],
+        );
+        assert!(sol[0].is_none() && sol[1..].iter().all(Option::is_some));
     }
 
     /// ∂l/∂u and ∂r/∂u against central differences.
