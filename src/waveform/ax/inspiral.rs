@@ -57,7 +57,7 @@ use std::f64::consts::{PI, TAU};
 
 use num_complex::Complex64;
 
-use super::lanes::LANES;
+use super::lanes::{F4, LANES};
 use super::orbit::{predicted_advance, EtaOrbit, KeplerPoint, OrbitCoefficients, ORBIT_COEFFICIENT_COUNT};
 use super::radiation::{EdotVariant, QuasiCircularCorrections, RadiationReaction};
 use super::trig::sin_cos_into;
@@ -1386,27 +1386,17 @@ fn weighted_sum_of_nodes_body(
 /// Ring-buffer size of the streaming quadrature (≥ the 6-point stencil + lag).
 const RING: usize = 8;
 
-/// A solved sample of the eccentric inspiral, the start of the next solve of its lane.
+/// The last solved group of samples of the eccentric inspiral, one sample per lane: each
+/// lane's start for the next group.
 #[derive(Debug, Clone, Copy)]
-struct Solved {
-    /// Mean anomaly l (not reduced).
-    l: f64,
-    /// The solution at the reduced l.
-    kp: KeplerPoint,
-    /// β_φ and e of its orbit.
-    beta: f64,
-    e: f64,
-    /// Its 2π branch of l.
-    kr: f64,
-}
-
-/// All of `items`, if every one is there.
-fn transpose<T: Copy>(items: &[Option<T>; LANES]) -> Option<[T; LANES]> {
-    if items.iter().all(Option::is_some) {
-        Some(items.map(|v| v.expect("checked")))
-    } else {
-        None
-    }
+struct LaneChain {
+    /// The solutions at the reduced l.
+    kp: KeplerPoint<F4>,
+    /// Mean anomaly l (not reduced), β_φ and e of the orbits, and the 2π branch of l.
+    l: [f64; LANES],
+    beta: [f64; LANES],
+    e: [f64; LANES],
+    kr: [f64; LANES],
 }
 
 /// e > 0: on the internal grid t_k = k·dti (k < n_int_max), solve the Kepler equation, evaluate
@@ -1442,12 +1432,12 @@ fn sample_eccentric(
     let mut reached = false;
     let mut n_valid = 0usize;
     let mut failed_emit = false;
-    let mut kr = 0.0_f64; // 2π branch of l at the current sample
-                          // The most recent solved sample, and per lane the sample LANES before (the same lane of the
-                          // previous group): the samples are solved in groups of LANES, lane j predicted from lane j of
-                          // the previous group, four Kepler solves at once (`solve_kepler_lanes`).
-    let mut last: Option<Solved> = None;
-    let mut lane_prev: [Option<Solved>; LANES] = [None; LANES];
+    // 2π branch of l at the current sample.
+    let mut kr = 0.0_f64;
+    // The samples are solved in groups of LANES, lane j predicted from lane j of the previous
+    // group (`chain`), four Kepler solves at once (`solve_kepler_lanes`); in the first group each
+    // sample is predicted from the one before.
+    let mut chain: Option<LaneChain> = None;
     let mut ring_is_out = [false; RING];
     let mut out_countdown = 0usize; // internal samples until the next output sample
     let emit = |i: usize, w: f64, ring_o: &[[f64; 4]; RING], ring_is_out: &[bool; RING], out: &mut Output| -> bool {
@@ -1496,49 +1486,54 @@ fn sample_eccentric(
         // current 2π branch. The cos/sin/V carried along each lane's chain are re-synchronised
         // with direct evaluations every 256 samples.
         let resync = k0 % 256 < LANES;
-        let base = |p: &Solved, j: usize| KeplerPoint { u: p.kp.u - (branch[j] - p.kr) * TAU, ..p.kp };
-        let mut sol: [Option<KeplerPoint>; LANES] = [None; LANES];
-        if n_ok == LANES && !resync {
-            if let Some(pv) = transpose(&lane_prev) {
-                sol = OrbitCoefficients::solve_kepler_lanes(
-                    &orbits,
-                    &lrs,
-                    &std::array::from_fn(|j| base(&pv[j], j)),
-                    &pv.map(|p| p.beta),
-                    &std::array::from_fn(|j| ls[j] - pv[j].l),
-                    &std::array::from_fn(|j| orbits[j].e - pv[j].e),
-                );
-            }
+        let mut sol = KeplerPoint::<F4>::default();
+        let mut ok = [false; LANES];
+        if let (true, Some(ch)) = (n_ok == LANES && !resync, &chain) {
+            (sol, ok) = OrbitCoefficients::solve_kepler_lanes(
+                &orbits,
+                &lrs,
+                &ch.kp,
+                &std::array::from_fn(|j| (branch[j] - ch.kr[j]) * TAU),
+                &ch.beta,
+                &std::array::from_fn(|j| ls[j] - ch.l[j]),
+                &std::array::from_fn(|j| orbits[j].e - ch.e[j]),
+            );
         }
         for j in 0..n_ok {
-            let (oc, l, lr) = (&orbits[j], ls[j], lrs[j]);
-            if sol[j].is_none() {
-                sol[j] = match lane_prev[j].or(last) {
-                    Some(p) => {
-                        let b = base(&p, j);
-                        let du = predicted_advance(&b, l - p.l, oc.e, oc.e - p.e);
-                        let guess = if resync { oc.guess_at(b.u + du) } else { oc.guess_from(&b, p.beta, du) };
+            let (oc, lr) = (&orbits[j], lrs[j]);
+            if !ok[j] {
+                // (solution, l, β_φ, e, 2π branch) of the predecessor.
+                let from = match &chain {
+                    Some(ch) => Some((ch.kp.lane(j), ch.l[j], ch.beta[j], ch.e[j], ch.kr[j])),
+                    None if j > 0 => {
+                        Some((sol.lane(j - 1), ls[j - 1], orbits[j - 1].beta_phi, orbits[j - 1].e, branch[j - 1]))
+                    }
+                    None => None,
+                };
+                let kp = match from {
+                    Some((p, l_p, beta_p, e_p, kr_p)) => {
+                        let b = KeplerPoint { u: p.u - (branch[j] - kr_p) * TAU, ..p };
+                        let du = predicted_advance(&b, ls[j] - l_p, oc.e, oc.e - e_p);
+                        let guess = if resync { oc.guess_at(b.u + du) } else { oc.guess_from(&b, beta_p, du) };
                         oc.solve_kepler_near(lr, &guess)
                     }
                     None => oc.solve_kepler(lr),
                 };
-            }
-            match sol[j] {
-                Some(kp) if kp.dl_du > 0.0 => {
-                    last = Some(Solved { l, kp, beta: oc.beta_phi, e: oc.e, kr: branch[j] });
-                    lane_prev[j] = last;
-                }
-                _ => {
+                let Some(kp) = kp else {
                     n_ok = j;
                     break;
-                }
+                };
+                sol.set_lane(j, &kp);
+            }
+            if !(sol.dl_du.0[j] > 0.0) {
+                n_ok = j;
+                break;
             }
         }
         // Everything else, sample by sample.
         for j in 0..n_ok {
             let k = k0 + j;
-            let (oc, lambda) = (&orbits[j], lambdas[j]);
-            let Some(kp) = sol[j] else { break };
+            let (oc, lambda, kp) = (&orbits[j], lambdas[j], sol.lane(j));
             let pd = oc.phi_dot_at(&kp);
             ring_g[k % RING] = pd - oc.x32();
             n_valid = k + 1;
@@ -1578,6 +1573,8 @@ fn sample_eccentric(
         if n_ok < kn {
             break; // an invalid orbit or a failed Kepler solve ends the inspiral here
         }
+        chain =
+            Some(LaneChain { kp: sol, l: ls, beta: orbits.map(|o| o.beta_phi), e: orbits.map(|o| o.e), kr: branch });
         k0 += kn;
     }
     if failed_emit || n_valid == 0 {

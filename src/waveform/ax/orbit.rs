@@ -530,7 +530,7 @@ impl OrbitCoefficients {
 
 /// The Kepler equation and its u-derivative at one u (`T = f64`), or at one u per lane
 /// (`T = `[`F4`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct KeplerPoint<T = f64> {
     /// Eccentric anomaly u.
     pub u: T,
@@ -553,25 +553,23 @@ pub struct KeplerPoint<T = f64> {
 }
 
 impl KeplerPoint<F4> {
-    /// Lane j of each of `points`.
+    /// Set lane j to `p`.
     #[inline(always)]
-    fn gather(points: &[KeplerPoint; LANES]) -> Self {
-        KeplerPoint {
-            u: F4::gather(points, |p| p.u),
-            cos_u: F4::gather(points, |p| p.cos_u),
-            sin_u: F4::gather(points, |p| p.sin_u),
-            v_minus_u: F4::gather(points, |p| p.v_minus_u),
-            l: F4::gather(points, |p| p.l),
-            dl_du: F4::gather(points, |p| p.dl_du),
-            inv_dl_du: F4::gather(points, |p| p.inv_dl_du),
-            d2l_du2: F4::gather(points, |p| p.d2l_du2),
-            inv_d: F4::gather(points, |p| p.inv_d),
-        }
+    pub fn set_lane(&mut self, j: usize, p: &KeplerPoint) {
+        self.u.0[j] = p.u;
+        self.cos_u.0[j] = p.cos_u;
+        self.sin_u.0[j] = p.sin_u;
+        self.v_minus_u.0[j] = p.v_minus_u;
+        self.l.0[j] = p.l;
+        self.dl_du.0[j] = p.dl_du;
+        self.inv_dl_du.0[j] = p.inv_dl_du;
+        self.inv_d.0[j] = p.inv_d;
+        self.d2l_du2.0[j] = p.d2l_du2;
     }
 
     /// Lane j.
     #[inline(always)]
-    fn lane(&self, j: usize) -> KeplerPoint {
+    pub fn lane(&self, j: usize) -> KeplerPoint {
         KeplerPoint {
             u: self.u.0[j],
             cos_u: self.cos_u.0[j],
@@ -1093,22 +1091,24 @@ impl OrbitCoefficients {
     }
 
     /// Four Kepler solves at once, one per lane (the orbits `orbits[j]`, the reduced mean
-    /// anomalies `lr[j]`), each started from a solved point `prev[j]` of a nearby orbit (shifted
-    /// into the 2π branch of `lr[j]`), with β_φ `prev_beta[j]`, mean anomaly behind by `dl[j]` and
+    /// anomalies `lr[j]`), each started from lane j of `prev`, a solved point of a nearby orbit
+    /// whose u less `u_shift[j]` is in the 2π branch of `lr[j]`, with β_φ `prev_beta[j]`, mean
+    /// anomaly behind by `dl[j]` and
     /// eccentricity behind by `de[j]`: [`predicted_advance`], the guess by rotation and the atan
     /// addition formula (as [`Self::guess_from`]), then one or two Halley steps as in
-    /// [`Self::solve_kepler_near`]. Lane j is `None` where that is not enough (the prediction is
+    /// [`Self::solve_kepler_near`]. Lane j is flagged false where that is not enough (the prediction is
     /// more than 0.5 rad, the change of V too large for the series, the first Halley step ≥ 2e-3,
     /// the last ≥ 4e-7, or anything non-finite): solve it with [`Self::solve_kepler_near`].
     pub fn solve_kepler_lanes(
         orbits: &[OrbitCoefficients; LANES],
         lr: &[f64; LANES],
-        prev: &[KeplerPoint; LANES],
+        prev: &KeplerPoint<F4>,
+        u_shift: &[f64; LANES],
         prev_beta: &[f64; LANES],
         dl: &[f64; LANES],
         de: &[f64; LANES],
-    ) -> [Option<KeplerPoint>; LANES] {
-        solve_kepler_lanes_dispatch(orbits, lr, prev, prev_beta, dl, de)
+    ) -> (KeplerPoint<F4>, [bool; LANES]) {
+        solve_kepler_lanes_dispatch(orbits, lr, prev, u_shift, prev_beta, dl, de)
     }
 
     /// dr/dt (dimensionless) at a solved Kepler point: (∂r/∂u)·Mn/(∂l/∂u) (reference §2.5;
@@ -1123,22 +1123,24 @@ crate::platform::dispatch_avx2! {
     fn solve_kepler_lanes_dispatch(
         orbits: &[OrbitCoefficients; LANES],
         lr: &[f64; LANES],
-        prev: &[KeplerPoint; LANES],
+        prev: &KeplerPoint<F4>,
+        u_shift: &[f64; LANES],
         prev_beta: &[f64; LANES],
         dl: &[f64; LANES],
         de: &[f64; LANES],
-    ) -> [Option<KeplerPoint>; LANES] => solve_kepler_lanes_body
+    ) -> (KeplerPoint<F4>, [bool; LANES]) => solve_kepler_lanes_body
 }
 
 #[inline(always)]
 fn solve_kepler_lanes_body(
     orbits: &[OrbitCoefficients; LANES],
     lr: &[f64; LANES],
-    prev: &[KeplerPoint; LANES],
+    prev: &KeplerPoint<F4>,
+    u_shift: &[f64; LANES],
     prev_beta: &[f64; LANES],
     dl: &[f64; LANES],
     de: &[f64; LANES],
-) -> [Option<KeplerPoint>; LANES] {
+) -> (KeplerPoint<F4>, [bool; LANES]) {
     let k = KeplerCoefficients {
         e: F4::gather(orbits, |o| o.e),
         beta_phi: F4::gather(orbits, |o| o.beta_phi),
@@ -1148,7 +1150,7 @@ fn solve_kepler_lanes_body(
         kp: [F4::gather(orbits, |o| o.kp[0]), F4::gather(orbits, |o| o.kp[1]), F4::gather(orbits, |o| o.kp[2])],
     };
     let lr = F4(*lr);
-    let p = KeplerPoint::<F4>::gather(prev);
+    let p = KeplerPoint { u: prev.u - F4(*u_shift), ..*prev };
     let du0 = predicted_advance(&p, F4(*dl), k.e, F4(*de));
     let (cd, sd) = cos_sin_series(du0);
     let (c, s, w) = rotated_guess(k.beta_phi, p.cos_u, p.sin_u, F4(*prev_beta), cd, sd);
@@ -1168,12 +1170,12 @@ fn solve_kepler_lanes_body(
         (k.converged(&kp2, u2, c2, s2, v2, du2, idl2), du2)
     };
     let (du0, w, du1, last_step) = (du0.abs().0, w.abs().0, du1.abs().0, last_step.abs().0);
-    std::array::from_fn(|j| {
-        // |w₂| ≤ |δ₁| < 2e-3 needs no check.
-        let ok = du0[j] < 0.5 && w[j] < 0.1 && du1[j] < 2e-3 && last_step[j] < 4e-7;
-        let pt = point.lane(j);
-        (ok && (pt.l + pt.inv_dl_du + pt.inv_d + pt.v_minus_u).is_finite()).then_some(pt)
-    })
+    let finite = (point.l + point.inv_dl_du + point.inv_d + point.v_minus_u).0;
+    // |w₂| ≤ |δ₁| < 2e-3 needs no check.
+    let ok = std::array::from_fn(|j| {
+        du0[j] < 0.5 && w[j] < 0.1 && du1[j] < 2e-3 && last_step[j] < 4e-7 && finite[j].is_finite()
+    });
+    (point, ok)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1456,18 +1458,22 @@ mod tests {
             for k in 0..200 {
                 let l0: [f64; LANES] = std::array::from_fn(|j| -3.0 + 0.0297 * k as f64 + dl_step * j as f64);
                 let l1 = l0.map(|l| l + 4.0 * dl_step);
-                let prev = l0.map(|l| before.solve_kepler(l).unwrap());
-                let sol = OrbitCoefficients::solve_kepler_lanes(
+                let prev = lanes_of(&l0.map(|l| before.solve_kepler(l).unwrap()));
+                let (sol, ok) = OrbitCoefficients::solve_kepler_lanes(
                     &[now; LANES],
                     &l1,
                     &prev,
+                    &[0.0; LANES],
                     &[before.beta_phi; LANES],
                     &[4.0 * dl_step; LANES],
                     &[de; LANES],
                 );
                 for j in 0..LANES {
                     total += 1;
-                    let Some(p) = sol[j] else { continue };
+                    if !ok[j] {
+                        continue;
+                    }
+                    let p = sol.lane(j);
                     accepted += 1;
                     let exact = now.solve_kepler(l1[j]).unwrap();
                     assert!((p.u - exact.u).abs() < 1e-13, "x={x} e={e} l={}: {} vs {}", l1[j], p.u, exact.u);
@@ -1480,18 +1486,28 @@ mod tests {
             }
         }
         assert!(accepted * 100 >= 95 * total, "lanes accepted {accepted} of {total}");
-        // A start one radian away is left to the scalar path.
+        // A start one radian away is left to the scalar path; so is a start in the wrong 2π
+        // branch (u_shift).
         let now = OrbitCoefficients::new(&eo, 0.05, 0.3);
-        let prev = [now.solve_kepler(0.1).unwrap(); LANES];
-        let sol = OrbitCoefficients::solve_kepler_lanes(
+        let prev = lanes_of(&[now.solve_kepler(0.1).unwrap(); LANES]);
+        let (_, ok) = OrbitCoefficients::solve_kepler_lanes(
             &[now; LANES],
             &[1.1, 0.1, 0.1, 0.1],
             &prev,
+            &[0.0, 0.0, TAU, 0.0],
             &[now.beta_phi; LANES],
             &[1.0, 0.0, 0.0, 0.0],
             &[0.0; LANES],
         );
-        assert!(sol[0].is_none() && sol[1..].iter().all(Option::is_some));
+        assert_eq!(ok, [false, true, false, true]);
+    }
+
+    fn lanes_of(points: &[KeplerPoint; LANES]) -> KeplerPoint<F4> {
+        let mut p = KeplerPoint::<F4>::default();
+        for (j, q) in points.iter().enumerate() {
+            p.set_lane(j, q);
+        }
+        p
     }
 
     /// ∂l/∂u and ∂r/∂u against central differences.
