@@ -13,6 +13,8 @@
 //! - [`inspiral`]: the integration of (x, e, l, φ) and the polarisations h₊, h× (t = 0 at f_lower,
 //!   the seed's convention).
 //! - [`trig`]: sin and cos of a block of angles (vectorised), for the polarisations' cos 2Φ, sin 2Φ.
+//! - [`lanes`]: arithmetic written once for one f64 and for four lanes (the Kepler solve of four
+//!   samples at a time).
 //!
 //! Units: geometric (G = c = M = 1) inside; M☉, Hz, s, Mpc and rad at the edges (in field names).
 //!

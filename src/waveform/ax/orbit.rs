@@ -20,7 +20,10 @@
 //! Every coefficient is a polynomial in e (with η- and π²η-dependent coefficients) times a power of
 //! √(1−e²). [`EtaOrbit`] evaluates the η-dependence once per binary; [`OrbitCoefficients`] then
 //! evaluates the e-polynomials and x-powers once per (x, e), after which r, φ̇, l(u) and their
-//! u-derivatives cost a few dozen flops per u. The pure functions at the bottom ([`mn`],
+//! u-derivatives cost a few dozen flops per u. The per-sample Kepler solve is written once over
+//! [`Real`](super::lanes::Real): for one sample ([`OrbitCoefficients::solve_kepler_near`]) and for
+//! four at a time, one per lane ([`OrbitCoefficients::solve_kepler_lanes`]). The pure functions at
+//! the bottom ([`mn`],
 //! [`kepler_l`], [`kepler_u`], [`separation`], [`phi_dot`], [`r_dot`], …) wrap these for tests and
 //! one-off use.
 
