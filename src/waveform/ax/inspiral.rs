@@ -36,9 +36,9 @@
 //!   mathematically φ = ∫φ̇ dt (the ODE of the x-model); tests compare it with φ integrated as a
 //!   fifth ODE component at tight tolerance.
 //! - On the sample grid, u comes from a warm-started Halley solve of the 3PN Kepler equation, four
-//!   samples at a time, one per lane ([`OrbitCoefficients::solve_kepler_lanes`], written once for
-//!   f64 and for four lanes, [`super::lanes`]; [`OrbitCoefficients::solve_kepler_near`] for the
-//!   samples it leaves): a third-order predictor from the sample four before (the same lane of
+//!   samples at a time, one per lane ([`solve_kepler_lanes`], written once for f64 and for four
+//!   lanes, [`super::lanes`]; [`OrbitCoefficients::solve_kepler_near`] for the samples it
+//!   leaves): a fourth-order predictor from the sample four before (the same lane of
 //!   the previous group), cos u, sin u by rotation and V = v − u by the atan addition formula (no
 //!   transcendental call per sample; re-synchronised every 256 samples), one or two steps; then
 //!   r, ṙ (analytic,
@@ -58,7 +58,10 @@ use std::f64::consts::{PI, TAU};
 use num_complex::Complex64;
 
 use super::lanes::{F4, LANES};
-use super::orbit::{predicted_advance, EtaOrbit, KeplerPoint, OrbitCoefficients, ORBIT_COEFFICIENT_COUNT};
+use super::orbit::{
+    predicted_advance, solve_kepler_lanes, EtaOrbit, KeplerPoint, LaneStarts, OrbitCoefficients,
+    ORBIT_COEFFICIENT_COUNT,
+};
 use super::radiation::{EdotVariant, QuasiCircularCorrections, RadiationReaction};
 use super::trig::sin_cos_into;
 use crate::constants::{MPC_SI, MRSUN_SI, MTSUN_SI};
@@ -1025,6 +1028,8 @@ const STAGE_BLOCK: usize = 128;
 /// The staged samples of one block and the block's scratch space.
 struct Stage {
     len: usize,
+    /// x of the samples (e = 0 only: the check x > 0).
+    x: [f64; STAGE_BLOCK],
     phi: [f64; STAGE_BLOCK],
     r: [f64; STAGE_BLOCK],
     rd: [f64; STAGE_BLOCK],
@@ -1065,7 +1070,19 @@ impl Output {
             face_on: inclined.then(|| Vec::with_capacity(capacity)),
             face_on_observer,
             observer,
-            stage: Box::new(Stage { len: 0, phi: z, r: z, rd: z, pd: z, angle: z, sin2: z, cos2: z, hp: z, hc: z }),
+            stage: Box::new(Stage {
+                len: 0,
+                x: z,
+                phi: z,
+                r: z,
+                rd: z,
+                pd: z,
+                angle: z,
+                sin2: z,
+                cos2: z,
+                hp: z,
+                hc: z,
+            }),
             failed: false,
         }
     }
@@ -1149,7 +1166,6 @@ fn sample_circular(dense: &Dense<4>, eo: &EtaOrbit, n_out_cap: usize, dt_m: f64,
     let c = eo.circular_separation();
     let segs = &dense.segments;
     let mut seg_idx = 0usize;
-    let mut x = [0.0; STAGE_BLOCK];
     let mut j = 0usize;
     out.flush();
     while j < n_out_cap {
@@ -1164,10 +1180,10 @@ fn sample_circular(dense: &Dense<4>, eo: &EtaOrbit, n_out_cap: usize, dt_m: f64,
         while m < STAGE_BLOCK && j + m < n_out_cap && (last_segment || (j + m) as f64 * dt_m <= sg.t0 + sg.h) {
             m += 1;
         }
-        circular_orbit_block(sg, c, j, m, dt_m, &mut x, &mut out.stage);
+        circular_orbit_block(sg, c, j, m, dt_m, &mut out.stage);
         // Keep the samples before the first with x ≤ 0, up to and including the first at r ≤ r_end.
         let st = &out.stage;
-        let bad = (0..m).position(|i| !(x[i] > 0.0)).unwrap_or(m);
+        let bad = (0..m).position(|i| !(st.x[i] > 0.0)).unwrap_or(m);
         let end = (0..bad).position(|i| st.r[i] <= r_end);
         out.stage.len = end.map_or(bad, |i| i + 1);
         if !out.finish() {
@@ -1185,30 +1201,15 @@ fn sample_circular(dense: &Dense<4>, eo: &EtaOrbit, n_out_cap: usize, dt_m: f64,
 }
 
 crate::platform::dispatch_avx2! {
-    /// x, and into the stage λ, r = 1/x + c₀ + c₁x + c₂x², ṙ = 0, M φ̇ = x^{3/2}, of samples
+    /// Into the stage x, λ, r = 1/x + c₀ + c₁x + c₂x², ṙ = 0, M φ̇ = x^{3/2}, of samples
     /// j … j + m − 1 of segment `sg` (m ≤ [`STAGE_BLOCK`]).
-    fn circular_orbit_block(
-        sg: &Segment<4>,
-        c: [f64; 3],
-        j: usize,
-        m: usize,
-        dt_m: f64,
-        x: &mut [f64; STAGE_BLOCK],
-        st: &mut Stage,
-    ) => circular_orbit_block_body
+    fn circular_orbit_block(sg: &Segment<4>, c: [f64; 3], j: usize, m: usize, dt_m: f64, st: &mut Stage)
+        => circular_orbit_block_body
 }
 
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // one index over five arrays: the form that vectorises
-fn circular_orbit_block_body(
-    sg: &Segment<4>,
-    c: [f64; 3],
-    j: usize,
-    m: usize,
-    dt_m: f64,
-    x: &mut [f64; STAGE_BLOCK],
-    st: &mut Stage,
-) {
+fn circular_orbit_block_body(sg: &Segment<4>, c: [f64; 3], j: usize, m: usize, dt_m: f64, st: &mut Stage) {
     let ih = 1.0 / sg.h;
     let [c0, c1, c2] = c;
     let k = &sg.c;
@@ -1216,7 +1217,7 @@ fn circular_orbit_block_body(
         let th = ((j + i) as f64 * dt_m - sg.t0) * ih;
         let om = 1.0 - th;
         let xi = k[0][0] + th * (k[1][0] + om * (k[2][0] + th * (k[3][0] + om * k[4][0])));
-        x[i] = xi;
+        st.x[i] = xi;
         st.phi[i] = k[0][3] + th * (k[1][3] + om * (k[2][3] + th * (k[3][3] + om * k[4][3])));
         st.r[i] = 1.0 / xi + c0 + xi * (c1 + xi * c2);
         st.rd[i] = 0.0;
@@ -1489,15 +1490,15 @@ fn sample_eccentric(
         let mut sol = KeplerPoint::<F4>::default();
         let mut ok = [false; LANES];
         if let (true, Some(ch)) = (n_ok == LANES && !resync, &chain) {
-            (sol, ok) = OrbitCoefficients::solve_kepler_lanes(
-                &orbits,
-                &lrs,
-                &ch.kp,
-                &std::array::from_fn(|j| (branch[j] - ch.kr[j]) * TAU),
-                &ch.beta,
-                &std::array::from_fn(|j| ls[j] - ch.l[j]),
-                &std::array::from_fn(|j| orbits[j].e - ch.e[j]),
-            );
+            (sol, ok) = solve_kepler_lanes(&LaneStarts {
+                orbits: &orbits,
+                lr: lrs,
+                prev: &ch.kp,
+                u_shift: std::array::from_fn(|j| (branch[j] - ch.kr[j]) * TAU),
+                prev_beta: ch.beta,
+                dl: std::array::from_fn(|j| ls[j] - ch.l[j]),
+                de: std::array::from_fn(|j| orbits[j].e - ch.e[j]),
+            });
         }
         for j in 0..n_ok {
             let (oc, lr) = (&orbits[j], lrs[j]);

@@ -22,7 +22,7 @@
 //! evaluates the e-polynomials and x-powers once per (x, e), after which r, φ̇, l(u) and their
 //! u-derivatives cost a few dozen flops per u. The per-sample Kepler solve is written once over
 //! [`Real`](super::lanes::Real): for one sample ([`OrbitCoefficients::solve_kepler_near`]) and for
-//! four at a time, one per lane ([`OrbitCoefficients::solve_kepler_lanes`]). The pure functions at
+//! four at a time, one per lane ([`solve_kepler_lanes`]). The pure functions at
 //! the bottom ([`mn`],
 //! [`kepler_l`], [`kepler_u`], [`separation`], [`phi_dot`], [`r_dot`], …) wrap these for tests and
 //! one-off use.
@@ -466,7 +466,7 @@ pub struct OrbitCoefficients {
 pub const ORBIT_COEFFICIENT_COUNT: usize = 26;
 
 impl OrbitCoefficients {
-    /// All coefficients as one array (for interpolation in time; inverse of [`Self::from_array`]).
+    /// All coefficients as one array (for interpolation in time; inverse of [`Self::set_from_array`]).
     pub fn to_array(&self) -> [f64; ORBIT_COEFFICIENT_COUNT] {
         let mut a = [0.0; ORBIT_COEFFICIENT_COUNT];
         a[..14].copy_from_slice(&[
@@ -492,29 +492,8 @@ impl OrbitCoefficients {
         a
     }
 
-    /// Rebuild from [`Self::to_array`].
-    pub fn from_array(a: &[f64; ORBIT_COEFFICIENT_COUNT]) -> Self {
-        Self {
-            x: a[0],
-            e: a[1],
-            s: a[2],
-            mn: a[3],
-            e_phi: a[4],
-            beta_phi: a[5],
-            r_a: a[6],
-            r_b: a[7],
-            k_s1: a[8],
-            k_s3: a[9],
-            k_v: a[10],
-            kp: [a[11], a[12], a[13]],
-            x32: a[14],
-            b1: a[15],
-            b2: [a[16], a[17], a[18], a[19]],
-            b3: [a[20], a[21], a[22], a[23], a[24], a[25]],
-        }
-    }
-
-    /// Overwrite with [`Self::from_array`] of `a`, in place.
+    /// Overwrite every coefficient from an array laid out as [`Self::to_array`] (in place, no copy
+    /// of the struct).
     #[inline(always)]
     pub fn set_from_array(&mut self, a: &[f64; ORBIT_COEFFICIENT_COUNT]) {
         (self.x, self.e, self.s, self.mn, self.e_phi, self.beta_phi, self.r_a, self.r_b) =
@@ -549,7 +528,7 @@ pub struct KeplerPoint<T = f64> {
     pub dl_du: T,
     /// 1/(∂l/∂u).
     pub inv_dl_du: T,
-    /// ∂²l/∂u² (at the last iterate, within ~1e-6 relative of u: for predictions).
+    /// ∂²l/∂u² at the last Halley iterate (|δu| < 4e-7 from u; used only by the predictor).
     pub d2l_du2: T,
     /// 1/(1 − e cos u).
     pub inv_d: T,
@@ -1093,27 +1072,6 @@ impl OrbitCoefficients {
         KeplerGuess { u: prev.u + delta, cos_u: c, sin_u: s, v_minus_u: v }
     }
 
-    /// Four Kepler solves at once, one per lane (the orbits `orbits[j]`, the reduced mean
-    /// anomalies `lr[j]`), each started from lane j of `prev`, a solved point of a nearby orbit
-    /// whose u less `u_shift[j]` is in the 2π branch of `lr[j]`, with β_φ `prev_beta[j]`, mean
-    /// anomaly behind by `dl[j]` and
-    /// eccentricity behind by `de[j]`: [`predicted_advance`], the guess by rotation and the atan
-    /// addition formula (as [`Self::guess_from`]), then one or two Halley steps as in
-    /// [`Self::solve_kepler_near`]. Lane j is flagged false where that is not enough (the prediction is
-    /// more than 0.5 rad, the change of V too large for the series, the first Halley step ≥ 2e-3,
-    /// the last ≥ 4e-7, or anything non-finite): solve it with [`Self::solve_kepler_near`].
-    pub fn solve_kepler_lanes(
-        orbits: &[OrbitCoefficients; LANES],
-        lr: &[f64; LANES],
-        prev: &KeplerPoint<F4>,
-        u_shift: &[f64; LANES],
-        prev_beta: &[f64; LANES],
-        dl: &[f64; LANES],
-        de: &[f64; LANES],
-    ) -> (KeplerPoint<F4>, [bool; LANES]) {
-        solve_kepler_lanes_dispatch(orbits, lr, prev, u_shift, prev_beta, dl, de)
-    }
-
     /// dr/dt (dimensionless) at a solved Kepler point: (∂r/∂u)·Mn/(∂l/∂u) (reference §2.5;
     /// adiabatic: the drift terms ẋ∂_x r, ė∂_e r are dropped).
     #[inline]
@@ -1122,28 +1080,34 @@ impl OrbitCoefficients {
     }
 }
 
+/// The starts of four Kepler solves, one per lane j: the orbit `orbits[j]` and the reduced mean
+/// anomaly `lr[j]`; lane j of `prev`, a solved point of a nearby orbit whose u less `u_shift[j]`
+/// is in the 2π branch of `lr[j]`, with β_φ `prev_beta[j]`, its mean anomaly behind by `dl[j]` and
+/// its eccentricity behind by `de[j]`.
+#[derive(Debug, Clone, Copy)]
+pub struct LaneStarts<'a> {
+    pub orbits: &'a [OrbitCoefficients; LANES],
+    pub lr: [f64; LANES],
+    pub prev: &'a KeplerPoint<F4>,
+    pub u_shift: [f64; LANES],
+    pub prev_beta: [f64; LANES],
+    pub dl: [f64; LANES],
+    pub de: [f64; LANES],
+}
+
 crate::platform::dispatch_avx2! {
-    fn solve_kepler_lanes_dispatch(
-        orbits: &[OrbitCoefficients; LANES],
-        lr: &[f64; LANES],
-        prev: &KeplerPoint<F4>,
-        u_shift: &[f64; LANES],
-        prev_beta: &[f64; LANES],
-        dl: &[f64; LANES],
-        de: &[f64; LANES],
-    ) -> (KeplerPoint<F4>, [bool; LANES]) => solve_kepler_lanes_body
+    /// Four Kepler solves at once, one per lane, from `starts`: [`predicted_advance`], the guess by
+    /// rotation and the atan addition formula (as [`OrbitCoefficients::guess_from`]), then one or
+    /// two Halley steps as in [`OrbitCoefficients::solve_kepler_near`]. Lane j is flagged false
+    /// where that is not enough (the prediction is more than 0.5 rad, the change of V too large for
+    /// the series, the first Halley step ≥ 2e-3, the last ≥ 4e-7, or anything non-finite): solve it
+    /// with [`OrbitCoefficients::solve_kepler_near`].
+    pub fn solve_kepler_lanes(starts: &LaneStarts<'_>) -> (KeplerPoint<F4>, [bool; LANES]) => solve_kepler_lanes_body
 }
 
 #[inline(always)]
-fn solve_kepler_lanes_body(
-    orbits: &[OrbitCoefficients; LANES],
-    lr: &[f64; LANES],
-    prev: &KeplerPoint<F4>,
-    u_shift: &[f64; LANES],
-    prev_beta: &[f64; LANES],
-    dl: &[f64; LANES],
-    de: &[f64; LANES],
-) -> (KeplerPoint<F4>, [bool; LANES]) {
+fn solve_kepler_lanes_body(starts: &LaneStarts<'_>) -> (KeplerPoint<F4>, [bool; LANES]) {
+    let LaneStarts { orbits, lr, prev, u_shift, prev_beta, dl, de } = *starts;
     let k = KeplerCoefficients {
         e: F4::gather(orbits, |o| o.e),
         beta_phi: F4::gather(orbits, |o| o.beta_phi),
@@ -1152,11 +1116,11 @@ fn solve_kepler_lanes_body(
         k_v: F4::gather(orbits, |o| o.k_v),
         kp: [F4::gather(orbits, |o| o.kp[0]), F4::gather(orbits, |o| o.kp[1]), F4::gather(orbits, |o| o.kp[2])],
     };
-    let lr = F4(*lr);
-    let p = KeplerPoint { u: prev.u - F4(*u_shift), ..*prev };
-    let du0 = predicted_advance(&p, F4(*dl), k.e, F4(*de));
+    let lr = F4(lr);
+    let p = KeplerPoint { u: prev.u - F4(u_shift), ..*prev };
+    let du0 = predicted_advance(&p, F4(dl), k.e, F4(de));
     let (cd, sd) = cos_sin_series(du0);
-    let (c, s, w) = rotated_guess(k.beta_phi, p.cos_u, p.sin_u, F4(*prev_beta), cd, sd);
+    let (c, s, w) = rotated_guess(k.beta_phi, p.cos_u, p.sin_u, F4(prev_beta), cd, sd);
     let v = p.v_minus_u + small_atan(w) * 2.0;
     let u = p.u + du0;
     let kp = k.parts(c, s, v);
@@ -1462,15 +1426,15 @@ mod tests {
                 let l0: [f64; LANES] = std::array::from_fn(|j| -3.0 + 0.0297 * k as f64 + dl_step * j as f64);
                 let l1 = l0.map(|l| l + 4.0 * dl_step);
                 let prev = lanes_of(&l0.map(|l| before.solve_kepler(l).unwrap()));
-                let (sol, ok) = OrbitCoefficients::solve_kepler_lanes(
-                    &[now; LANES],
-                    &l1,
-                    &prev,
-                    &[0.0; LANES],
-                    &[before.beta_phi; LANES],
-                    &[4.0 * dl_step; LANES],
-                    &[de; LANES],
-                );
+                let (sol, ok) = solve_kepler_lanes(&LaneStarts {
+                    orbits: &[now; LANES],
+                    lr: l1,
+                    prev: &prev,
+                    u_shift: [0.0; LANES],
+                    prev_beta: [before.beta_phi; LANES],
+                    dl: [4.0 * dl_step; LANES],
+                    de: [de; LANES],
+                });
                 for j in 0..LANES {
                     total += 1;
                     if !ok[j] {
@@ -1493,15 +1457,15 @@ mod tests {
         // branch (u_shift).
         let now = OrbitCoefficients::new(&eo, 0.05, 0.3);
         let prev = lanes_of(&[now.solve_kepler(0.1).unwrap(); LANES]);
-        let (_, ok) = OrbitCoefficients::solve_kepler_lanes(
-            &[now; LANES],
-            &[1.1, 0.1, 0.1, 0.1],
-            &prev,
-            &[0.0, 0.0, TAU, 0.0],
-            &[now.beta_phi; LANES],
-            &[1.0, 0.0, 0.0, 0.0],
-            &[0.0; LANES],
-        );
+        let (_, ok) = solve_kepler_lanes(&LaneStarts {
+            orbits: &[now; LANES],
+            lr: [1.1, 0.1, 0.1, 0.1],
+            prev: &prev,
+            u_shift: [0.0, 0.0, TAU, 0.0],
+            prev_beta: [now.beta_phi; LANES],
+            dl: [1.0, 0.0, 0.0, 0.0],
+            de: [0.0; LANES],
+        });
         assert_eq!(ok, [false, true, false, true]);
     }
 
