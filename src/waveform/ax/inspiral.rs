@@ -1389,7 +1389,7 @@ const RING: usize = 8;
 
 /// The last solved group of samples of the eccentric inspiral, one sample per lane: each
 /// lane's start for the next group.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct LaneChain {
     /// The solutions at the reduced l.
     kp: KeplerPoint<F4>,
@@ -1438,7 +1438,8 @@ fn sample_eccentric(
     // The samples are solved in groups of LANES, lane j predicted from lane j of the previous
     // group (`chain`), four Kepler solves at once (`solve_kepler_lanes`); in the first group each
     // sample is predicted from the one before.
-    let mut chain: Option<LaneChain> = None;
+    // (updated field by field: building a new chain each group cost two 416-byte copies)
+    let (mut chain, mut have_chain) = (LaneChain::default(), false);
     let mut ring_is_out = [false; RING];
     let mut out_countdown = 0usize; // internal samples until the next output sample
     let emit = |i: usize, w: f64, ring_o: &[[f64; 4]; RING], ring_is_out: &[bool; RING], out: &mut Output| -> bool {
@@ -1489,7 +1490,8 @@ fn sample_eccentric(
         let resync = k0 % 256 < LANES;
         let mut sol = KeplerPoint::<F4>::default();
         let mut ok = [false; LANES];
-        if let (true, Some(ch)) = (n_ok == LANES && !resync, &chain) {
+        if n_ok == LANES && !resync && have_chain {
+            let ch = &chain;
             (sol, ok) = solve_kepler_lanes(&LaneStarts {
                 orbits: &orbits,
                 lr: lrs,
@@ -1504,12 +1506,13 @@ fn sample_eccentric(
             let (oc, lr) = (&orbits[j], lrs[j]);
             if !ok[j] {
                 // (solution, l, β_φ, e, 2π branch) of the predecessor.
-                let from = match &chain {
-                    Some(ch) => Some((ch.kp.lane(j), ch.l[j], ch.beta[j], ch.e[j], ch.kr[j])),
-                    None if j > 0 => {
-                        Some((sol.lane(j - 1), ls[j - 1], orbits[j - 1].beta_phi, orbits[j - 1].e, branch[j - 1]))
-                    }
-                    None => None,
+                let from = if have_chain {
+                    let ch = &chain;
+                    Some((ch.kp.lane(j), ch.l[j], ch.beta[j], ch.e[j], ch.kr[j]))
+                } else if j > 0 {
+                    Some((sol.lane(j - 1), ls[j - 1], orbits[j - 1].beta_phi, orbits[j - 1].e, branch[j - 1]))
+                } else {
+                    None
                 };
                 let kp = match from {
                     Some((p, l_p, beta_p, e_p, kr_p)) => {
@@ -1574,8 +1577,11 @@ fn sample_eccentric(
         if n_ok < kn {
             break; // an invalid orbit or a failed Kepler solve ends the inspiral here
         }
-        chain =
-            Some(LaneChain { kp: sol, l: ls, beta: orbits.map(|o| o.beta_phi), e: orbits.map(|o| o.e), kr: branch });
+        chain.kp = sol;
+        for j in 0..LANES {
+            (chain.l[j], chain.beta[j], chain.e[j], chain.kr[j]) = (ls[j], orbits[j].beta_phi, orbits[j].e, branch[j]);
+        }
+        have_chain = true;
         k0 += kn;
     }
     if failed_emit || n_valid == 0 {
