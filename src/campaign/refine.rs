@@ -1,11 +1,16 @@
 //! `--refine`: the bank-independent fitting factor. From the best bank templates, maximise the
 //! overlap continuously over (m₁, m₂, χ₁, χ₂) with Nelder–Mead, in coordinates where the overlap
-//! is smooth and the search box is simple: (ln 𝓜, η, χ₁, χ₂).
+//! is smooth and the search box is simple: (ln 𝓜, δ, χ₁, χ₂) with δ = (m₁ − m₂)/M, η = (1 − δ²)/4.
+//! δ runs over (−1, 1) (δ < 0 swaps the bodies' labels, so equal masses are inside the box, not
+//! on its edge, where a simplex would collapse), and each search is restarted from its result with
+//! a fresh simplex until a restart gains less than [`RESTART_GAIN`] (Nelder–Mead stalls on the
+//! curved 𝓜–η–χ ridge; restarting is the standard remedy).
 //!
 //! The paper needed banks of 10⁶–1.5×10⁶ templates to show its FFs had converged; a few hundred
 //! waveform evaluations per injection give that maximum directly.
 
 use num_complex::Complex64;
+use rayon::prelude::*;
 
 use super::Template;
 use crate::filter::{PeakRefinement, SignalFilter};
@@ -74,22 +79,58 @@ pub fn nelder_mead(
     (simplex[best].clone(), values[best])
 }
 
-/// (ln 𝓜, η, χ₁, χ₂) of a template.
+/// A restart of the search that raises the overlap by less than this ends it.
+pub const RESTART_GAIN: f64 = 1e-5;
+
+/// Most searches (the first and its restarts) from one start.
+const MAX_ROUNDS: usize = 4;
+
+/// Minimise by `search` (a Nelder–Mead run from a simplex) from `x0`, whose value is `v0`, then
+/// again from each result with the fresh simplex `simplex_at(result)`, until a round gains less
+/// than [`RESTART_GAIN`] or after [`MAX_ROUNDS`] rounds. Returns the best point and value (never
+/// worse than `v0`).
+pub fn minimise_with_restarts(
+    mut search: impl FnMut(Vec<Vec<f64>>) -> (Vec<f64>, f64),
+    simplex_at: impl Fn(&[f64]) -> Vec<Vec<f64>>,
+    x0: Vec<f64>,
+    v0: f64,
+) -> (Vec<f64>, f64) {
+    let (mut x, mut v) = (x0, v0);
+    for _ in 0..MAX_ROUNDS {
+        let (x_new, v_new) = search(simplex_at(&x));
+        let gain = v - v_new;
+        if gain > 0.0 {
+            (x, v) = (x_new, v_new);
+        }
+        if !(gain >= RESTART_GAIN) {
+            break;
+        }
+    }
+    (x, v)
+}
+
+/// (ln 𝓜, δ, χ₁, χ₂) of a template, δ = (m₁ − m₂)/M.
 fn to_coords(t: &Template) -> [f64; 4] {
     let m = t.mass1 + t.mass2;
     let eta = t.mass1 * t.mass2 / (m * m);
-    [(eta.powf(0.6) * m).ln(), eta, t.spin1z, t.spin2z]
+    [(eta.powf(0.6) * m).ln(), (t.mass1 - t.mass2) / m, t.spin1z, t.spin2z]
 }
 
-/// The template at (ln 𝓜, η, χ₁, χ₂), m₁ ≥ m₂; `None` outside η ∈ (0, ¼], |χ| ≤ `spin_max`.
+/// The template at (ln 𝓜, δ, χ₁, χ₂) with m₁ ≥ m₂ (for δ < 0 the bodies, with their spins, swap
+/// labels); `None` outside |δ| < 1, |χ| ≤ `spin_max`.
 fn from_coords(c: &[f64], spin_max: f64) -> Option<Template> {
-    let (mc, eta) = (c[0].exp(), c[1]);
-    if !(eta > 0.0 && eta <= 0.25) || c[2].abs() > spin_max || c[3].abs() > spin_max {
+    let (mc, delta) = (c[0].exp(), c[1]);
+    if !(delta.abs() < 1.0) || c[2].abs() > spin_max || c[3].abs() > spin_max {
         return None;
     }
+    let eta = 0.25 * (1.0 - delta * delta);
     let m = mc / eta.powf(0.6);
-    let d = (1.0 - 4.0 * eta).max(0.0).sqrt();
-    Some(Template { mass1: 0.5 * m * (1.0 + d), mass2: 0.5 * m * (1.0 - d), spin1z: c[2], spin2z: c[3] })
+    let (a, b) = (0.5 * m * (1.0 + delta), 0.5 * m * (1.0 - delta));
+    Some(if delta >= 0.0 {
+        Template { mass1: a, mass2: b, spin1z: c[2], spin2z: c[3] }
+    } else {
+        Template { mass1: b, mass2: a, spin1z: c[3], spin2z: c[2] }
+    })
 }
 
 /// Result of a continuous maximisation.
@@ -99,61 +140,77 @@ pub struct Refined {
     pub evaluations: usize,
 }
 
-/// Maximise the exact overlap from each start (best bank templates, best first); returns the best.
+/// Maximise the exact overlap from each start (best bank templates, best first; the starts run in
+/// parallel, each on its own copy of `sf`); returns the best (the earliest on a tie).
 /// `spin_max` bounds |χ| (the template model's limit); `spins` false keeps χ₁ = χ₂ = 0.
 pub fn refine(
     starts: &[(Template, f64)],
     generator: &QuasiCircularGenerator,
-    sf: &mut SignalFilter,
+    sf: &SignalFilter,
     f_lower_hz: f64,
     spin_max: f64,
     spins: bool,
 ) -> Option<Refined> {
-    let band_len = generator.grid().band.len();
-    let mut buf = vec![Complex64::new(0.0, 0.0); band_len];
-    let mut evaluations = 0usize;
-    let mut best: Option<Refined> = None;
-    for &(start, start_ff) in starts {
-        let c0 = to_coords(&start);
-        let mut objective = |c: &[f64]| -> f64 {
-            evaluations += 1;
-            let full = [c[0], c[1], if spins { c[2] } else { 0.0 }, if spins { c[3] } else { 0.0 }];
-            let Some(t) = from_coords(&full, spin_max) else { return 1.0 };
-            let mut p = BinaryParams::new(t.mass1, t.mass2).with_spins(t.spin1z, t.spin2z);
-            p.f_lower = f_lower_hz;
-            if generator.plus_band(&p, &mut buf).is_err() {
-                return 1.0;
-            }
-            sf.overlap_band(&buf, PeakRefinement::Exact).map(|o| -o.overlap).unwrap_or(1.0)
-        };
-        let dims = if spins { 4 } else { 2 };
-        let steps = [0.002, 0.01, 0.05, 0.05];
-        let mut simplex = vec![c0[..dims].to_vec()];
-        for d in 0..dims {
-            let mut p = c0[..dims].to_vec();
-            // step towards the interior of the η and spin boxes
-            let toward = if (d == 1 && p[1] + steps[1] > 0.25) || (d >= 2 && p[d] > 0.0) { -1.0 } else { 1.0 };
-            p[d] += toward * steps[d];
-            simplex.push(p);
-        }
-        let (x, v) = nelder_mead(&mut objective, simplex, 1e-7, 120 * dims);
-        let mut full = [x[0], x[1], 0.0, 0.0];
-        if spins {
-            full[2] = x[2];
-            full[3] = x[3];
-        }
-        let (ff, template) = match from_coords(&full, spin_max) {
-            Some(t) if -v >= start_ff => (-v, t),
-            _ => (start_ff, start),
-        };
-        if best.as_ref().is_none_or(|b| ff > b.fitting_factor) {
-            best = Some(Refined { fitting_factor: ff, template, evaluations: 0 });
-        }
-    }
-    best.map(|mut b| {
+    let runs: Vec<Refined> = starts
+        .par_iter()
+        .map(|&(start, start_ff)| refine_from(start, start_ff, generator, sf.clone(), f_lower_hz, spin_max, spins))
+        .collect();
+    let evaluations = runs.iter().map(|r| r.evaluations).sum();
+    runs.into_iter().reduce(|best, r| if r.fitting_factor > best.fitting_factor { r } else { best }).map(|mut b| {
         b.evaluations = evaluations;
         b
     })
+}
+
+/// One start of [`refine`]: Nelder–Mead with restarts from `start` (overlap `start_ff`); never
+/// below the start.
+fn refine_from(
+    start: Template,
+    start_ff: f64,
+    generator: &QuasiCircularGenerator,
+    mut sf: SignalFilter,
+    f_lower_hz: f64,
+    spin_max: f64,
+    spins: bool,
+) -> Refined {
+    let mut buf = vec![Complex64::new(0.0, 0.0); generator.grid().band.len()];
+    let mut evaluations = 0usize;
+    let c0 = to_coords(&start);
+    let mut objective = |c: &[f64]| -> f64 {
+        evaluations += 1;
+        let full = [c[0], c[1], if spins { c[2] } else { 0.0 }, if spins { c[3] } else { 0.0 }];
+        let Some(t) = from_coords(&full, spin_max) else { return 1.0 };
+        let mut p = BinaryParams::new(t.mass1, t.mass2).with_spins(t.spin1z, t.spin2z);
+        p.f_lower = f_lower_hz;
+        if generator.plus_band(&p, &mut buf).is_err() {
+            return 1.0;
+        }
+        sf.overlap_band(&buf, PeakRefinement::Exact).map(|o| -o.overlap).unwrap_or(1.0)
+    };
+    let dims = if spins { 4 } else { 2 };
+    let steps = [0.002, 0.02, 0.05, 0.05];
+    let simplex_at = |x: &[f64]| -> Vec<Vec<f64>> {
+        let mut simplex = vec![x.to_vec()];
+        for d in 0..dims {
+            let mut p = x.to_vec();
+            // step towards the interior of the δ and spin boxes
+            p[d] += if d >= 1 && p[d] > 0.0 { -steps[d] } else { steps[d] };
+            simplex.push(p);
+        }
+        simplex
+    };
+    let search = |simplex| nelder_mead(&mut objective, simplex, 1e-7, 120 * dims);
+    let (x, v) = minimise_with_restarts(search, simplex_at, c0[..dims].to_vec(), -start_ff);
+    let mut full = [x[0], x[1], 0.0, 0.0];
+    if spins {
+        full[2] = x[2];
+        full[3] = x[3];
+    }
+    let (fitting_factor, template) = match from_coords(&full, spin_max) {
+        Some(t) if -v >= start_ff => (-v, t),
+        _ => (start_ff, start),
+    };
+    Refined { fitting_factor, template, evaluations }
 }
 
 #[cfg(test)]
@@ -168,12 +225,38 @@ mod tests {
         assert!(v < 1e-8 && (x[0] - 1.0).abs() < 1e-3, "{x:?} {v}");
     }
 
+    /// McKinnon's (1998) function and starting simplex, on which Nelder–Mead converges to the
+    /// non-stationary point (0, 0); a restart from there with a fresh simplex reaches the minimum
+    /// f(0, −½) = −¼.
+    #[test]
+    fn restarts_rescue_a_stalled_nelder_mead() {
+        let mckinnon =
+            |p: &[f64]| if p[0] <= 0.0 { 360.0 * p[0] * p[0] } else { 6.0 * p[0] * p[0] } + p[1] + p[1] * p[1];
+        let s33 = 33f64.sqrt();
+        let start = vec![vec![0.0, 0.0], vec![1.0, 1.0], vec![(1.0 + s33) / 8.0, (1.0 - s33) / 8.0]];
+        let (x1, v1) = nelder_mead(mckinnon, start.clone(), 1e-12, 2000);
+        assert!(x1[0].abs() < 1e-3 && x1[1].abs() < 1e-3 && v1 > -1e-3, "one run stalls at (0, 0): {x1:?} {v1}");
+        let mut first = Some(start);
+        let search = |simplex: Vec<Vec<f64>>| nelder_mead(mckinnon, first.take().unwrap_or(simplex), 1e-12, 2000);
+        let axis = |x: &[f64]| vec![x.to_vec(), vec![x[0] + 0.5, x[1]], vec![x[0], x[1] + 0.5]];
+        let (x, v) = minimise_with_restarts(search, axis, vec![1.0, 1.0], mckinnon(&[1.0, 1.0]));
+        assert!((v + 0.25).abs() < 1e-6 && x[0].abs() < 1e-3 && (x[1] + 0.5).abs() < 1e-3, "{x:?} {v}");
+    }
+
     #[test]
     fn coordinates_round_trip() {
         let t = Template { mass1: 12.3, mass2: 4.5, spin1z: 0.3, spin2z: -0.2 };
         let back = from_coords(&to_coords(&t), 0.99).unwrap();
         assert!((back.mass1 - t.mass1).abs() < 1e-10 && (back.mass2 - t.mass2).abs() < 1e-10);
-        assert!(from_coords(&[1.0, 0.3, 0.0, 0.0], 0.99).is_none());
+        assert!(from_coords(&[1.0, 1.0, 0.0, 0.0], 0.99).is_none());
         assert!(from_coords(&[1.0, 0.2, 1.2, 0.0], 0.99).is_none());
+        // δ < 0 is the same binary with the labels (and spins) swapped: m₁ ≥ m₂ on the way out.
+        let c = to_coords(&t);
+        let mirrored = from_coords(&[c[0], -c[1], c[3], c[2]], 0.99).unwrap();
+        assert!((mirrored.mass1 - t.mass1).abs() < 1e-10 && (mirrored.mass2 - t.mass2).abs() < 1e-10);
+        assert_eq!((mirrored.spin1z, mirrored.spin2z), (t.spin1z, t.spin2z));
+        // equal masses are inside the box
+        let eq = to_coords(&Template { mass1: 10.0, mass2: 10.0, spin1z: 0.0, spin2z: 0.0 });
+        assert_eq!(eq[1], 0.0);
     }
 }

@@ -263,11 +263,10 @@ impl<'a> Engine<'a> {
         let refined = if self.settings.refine {
             let starts: Vec<(Template, f64)> =
                 exact.iter().take(2).map(|&(i, o)| (self.templates[i], o.overlap)).collect();
-            let mut sf_r = sf.clone();
             let r = super::refine::refine(
                 &starts,
                 &tools.generator,
-                &mut sf_r,
+                &sf,
                 self.settings.f_lower_hz,
                 0.99,
                 self.bank_has_spins,

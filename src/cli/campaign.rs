@@ -37,14 +37,19 @@ pub struct InjectCommon {
 
 #[derive(Subcommand, Debug)]
 pub enum InjectHow {
-    /// Every (mass1, mass2, eccentricity) combination with mass1 ≥ mass2, optimally oriented.
+    /// Every (mass1, mass2, eccentricity) combination with mass1 ≥ mass2, optimally oriented, then
+    /// the listed --pairs at every eccentricity.
     Grid {
         /// Component masses of body 1, M☉, comma-separated.
-        #[arg(long, value_delimiter = ',', required = true)]
+        #[arg(long, value_delimiter = ',', required_unless_present = "pairs")]
         mass1: Vec<f64>,
         /// Component masses of body 2, M☉, comma-separated.
-        #[arg(long, value_delimiter = ',', required = true)]
+        #[arg(long, value_delimiter = ',', required_unless_present = "pairs")]
         mass2: Vec<f64>,
+        /// Extra (mass1, mass2) pairs in M☉ as MASS1:MASS2, comma-separated, heavier first (e.g.
+        /// named systems: 36:29,14.2:7.5); each is injected at every eccentricity after the grid.
+        #[arg(long, value_delimiter = ',', value_parser = parse_mass_pair)]
+        pairs: Vec<[f64; 2]>,
         /// Eccentricities at f_ecc, comma-separated.
         #[arg(long, value_delimiter = ',', default_value = "0")]
         eccentricity: Vec<f64>,
@@ -89,6 +94,13 @@ pub enum InjectHow {
     },
 }
 
+/// `MASS1:MASS2` in M☉.
+fn parse_mass_pair(text: &str) -> Result<[f64; 2], String> {
+    let (a, b) = text.split_once(':').ok_or_else(|| format!("'{text}': write a pair as MASS1:MASS2"))?;
+    let mass = |t: &str| t.trim().parse::<f64>().map_err(|e| format!("'{t}' in '{text}': {e}"));
+    Ok([mass(a)?, mass(b)?])
+}
+
 fn write_set(mut set: InjectionSet, common: &InjectCommon, out: Output) -> Result<()> {
     set.meta.approximant = common.approximant.clone();
     let _: fitfactor::waveform::Approximant = common.approximant.parse()?;
@@ -109,8 +121,9 @@ fn write_set(mut set: InjectionSet, common: &InjectCommon, out: Output) -> Resul
 
 pub fn run_inject(c: InjectCmd, out: Output) -> Result<()> {
     match c.how {
-        InjectHow::Grid { mass1, mass2, eccentricity, common } => {
-            let set = InjectionSet::grid(&mass1, &mass2, &eccentricity, common.f_lower, common.f_ecc);
+        InjectHow::Grid { mass1, mass2, pairs, eccentricity, common } => {
+            let set = InjectionSet::grid_and_pairs(&mass1, &mass2, &pairs, &eccentricity, common.f_lower, common.f_ecc)
+                .map_err(anyhow::Error::msg)?;
             if set.is_empty() {
                 bail!("the grid is empty: every mass2 exceeds every mass1");
             }
@@ -209,8 +222,9 @@ pub struct ScanCmd {
     /// Candidates have |Mc_template/Mc_signal − 1| ≤ this (widened ×2 until non-empty).
     #[arg(long, default_value_t = 0.3)]
     pub mchirp_window: f64,
-    /// Continue from the best two bank templates with a continuous (Nelder–Mead) maximisation over
-    /// the template masses (and spins, for a spinning bank): the bank-independent FF.
+    /// Continue from the best two bank templates with a continuous (Nelder–Mead, restarted until a
+    /// restart gains < 1e-5) maximisation over the template masses (and spins, for a spinning
+    /// bank): the bank-independent FF.
     #[arg(long)]
     pub refine: bool,
     /// Best screened candidates re-evaluated with the exact peak refinement.
