@@ -432,3 +432,73 @@ fn cli_writes_the_report_and_prints_json() {
     let bad = Command::new(BIN).args(["--quiet", "report"]).arg(examples_dir()).args(["--colormap", "jet"]).output();
     assert!(!bad.unwrap().status.success());
 }
+
+/// `--compare`: a second run of the same injections whose FFs are lower by a known amount (0.02 at
+/// e0 = 0, 0.02 + 0.1·e0 elsewhere, one injection missing, one skipped there) gives back exactly
+/// those gains, per e0, and the part beyond the e0 = 0 gain; the tables and both pages carry them.
+#[test]
+fn comparison_with_another_run_gives_the_known_gains() {
+    let here = example_results();
+    let mut there = here.clone();
+    let drop = |e0: f64| 0.02 + 0.1 * e0;
+    for r in &mut there.results {
+        let e0 = r.eccentricity;
+        if let Outcome::Recovered(x) = &mut r.outcome {
+            x.fitting_factor -= drop(e0);
+        }
+    }
+    // (40, 5) at e0 = 0.1 is absent there, (50, 50) at e0 = 0 skipped there.
+    let absent = there.results.iter().position(|r| (r.mass1, r.mass2, r.eccentricity) == (40.0, 5.0, 0.1)).unwrap();
+    there.results.remove(absent);
+    let skipped = there.results.iter_mut().find(|r| (r.mass1, r.mass2, r.eccentricity) == (50.0, 50.0, 0.0)).unwrap();
+    skipped.outcome = Outcome::Skipped { reason: "test".into() };
+    there.identity.n_injections = there.results.len();
+    there.identity.n_templates = 300;
+    let (dh, dt) = (tmp("compare-here"), tmp("compare-there"));
+    write_run(&dh, &here, 10.0, 100.0);
+    write_run(&dt, &there, 10.0, 100.0);
+    let opts = ReportOptions { compare: Some(dt.clone()), ..ReportOptions::default() };
+    let rep = generate(&RunData::load(&dh).unwrap(), &dh.join("report"), &opts).unwrap();
+    let c = rep.tables.comparison.as_ref().expect("a comparison");
+    assert!(c.same_injections, "a copy of the same run: the same injections hash");
+    assert_eq!(c.other_n_templates, 300);
+    assert_eq!(c.n_unmatched, 2, "one absent, one skipped there");
+    assert_eq!(c.rows.len(), 3);
+    for row in &c.rows {
+        let recovered_here = records_at(&here, row.e0).iter().filter(|r| r.recovery().is_some()).count();
+        let expected_pairs = recovered_here - usize::from(row.e0 == 0.0 || row.e0 == 0.1);
+        assert_eq!(row.n_pairs, expected_pairs, "e0 = {}", row.e0);
+        assert!(close(row.gain_mean.unwrap(), drop(row.e0)), "e0 = {}: {:?}", row.e0, row.gain_mean);
+        assert!(close(row.gain_max.unwrap(), drop(row.e0)));
+        assert_eq!(row.fraction_gained, Some(1.0));
+        assert!(close(row.ff_mean.unwrap() - row.other_ff_mean.unwrap(), drop(row.e0)));
+        // Beyond e0 = 0: drop(e0) − drop(0) = 0.1·e0, over the systems recovered in both at e0 = 0.
+        assert!(close(row.gain_beyond_e0_zero_mean.unwrap(), 0.1 * row.e0), "e0 = {}", row.e0);
+        // (50, 50) has no e0 = 0 pair; at e0 = 0.2 it is skipped here anyway.
+        assert_eq!(row.n_with_e0_zero, row.n_pairs - usize::from(row.e0 == 0.1), "e0 = {}", row.e0);
+    }
+    let md = std::fs::read_to_string(&rep.report_md).unwrap();
+    assert!(
+        md.contains("Against another run of the same injections")
+            && md.contains("| 0.0200 |")
+            && md.contains("+0.0100"),
+        "markdown"
+    );
+    assert!(md.contains("mean FF gain +0.0200 at e0 = 0.00, +0.0300 at e0 = 0.10"), "findings line");
+    let html = std::fs::read_to_string(&rep.index_html).unwrap();
+    assert!(html.contains("mean gain beyond e0 = 0"));
+    for m in &rep.tables.per_mass_bin {
+        let chi: Vec<f64> = records_at(&here, m.e0)
+            .iter()
+            .filter(|r| r.mass1 + r.mass2 >= m.mtotal_min && m.mtotal_max.is_none_or(|h| r.mass1 + r.mass2 < h))
+            .filter_map(|r| r.recovery().map(|x| x.reported_chi_eff_seed().abs()))
+            .collect();
+        let expected = (!chi.is_empty()).then(|| chi.iter().sum::<f64>() / chi.len() as f64);
+        assert_eq!(m.chi_eff_seed_abs_mean, expected, "mean |χ_eff| of e0 = {} from {} M☉", m.e0, m.mtotal_min);
+    }
+    // Without --compare there is no comparison; a missing run to compare with is an error.
+    let plain = generate(&RunData::load(&dh).unwrap(), &dh.join("report2"), &ReportOptions::default()).unwrap();
+    assert!(plain.tables.comparison.is_none());
+    let missing = ReportOptions { compare: Some(tmp("compare-nothing")), ..ReportOptions::default() };
+    assert!(generate(&RunData::load(&dh).unwrap(), &dh.join("report3"), &missing).is_err());
+}

@@ -39,6 +39,10 @@ pub struct ReportCmd {
     /// Total-mass bin edges in M☉, increasing, comma-separated (the last bin is open).
     #[arg(long, value_delimiter = ',', default_value = "0,15,30,45,70,100")]
     pub mass_bins: Vec<f64>,
+    /// Another run of the same injections (e.g. with non-spinning templates) to compare with,
+    /// injection by injection: FF gain per e0, and the part of it that comes with eccentricity.
+    #[arg(long, value_name = "RUN")]
+    pub compare: Option<PathBuf>,
 }
 
 fn parse_colormap(s: &str) -> Result<Colormap, String> {
@@ -55,6 +59,7 @@ pub fn run(c: ReportCmd, out: Output) -> Result<()> {
             ChiEffArg::Standard => ChiEffKind::MassWeighted,
         },
         mass_bins: c.mass_bins,
+        compare: c.compare,
     };
     let rep = generate_from_run(&c.run, c.out.as_deref(), &opts)
         .with_context(|| format!("writing the report of {}", c.run.display()))?;

@@ -25,7 +25,10 @@ pub fn is_hdf5_name(path: &Path) -> bool {
 
 /// Native file kind and schema version of injection sets.
 pub const FILE_KIND: &str = "injections";
-pub const SCHEMA_VERSION: u32 = 1;
+/// Version 2 appended [`InjectionBuilder::GridAndPairs`]; nothing else changed.
+pub const SCHEMA_VERSION: u32 = 2;
+/// Schema versions this build reads: a version-1 payload decodes unchanged as version 2.
+pub const READABLE_SCHEMA_VERSIONS: &[u32] = &[1, 2];
 
 /// One injection. Angles in rad, masses in M☉ (detector frame).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -94,9 +97,26 @@ fn no_hdf5(path: &Path) -> FormatError {
 /// How a set was made (recorded in the file so it can be reproduced).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum InjectionBuilder {
-    Grid { mass1: Vec<f64>, mass2: Vec<f64>, eccentricity: Vec<f64> },
-    Random { spec: RandomSpec, seed: u64 },
-    Imported { source: String },
+    Grid {
+        mass1: Vec<f64>,
+        mass2: Vec<f64>,
+        eccentricity: Vec<f64>,
+    },
+    Random {
+        spec: RandomSpec,
+        seed: u64,
+    },
+    Imported {
+        source: String,
+    },
+    /// The grid's pairs followed by listed (m₁, m₂) pairs in M☉ (e.g. named events), each at every
+    /// eccentricity (schema version 2).
+    GridAndPairs {
+        mass1: Vec<f64>,
+        mass2: Vec<f64>,
+        pairs: Vec<[f64; 2]>,
+        eccentricity: Vec<f64>,
+    },
 }
 
 /// Static arguments of a set (PyCBC's `attrs['static_args']`).
@@ -147,6 +167,12 @@ fn splitmix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The (m₁, m₂) pairs of a grid with m₁ ≥ m₂, m₁-major (pairs with m₁ < m₂ are skipped, not
+/// swapped, so the grid has no duplicates).
+fn grid_pairs(mass1: &[f64], mass2: &[f64]) -> Vec<[f64; 2]> {
+    mass1.iter().flat_map(|&m1| mass2.iter().filter(move |&&m2| m2 <= m1).map(move |&m2| [m1, m2])).collect()
+}
+
 /// Uniform in [0, 1): draw `k` of injection `i` of the stream `seed`.
 fn uniform(seed: u64, i: u64, k: u64) -> f64 {
     let z = splitmix64(splitmix64(splitmix64(seed) ^ i.wrapping_mul(0x2545_F491_4F6C_DD1D)) ^ k);
@@ -157,30 +183,63 @@ impl InjectionSet {
     /// Every (m₁, m₂, e₀) combination with m₁ ≥ m₂ (pairs with m₁ < m₂ are skipped, not swapped, so
     /// the set has no duplicates), optimally oriented, l₀ = 0.
     pub fn grid(mass1: &[f64], mass2: &[f64], eccentricity: &[f64], f_lower_hz: f64, f_ecc_hz: f64) -> Self {
-        let mut injections = Vec::new();
-        for &m1 in mass1 {
-            for &m2 in mass2 {
-                if m2 > m1 {
-                    continue;
-                }
-                for &e in eccentricity {
-                    injections.push(Injection::optimal(m1, m2, e));
-                }
+        let builder = InjectionBuilder::Grid {
+            mass1: mass1.to_vec(),
+            mass2: mass2.to_vec(),
+            eccentricity: eccentricity.to_vec(),
+        };
+        Self::of_pairs(&grid_pairs(mass1, mass2), eccentricity, f_lower_hz, f_ecc_hz, builder)
+    }
+
+    /// The [`grid`](Self::grid) followed by listed (m₁, m₂) pairs (M☉, m₁ ≥ m₂ > 0) that the grid
+    /// does not already hold, each at every eccentricity: a study grid plus named systems such as
+    /// GW150914-like masses. With no pairs this is the grid itself. A pair with m₂ > m₁ or a
+    /// non-positive or non-finite mass is refused, not swapped.
+    pub fn grid_and_pairs(
+        mass1: &[f64],
+        mass2: &[f64],
+        pairs: &[[f64; 2]],
+        eccentricity: &[f64],
+        f_lower_hz: f64,
+        f_ecc_hz: f64,
+    ) -> Result<Self, String> {
+        if pairs.is_empty() {
+            return Ok(Self::grid(mass1, mass2, eccentricity, f_lower_hz, f_ecc_hz));
+        }
+        let mut all = grid_pairs(mass1, mass2);
+        for &[m1, m2] in pairs {
+            if !(m1.is_finite() && m2.is_finite() && m2 > 0.0) {
+                return Err(format!("pair {m1}:{m2}: masses must be positive and finite"));
+            }
+            if m2 > m1 {
+                return Err(format!("pair {m1}:{m2} has mass2 > mass1: list the heavier body first ({m2}:{m1})"));
+            }
+            if !all.contains(&[m1, m2]) {
+                all.push([m1, m2]);
             }
         }
-        Self {
-            meta: InjectionMeta {
-                approximant: "ax".into(),
-                f_lower_hz,
-                f_ecc_hz,
-                builder: InjectionBuilder::Grid {
-                    mass1: mass1.to_vec(),
-                    mass2: mass2.to_vec(),
-                    eccentricity: eccentricity.to_vec(),
-                },
-            },
-            injections,
-        }
+        let builder = InjectionBuilder::GridAndPairs {
+            mass1: mass1.to_vec(),
+            mass2: mass2.to_vec(),
+            pairs: pairs.to_vec(),
+            eccentricity: eccentricity.to_vec(),
+        };
+        Ok(Self::of_pairs(&all, eccentricity, f_lower_hz, f_ecc_hz, builder))
+    }
+
+    /// Every (pair, e₀), pair-major, optimally oriented, l₀ = 0.
+    fn of_pairs(
+        pairs: &[[f64; 2]],
+        eccentricity: &[f64],
+        f_lower_hz: f64,
+        f_ecc_hz: f64,
+        builder: InjectionBuilder,
+    ) -> Self {
+        let injections = pairs
+            .iter()
+            .flat_map(|&[m1, m2]| eccentricity.iter().map(move |&e| Injection::optimal(m1, m2, e)))
+            .collect();
+        Self { meta: InjectionMeta { approximant: "ax".into(), f_lower_hz, f_ecc_hz, builder }, injections }
     }
 
     /// Seeded random draws (rejection sampling on the mass constraints, deterministic per index).
@@ -252,7 +311,7 @@ impl InjectionSet {
         match path.extension().and_then(|e| e.to_str()) {
             Some("csv") => Self::read_csv(path),
             _ if is_hdf5_name(path) => Self::read_hdf5(path),
-            _ => native::read(path, FILE_KIND, SCHEMA_VERSION),
+            _ => native::read_of_versions(path, FILE_KIND, READABLE_SCHEMA_VERSIONS),
         }
     }
 
@@ -382,6 +441,51 @@ mod tests {
         let s = InjectionSet::grid(&[5.0, 10.0], &[5.0, 10.0], &[0.0, 0.1, 0.2], 15.0, 14.0);
         assert_eq!(s.len(), 3 * 3);
         assert!(s.injections.iter().all(|i| i.mass1 >= i.mass2));
+    }
+
+    #[test]
+    fn listed_pairs_follow_the_grid_once_each() {
+        let s = InjectionSet::grid_and_pairs(
+            &[5.0, 10.0],
+            &[5.0, 10.0],
+            &[[36.0, 29.0], [10.0, 5.0], [80.0 / 9.0, 10.0 / 9.0]],
+            &[0.0, 0.1],
+            15.0,
+            14.0,
+        )
+        .unwrap();
+        let masses: Vec<[f64; 2]> = s.injections.iter().step_by(2).map(|i| [i.mass1, i.mass2]).collect();
+        assert_eq!(masses, vec![[5.0, 5.0], [10.0, 5.0], [10.0, 10.0], [36.0, 29.0], [80.0 / 9.0, 10.0 / 9.0]]);
+        assert_eq!(s.len(), 5 * 2);
+        assert_eq!(s.injections[7].eccentricity, 0.1);
+        let plain = InjectionSet::grid(&[5.0, 10.0], &[5.0, 10.0], &[0.0, 0.1], 15.0, 14.0);
+        assert_eq!(s.injections[..6], plain.injections[..]);
+        assert_eq!(
+            InjectionSet::grid_and_pairs(&[5.0, 10.0], &[5.0, 10.0], &[], &[0.0, 0.1], 15.0, 14.0).unwrap(),
+            plain
+        );
+        let swapped = InjectionSet::grid_and_pairs(&[], &[], &[[1.25, 8.75]], &[0.0], 15.0, 14.0).unwrap_err();
+        assert!(swapped.contains("mass2 > mass1") && swapped.contains("8.75:1.25"), "{swapped}");
+        assert!(InjectionSet::grid_and_pairs(&[], &[], &[[5.0, 0.0]], &[0.0], 15.0, 14.0).is_err());
+        assert!(InjectionSet::grid_and_pairs(&[], &[], &[[f64::NAN, 1.0]], &[0.0], 15.0, 14.0).is_err());
+    }
+
+    /// A file written with schema version 1 (before `GridAndPairs`) still reads; a future version
+    /// is refused with both readable versions named.
+    #[test]
+    fn schema_version_one_files_still_read() {
+        let dir = std::env::temp_dir().join(format!("ff-inj-v1-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let s = InjectionSet::grid(&[5.0, 10.0], &[5.0], &[0.0, 0.1], 15.0, 14.0);
+        let p = dir.join("v1.ffi");
+        native::write(&p, FILE_KIND, 1, &s).unwrap();
+        assert_eq!(InjectionSet::read(&p).unwrap(), s);
+        native::write(&p, FILE_KIND, 3, &s).unwrap();
+        let e = InjectionSet::read(&p).unwrap_err().to_string();
+        assert!(e.contains("schema version 3") && e.contains("1 or 2"), "{e}");
+        let listed = InjectionSet::grid_and_pairs(&[5.0], &[5.0], &[[36.0, 29.0]], &[0.2], 15.0, 14.0).unwrap();
+        listed.write(&p).unwrap();
+        assert_eq!(InjectionSet::read(&p).unwrap(), listed);
     }
 
     #[test]

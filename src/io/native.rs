@@ -96,6 +96,17 @@ pub fn from_bytes<T: DeserializeOwned>(
     schema_version: u32,
     path_for_errors: &str,
 ) -> Result<T, FormatError> {
+    from_bytes_of_versions(bytes, kind, &[schema_version], path_for_errors)
+}
+
+/// [`from_bytes`] for a kind whose payload type decodes every schema version in `accepted` (a
+/// schema that only appended enum variants reads its predecessors' payloads unchanged).
+pub fn from_bytes_of_versions<T: DeserializeOwned>(
+    bytes: &[u8],
+    kind: &str,
+    accepted: &[u32],
+    path_for_errors: &str,
+) -> Result<T, FormatError> {
     let invalid = |message: String| FormatError::Invalid { path: path_for_errors.to_string(), message };
     if bytes.len() < HEADER_LEN {
         if bytes.len() >= 8 && &bytes[..8] != MAGIC {
@@ -122,8 +133,9 @@ pub fn from_bytes<T: DeserializeOwned>(
         return Err(invalid(format!("this is a '{file_kind}' file, expected '{kind}'")));
     }
     let version = u32::from_le_bytes(bytes[28..32].try_into().expect("4 bytes"));
-    if version != schema_version {
-        return Err(invalid(format!("{kind} schema version {version}, this build reads version {schema_version}")));
+    if !accepted.contains(&version) {
+        let reads = accepted.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(" or ");
+        return Err(invalid(format!("{kind} schema version {version}, this build reads version {reads}")));
     }
     let len = u64::from_le_bytes(bytes[32..40].try_into().expect("8 bytes")) as usize;
     let crc = u32::from_le_bytes(bytes[40..44].try_into().expect("4 bytes"));
@@ -169,9 +181,15 @@ pub fn write<T: Serialize>(path: &Path, kind: &str, schema_version: u32, value: 
 
 /// Read a native file of the given kind and schema version.
 pub fn read<T: DeserializeOwned>(path: &Path, kind: &str, schema_version: u32) -> Result<T, FormatError> {
+    read_of_versions(path, kind, &[schema_version])
+}
+
+/// Read a native file of the given kind written with any schema version in `accepted` (see
+/// [`from_bytes_of_versions`]).
+pub fn read_of_versions<T: DeserializeOwned>(path: &Path, kind: &str, accepted: &[u32]) -> Result<T, FormatError> {
     let p = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| FormatError::Io { path: p.clone(), source })?;
-    from_bytes(&bytes, kind, schema_version, &p)
+    from_bytes_of_versions(&bytes, kind, accepted, &p)
 }
 
 #[cfg(test)]

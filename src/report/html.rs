@@ -2,7 +2,7 @@
 //! style sheet is inline) and the Markdown summary (`report.md`, next to the PNG/SVG files).
 
 use super::plots::Picture;
-use super::tables::{fmt_e0, SystemKind, Tables};
+use super::tables::{fmt_e0, SystemKind, Tables, COMPARISON_GAIN_THRESHOLD};
 use super::{ReportError, ReportOptions};
 
 /// A table as text cells.
@@ -116,6 +116,27 @@ pub fn findings(t: &Tables) -> Vec<String> {
                 format!("{} at e0 = {}: no injection at this e0; seed {:.2}.", c.system, fmt_e0(c.e0), c.seed_ff)
             }
         });
+    }
+    if let Some(c) = &t.comparison {
+        let gains: Vec<String> =
+            c.rows.iter().filter_map(|r| r.gain_mean.map(|g| format!("{g:+.4} at {}", r.e0_label))).collect();
+        let beyond: Vec<String> = c
+            .rows
+            .iter()
+            .filter(|r| r.e0 != 0.0)
+            .filter_map(|r| r.gain_beyond_e0_zero_mean.map(|g| format!("{g:+.4} at {}", r.e0_label)))
+            .collect();
+        out.push(format!(
+            "Against {} ({} templates): mean FF gain {}{}.",
+            c.other_run,
+            c.other_n_templates,
+            gains.join(", "),
+            if beyond.is_empty() {
+                String::new()
+            } else {
+                format!("; beyond each system's gain at e0 = 0: {}", beyond.join(", "))
+            }
+        ));
     }
     out.push(
         "Seed (spin-aligned SEOBNRv2 bank): GW150914 recovered with FF ≥ 0.95 if e0 ≤ 0.15 and GW151226 with FF ≥ \
@@ -272,6 +293,7 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
             "FF mean",
             "signal recovery fraction",
             "effective FF",
+            "mean |χ_eff|",
         ]),
         rows: t
             .per_mass_bin
@@ -290,10 +312,66 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
                     opt(m.ff_mean, 4),
                     opt(m.signal_recovery_fraction, 4),
                     opt(m.effective_ff, 4),
+                    opt(m.chi_eff_seed_abs_mean, 3),
                 ]
             })
             .collect(),
     });
+
+    if let Some(c) = &t.comparison {
+        out.push(TextTable {
+            title: "Against another run of the same injections".into(),
+            description: format!(
+                "This run ({} {} templates) against {} ({} {} templates{}), injection by injection; gain = FF here \
+                 − FF there. 'Gain beyond e0 = 0' subtracts each system's gain at e0 = 0 (same m₁, m₂, l₀): the part \
+                 of the gain that comes with eccentricity rather than with the signal model's quasi-circular limit.{}",
+                t.metadata.n_templates,
+                t.metadata.template_approximant,
+                c.other_run,
+                c.other_n_templates,
+                c.other_template_approximant,
+                if c.same_injections {
+                    ", same injection set"
+                } else {
+                    ", a different injection set: matched by parameters"
+                },
+                if c.n_unmatched > 0 {
+                    format!(" {} recovered injections have no recovered match there and are left out.", c.n_unmatched)
+                } else {
+                    String::new()
+                }
+            ),
+            headers: s(&[
+                "e0",
+                "pairs",
+                "FF mean here",
+                "FF mean there",
+                "mean gain",
+                "max gain",
+                &format!("gain > {COMPARISON_GAIN_THRESHOLD}"),
+                "mean gain beyond e0 = 0",
+            ]),
+            rows: c
+                .rows
+                .iter()
+                .map(|r| {
+                    vec![
+                        r.e0_label.clone(),
+                        r.n_pairs.to_string(),
+                        opt(r.ff_mean, 4),
+                        opt(r.other_ff_mean, 4),
+                        opt(r.gain_mean, 4),
+                        opt(r.gain_max, 4),
+                        pct(r.fraction_gained),
+                        match r.gain_beyond_e0_zero_mean {
+                            Some(g) => format!("{g:+.4} ({} systems)", r.n_with_e0_zero),
+                            None => "—".into(),
+                        },
+                    ]
+                })
+                .collect(),
+        });
+    }
 
     out.push(TextTable {
         title: format!("Skipped injections ({})", t.skipped.len()),

@@ -73,6 +73,9 @@ pub struct ReportOptions {
     pub chi_eff: ChiEffKind,
     /// Total-mass bin edges in M☉, increasing; the last bin is open.
     pub mass_bins: Vec<f64>,
+    /// Another run of the same injections to compare with, injection by injection (e.g. the
+    /// non-spinning bank's run beside an aligned-spin one).
+    pub compare: Option<PathBuf>,
 }
 
 impl Default for ReportOptions {
@@ -83,6 +86,7 @@ impl Default for ReportOptions {
             chi_colormap: Colormap::RDBU,
             chi_eff: ChiEffKind::Seed,
             mass_bins: tables::DEFAULT_MASS_BINS.to_vec(),
+            compare: None,
         }
     }
 }
@@ -191,7 +195,11 @@ pub fn generate(run: &RunData, out_dir: &Path, opts: &ReportOptions) -> Result<R
     }
     std::fs::create_dir_all(out_dir)
         .map_err(|source| ReportError::Io { path: out_dir.display().to_string(), source })?;
-    let mut tables = tables::build(run, &opts.mass_bins);
+    let other = opts.compare.as_deref().map(RunData::load).transpose()?;
+    let mut tables = tables::build(run, &opts.mass_bins, other.as_ref());
+    if let Some(o) = &other {
+        tables.notes.extend(o.warnings.iter().map(|w| format!("compared run: {w}")));
+    }
     tables.notes.extend(run.warnings.iter().cloned());
     let pictures = figures::render_all(run, &tables, opts, out_dir)?;
     let tables_json = out_dir.join(TABLES_JSON);

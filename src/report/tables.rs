@@ -9,7 +9,7 @@ use super::RunData;
 use crate::campaign::results::{InjectionResult, Outcome, Summary};
 
 /// Schema tag of `tables.json`.
-pub const TABLES_SCHEMA: &str = "fitfactor-report-tables/1";
+pub const TABLES_SCHEMA: &str = "fitfactor-report-tables/2";
 
 /// The eccentricities at 14 Hz the seed paper discusses (Figs. nice_fig_v1–v3); the report uses
 /// those present in the run.
@@ -36,6 +36,10 @@ pub const FF_BIN_WIDTH: f64 = 0.01;
 /// A nearest injection farther than this fraction of the target's total mass is flagged as "not
 /// near" (its numbers are still reported).
 pub const NEAR_RELATIVE_DISTANCE: f64 = 0.1;
+
+/// A comparison counts an injection's FF as raised by this run's bank when it gains more than this
+/// over the other run's FF.
+pub const COMPARISON_GAIN_THRESHOLD: f64 = 0.005;
 
 /// What kind of statement a system comes with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -234,6 +238,85 @@ fn recovered_ff(results: &[&InjectionResult]) -> Vec<f64> {
     ff
 }
 
+fn chi_eff_seed_abs_mean(members: &[&InjectionResult]) -> Option<f64> {
+    let chi: Vec<f64> = members.iter().filter_map(|r| r.recovery()).map(|x| x.reported_chi_eff_seed().abs()).collect();
+    (!chi.is_empty()).then(|| chi.iter().sum::<f64>() / chi.len() as f64)
+}
+
+fn mean(x: &[f64]) -> Option<f64> {
+    (!x.is_empty()).then(|| x.iter().sum::<f64>() / x.len() as f64)
+}
+
+/// Identity of an injection across runs: (mass1, mass2, eccentricity, mean anomaly), bit for bit.
+type InjectionKey = [u64; 4];
+
+fn injection_key(r: &InjectionResult) -> InjectionKey {
+    [r.mass1.to_bits(), r.mass2.to_bits(), r.eccentricity.to_bits(), r.mean_per_ano.to_bits()]
+}
+
+/// [`RunComparison`] of `run` against `other`, over `run`'s e0 groups.
+pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunComparison {
+    use std::collections::HashMap;
+    let res = &run.results.results;
+    let other_ff: HashMap<InjectionKey, f64> = other
+        .results
+        .results
+        .iter()
+        .filter_map(|r| r.recovery().map(|x| (injection_key(r), x.reported_fitting_factor())))
+        .collect();
+    // (this FF, gain) of every recovered injection with a recovered match.
+    let pair = |r: &InjectionResult| -> Option<(f64, f64)> {
+        let f = r.recovery()?.reported_fitting_factor();
+        other_ff.get(&injection_key(r)).map(|&g| (f, f - g))
+    };
+    let zero_gain: HashMap<[u64; 3], f64> = groups
+        .iter()
+        .filter(|g| g.exact && g.e0 == 0.0)
+        .flat_map(|g| g.members.iter().map(|&i| &res[i]))
+        .filter_map(|r| {
+            pair(r).map(|(_, gain)| ([r.mass1.to_bits(), r.mass2.to_bits(), r.mean_per_ano.to_bits()], gain))
+        })
+        .collect();
+    let n_unmatched = res.iter().filter(|r| r.recovery().is_some() && pair(r).is_none()).count();
+    let rows = groups
+        .iter()
+        .map(|g| {
+            let (mut ff, mut oth, mut gain, mut beyond) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            for r in g.members.iter().map(|&i| &res[i]) {
+                let Some((f, d)) = pair(r) else { continue };
+                ff.push(f);
+                oth.push(f - d);
+                gain.push(d);
+                if let Some(z) = zero_gain.get(&[r.mass1.to_bits(), r.mass2.to_bits(), r.mean_per_ano.to_bits()]) {
+                    beyond.push(d - z);
+                }
+            }
+            ComparisonRow {
+                e0_label: g.label.clone(),
+                e0: g.e0,
+                n_pairs: ff.len(),
+                ff_mean: mean(&ff),
+                other_ff_mean: mean(&oth),
+                gain_mean: mean(&gain),
+                gain_max: gain.iter().copied().reduce(f64::max),
+                fraction_gained: (!gain.is_empty()).then(|| {
+                    gain.iter().filter(|&&d| d > COMPARISON_GAIN_THRESHOLD).count() as f64 / gain.len() as f64
+                }),
+                gain_beyond_e0_zero_mean: mean(&beyond),
+                n_with_e0_zero: beyond.len(),
+            }
+        })
+        .collect();
+    RunComparison {
+        other_run: other.dir.display().to_string(),
+        other_n_templates: other.results.identity.n_templates,
+        other_template_approximant: other.results.identity.settings.template_approximant.to_string(),
+        same_injections: other.results.identity.injections_hash == run.results.identity.injections_hash,
+        n_unmatched,
+        rows,
+    }
+}
+
 fn group_stats(label: String, group: Option<&E0Group>, members: &[&InjectionResult]) -> GroupStats {
     let owned: Vec<InjectionResult> = members.iter().map(|r| (*r).clone()).collect();
     let s = Summary::of(&owned);
@@ -280,6 +363,44 @@ pub struct MassBinStats {
     pub ff_mean: Option<f64>,
     pub signal_recovery_fraction: Option<f64>,
     pub effective_ff: Option<f64>,
+    /// Mean |χ_eff| (seed Eq. chi_eff) of the reported best templates of the recovered injections.
+    pub chi_eff_seed_abs_mean: Option<f64>,
+}
+
+/// One e0 group of a [`RunComparison`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ComparisonRow {
+    pub e0_label: String,
+    pub e0: f64,
+    /// Injections of the group recovered in both runs.
+    pub n_pairs: usize,
+    pub ff_mean: Option<f64>,
+    pub other_ff_mean: Option<f64>,
+    /// Gain: this run's FF − the other run's, per injection.
+    pub gain_mean: Option<f64>,
+    pub gain_max: Option<f64>,
+    /// Fraction of the pairs whose gain exceeds [`COMPARISON_GAIN_THRESHOLD`].
+    pub fraction_gained: Option<f64>,
+    /// Mean of (gain − the gain of the same (m₁, m₂, l₀) at e0 = 0) over the pairs that have such an
+    /// e0 = 0 pair: the part of the gain that comes with eccentricity rather than with the signal
+    /// model's quasi-circular limit.
+    pub gain_beyond_e0_zero_mean: Option<f64>,
+    pub n_with_e0_zero: usize,
+}
+
+/// This run against another run of the same injections (e.g. an aligned-spin bank against a
+/// non-spinning one), injection by injection (matched on mass1, mass2, eccentricity, mean
+/// anomaly).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunComparison {
+    pub other_run: String,
+    pub other_n_templates: usize,
+    pub other_template_approximant: String,
+    /// The two runs' injection sets have the same hash.
+    pub same_injections: bool,
+    /// Recovered injections of this run with no recovered match in the other.
+    pub n_unmatched: usize,
+    pub rows: Vec<ComparisonRow>,
 }
 
 /// The nearest injection to a system at one e0.
@@ -373,6 +494,8 @@ pub struct Tables {
     pub seed_comparison: Vec<SeedComparison>,
     pub ff_distribution: Vec<Distribution>,
     pub skipped: Vec<SkippedRow>,
+    /// Against the run given with `--compare`, if any.
+    pub comparison: Option<RunComparison>,
     /// Definitions and caveats, in words.
     pub notes: Vec<String>,
 }
@@ -478,7 +601,7 @@ pub fn ff_axis_floor(results: &[InjectionResult]) -> f64 {
 }
 
 /// Build every table of the report.
-pub fn build(run: &RunData, mass_bin_edges: &[f64]) -> Tables {
+pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> Tables {
     let res = &run.results.results;
     let id = &run.results.identity;
     let groups = e0_groups(res);
@@ -535,6 +658,7 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64]) -> Tables {
                 ff_mean: s.ff_mean,
                 signal_recovery_fraction: s.signal_recovery_fraction,
                 effective_ff: s.effective_ff,
+                chi_eff_seed_abs_mean: chi_eff_seed_abs_mean(&cell),
             });
         }
     }
@@ -647,6 +771,7 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64]) -> Tables {
         seed_comparison,
         ff_distribution,
         skipped,
+        comparison: other.map(|o| compare(run, &groups, o)),
         notes,
     }
 }
