@@ -83,7 +83,7 @@ pub fn nelder_mead(
 pub const RESTART_GAIN: f64 = 1e-5;
 
 /// Most searches (the first and its restarts) from one start.
-const MAX_ROUNDS: usize = 4;
+pub const MAX_ROUNDS: usize = 4;
 
 /// Minimise by `search` (a Nelder–Mead run from a simplex) from `x0`, whose value is `v0`, then
 /// again from each result with the fresh simplex `simplex_at(result)`, until a round gains less
