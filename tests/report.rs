@@ -496,6 +496,21 @@ fn comparison_with_another_run_gives_the_known_gains() {
         let expected = (!chi.is_empty()).then(|| chi.iter().sum::<f64>() / chi.len() as f64);
         assert_eq!(m.chi_eff_seed_abs_mean, expected, "mean |χ_eff| of e0 = {} from {} M☉", m.e0, m.mtotal_min);
     }
+    // A different injection set: matched by parameters, the same numbers; a system that occurs
+    // twice there is ambiguous and left out.
+    there.identity.injections_hash = content_hash(&"another set");
+    write_run(&dt, &there, 10.0, 100.0);
+    let by_parameters = generate(&RunData::load(&dh).unwrap(), &dh.join("report4"), &opts).unwrap();
+    let cp = by_parameters.tables.comparison.unwrap();
+    assert!(!cp.same_injections);
+    assert_eq!((cp.n_unmatched, &cp.rows), (c.n_unmatched, &c.rows));
+    let twice = there.results.iter().find(|r| (r.mass1, r.mass2, r.eccentricity) == (20.0, 10.0, 0.2)).unwrap().clone();
+    there.results.push(InjectionResult { injection_index: there.results.len() + 100, ..twice });
+    write_run(&dt, &there, 10.0, 100.0);
+    let ambiguous = generate(&RunData::load(&dh).unwrap(), &dh.join("report5"), &opts).unwrap();
+    let ca = ambiguous.tables.comparison.unwrap();
+    assert_eq!(ca.n_unmatched, c.n_unmatched + 1);
+    assert_eq!(ca.rows[2].n_pairs, c.rows[2].n_pairs - 1);
     // Without --compare there is no comparison; a missing run to compare with is an error.
     let plain = generate(&RunData::load(&dh).unwrap(), &dh.join("report2"), &ReportOptions::default()).unwrap();
     assert!(plain.tables.comparison.is_none());

@@ -3,11 +3,12 @@
 //! is smooth and the search box is simple: (ln 𝓜, δ, χ₁, χ₂) with δ = (m₁ − m₂)/M, η = (1 − δ²)/4.
 //! δ runs over (−1, 1) (δ < 0 swaps the bodies' labels, so equal masses are inside the box, not
 //! on its edge, where a simplex would collapse), and each search is restarted from its result with
-//! a fresh simplex until a restart gains less than [`RESTART_GAIN`] (Nelder–Mead stalls on the
-//! curved 𝓜–η–χ ridge; restarting is the standard remedy).
+//! a fresh simplex while a round gains at least [`RESTART_GAIN`], for at most [`MAX_ROUNDS`]
+//! rounds (Nelder–Mead stalls on the curved 𝓜–η–χ ridge; restarting is the standard remedy).
 //!
-//! The paper needed banks of 10⁶–1.5×10⁶ templates to show its FFs had converged; a few hundred
-//! waveform evaluations per injection give that maximum directly.
+//! The paper needed banks of 10⁶–1.5×10⁶ templates to show its FFs had converged; a few hundred to
+//! a few thousand waveform evaluations per injection (at most 2 starts × 4 rounds × 480) give that
+//! maximum directly.
 
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -85,10 +86,10 @@ pub const RESTART_GAIN: f64 = 1e-5;
 /// Most searches (the first and its restarts) from one start.
 pub const MAX_ROUNDS: usize = 4;
 
-/// Minimise by `search` (a Nelder–Mead run from a simplex) from `x0`, whose value is `v0`, then
-/// again from each result with the fresh simplex `simplex_at(result)`, until a round gains less
-/// than [`RESTART_GAIN`] or after [`MAX_ROUNDS`] rounds. Returns the best point and value (never
-/// worse than `v0`).
+/// Minimise by `search` (a Nelder–Mead run from a simplex) from the simplex `simplex_at(x0)`,
+/// where `x0` has the value `v0`, then again from each result with the fresh simplex
+/// `simplex_at(result)`, while a round (the first one included) gains at least [`RESTART_GAIN`],
+/// for at most [`MAX_ROUNDS`] rounds. Returns the best point and value (never worse than `v0`).
 pub fn minimise_with_restarts(
     mut search: impl FnMut(Vec<Vec<f64>>) -> (Vec<f64>, f64),
     simplex_at: impl Fn(&[f64]) -> Vec<Vec<f64>>,

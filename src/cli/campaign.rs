@@ -41,10 +41,10 @@ pub enum InjectHow {
     /// the listed --pairs at every eccentricity.
     Grid {
         /// Component masses of body 1, M☉, comma-separated.
-        #[arg(long, value_delimiter = ',', required_unless_present = "pairs")]
+        #[arg(long, value_delimiter = ',', required_unless_present = "pairs", requires = "mass2")]
         mass1: Vec<f64>,
         /// Component masses of body 2, M☉, comma-separated.
-        #[arg(long, value_delimiter = ',', required_unless_present = "pairs")]
+        #[arg(long, value_delimiter = ',', required_unless_present = "pairs", requires = "mass1")]
         mass2: Vec<f64>,
         /// Extra (mass1, mass2) pairs in M☉ as MASS1:MASS2, comma-separated, heavier first (e.g.
         /// named systems: 36:29,14.2:7.5); each is injected at every eccentricity after the grid.
@@ -222,9 +222,9 @@ pub struct ScanCmd {
     /// Candidates have |Mc_template/Mc_signal − 1| ≤ this (widened ×2 until non-empty).
     #[arg(long, default_value_t = 0.3)]
     pub mchirp_window: f64,
-    /// Continue from the best two bank templates with a continuous (Nelder–Mead, restarted until a
-    /// restart gains < 1e-5) maximisation over the template masses (and spins, for a spinning
-    /// bank): the bank-independent FF.
+    /// Continue from the best two bank templates with a continuous (Nelder–Mead, restarted while a
+    /// round gains ≥ 1e-5, at most 4 rounds) maximisation over the template masses (and spins, for
+    /// a spinning bank): the bank-independent FF.
     #[arg(long)]
     pub refine: bool,
     /// Best screened candidates re-evaluated with the exact peak refinement.

@@ -130,7 +130,7 @@ pub fn findings(t: &Tables) -> Vec<String> {
             "Against {} ({} templates): mean FF gain {}{}.",
             c.other_run,
             c.other_n_templates,
-            gains.join(", "),
+            if gains.is_empty() { "— no injection recovered in both runs".to_string() } else { gains.join(", ") },
             if beyond.is_empty() {
                 String::new()
             } else {
@@ -293,7 +293,7 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
             "FF mean",
             "signal recovery fraction",
             "effective FF",
-            "mean |χ_eff|",
+            "mean |χ_eff| (seed Eq. chi_eff)",
         ]),
         rows: t
             .per_mass_bin
@@ -331,12 +331,16 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
                 c.other_n_templates,
                 c.other_template_approximant,
                 if c.same_injections {
-                    ", same injection set"
+                    ", same injection set: matched by injection index"
                 } else {
-                    ", a different injection set: matched by parameters"
+                    ", a different injection set: matched by (m₁, m₂, e0, l₀); parameters that occur more than once \
+                     are ambiguous and left out"
                 },
                 if c.n_unmatched > 0 {
-                    format!(" {} recovered injections have no recovered match there and are left out.", c.n_unmatched)
+                    format!(
+                        " {} recovered injections have no unambiguous recovered match there and are left out.",
+                        c.n_unmatched
+                    )
                 } else {
                     String::new()
                 }

@@ -3,6 +3,8 @@
 //! [`Summary::of`]), the systems the seed paper discusses in words, FF distributions and the skipped
 //! injections. Everything here is serialised to `tables.json`.
 
+use std::collections::HashMap;
+
 use serde::{Deserialize, Serialize};
 
 use super::RunData;
@@ -247,36 +249,49 @@ fn mean(x: &[f64]) -> Option<f64> {
     (!x.is_empty()).then(|| x.iter().sum::<f64>() / x.len() as f64)
 }
 
-/// Identity of an injection across runs: (mass1, mass2, eccentricity, mean anomaly), bit for bit.
+/// Identity of an injection across runs: its index when both runs used the same injection set,
+/// else (mass1, mass2, eccentricity, mean anomaly) bit for bit.
 type InjectionKey = [u64; 4];
 
-fn injection_key(r: &InjectionResult) -> InjectionKey {
-    [r.mass1.to_bits(), r.mass2.to_bits(), r.eccentricity.to_bits(), r.mean_per_ano.to_bits()]
+fn injection_key(r: &InjectionResult, same_set: bool) -> InjectionKey {
+    if same_set {
+        [r.injection_index as u64, 0, 0, 0]
+    } else {
+        [r.mass1.to_bits(), r.mass2.to_bits(), r.eccentricity.to_bits(), r.mean_per_ano.to_bits()]
+    }
+}
+
+/// `items` as a map; a key that occurs more than once maps to `None` (ambiguous: e.g. one system
+/// at several orientations, which the key does not tell apart).
+fn unique_map<K: std::hash::Hash + Eq>(items: impl Iterator<Item = (K, f64)>) -> HashMap<K, Option<f64>> {
+    let mut m = HashMap::new();
+    for (k, v) in items {
+        m.entry(k).and_modify(|x: &mut Option<f64>| *x = None).or_insert(Some(v));
+    }
+    m
 }
 
 /// [`RunComparison`] of `run` against `other`, over `run`'s e0 groups.
 pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunComparison {
-    use std::collections::HashMap;
     let res = &run.results.results;
-    let other_ff: HashMap<InjectionKey, f64> = other
-        .results
-        .results
-        .iter()
-        .filter_map(|r| r.recovery().map(|x| (injection_key(r), x.reported_fitting_factor())))
-        .collect();
-    // (this FF, gain) of every recovered injection with a recovered match.
+    let same_set = other.results.identity.injections_hash == run.results.identity.injections_hash;
+    let other_ff = unique_map(
+        other
+            .results
+            .results
+            .iter()
+            .filter_map(|r| r.recovery().map(|x| (injection_key(r, same_set), x.reported_fitting_factor()))),
+    );
+    // (this FF, gain) of every recovered injection with one unambiguous recovered match.
     let pair = |r: &InjectionResult| -> Option<(f64, f64)> {
         let f = r.recovery()?.reported_fitting_factor();
-        other_ff.get(&injection_key(r)).map(|&g| (f, f - g))
+        other_ff.get(&injection_key(r, same_set)).copied().flatten().map(|g| (f, f - g))
     };
-    let zero_gain: HashMap<[u64; 3], f64> = groups
-        .iter()
-        .filter(|g| g.exact && g.e0 == 0.0)
-        .flat_map(|g| g.members.iter().map(|&i| &res[i]))
-        .filter_map(|r| {
-            pair(r).map(|(_, gain)| ([r.mass1.to_bits(), r.mass2.to_bits(), r.mean_per_ano.to_bits()], gain))
-        })
-        .collect();
+    // Each system's gain at e0 = 0 (whatever the e0 grouping), by (m₁, m₂, l₀).
+    let system = |r: &InjectionResult| [r.mass1.to_bits(), r.mass2.to_bits(), r.mean_per_ano.to_bits()];
+    let zero_gain = unique_map(
+        res.iter().filter(|r| same(r.eccentricity, 0.0)).filter_map(|r| pair(r).map(|(_, gain)| (system(r), gain))),
+    );
     let n_unmatched = res.iter().filter(|r| r.recovery().is_some() && pair(r).is_none()).count();
     let rows = groups
         .iter()
@@ -287,7 +302,7 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunCompari
                 ff.push(f);
                 oth.push(f - d);
                 gain.push(d);
-                if let Some(z) = zero_gain.get(&[r.mass1.to_bits(), r.mass2.to_bits(), r.mean_per_ano.to_bits()]) {
+                if let Some(z) = zero_gain.get(&system(r)).copied().flatten() {
                     beyond.push(d - z);
                 }
             }
@@ -311,7 +326,7 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunCompari
         other_run: other.dir.display().to_string(),
         other_n_templates: other.results.identity.n_templates,
         other_template_approximant: other.results.identity.settings.template_approximant.to_string(),
-        same_injections: other.results.identity.injections_hash == run.results.identity.injections_hash,
+        same_injections: same_set,
         n_unmatched,
         rows,
     }
@@ -389,8 +404,9 @@ pub struct ComparisonRow {
 }
 
 /// This run against another run of the same injections (e.g. an aligned-spin bank against a
-/// non-spinning one), injection by injection (matched on mass1, mass2, eccentricity, mean
-/// anomaly).
+/// non-spinning one), injection by injection: matched by injection index when both runs used the
+/// same injection set, else on (mass1, mass2, eccentricity, mean anomaly), leaving out parameters
+/// that occur more than once in the other run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunComparison {
     pub other_run: String,
@@ -398,7 +414,7 @@ pub struct RunComparison {
     pub other_template_approximant: String,
     /// The two runs' injection sets have the same hash.
     pub same_injections: bool,
-    /// Recovered injections of this run with no recovered match in the other.
+    /// Recovered injections of this run with no (unambiguous) recovered match in the other.
     pub n_unmatched: usize,
     pub rows: Vec<ComparisonRow>,
 }
