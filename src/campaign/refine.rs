@@ -110,6 +110,11 @@ pub fn minimise_with_restarts(
     (x, v)
 }
 
+/// A search point (ln 𝓜, δ) or (ln 𝓜, δ, χ₁, χ₂) as the full (ln 𝓜, δ, χ₁, χ₂), spins 0 when absent.
+fn padded(c: &[f64]) -> [f64; 4] {
+    [c[0], c[1], c.get(2).copied().unwrap_or(0.0), c.get(3).copied().unwrap_or(0.0)]
+}
+
 /// (ln 𝓜, δ, χ₁, χ₂) of a template, δ = (m₁ − m₂)/M.
 fn to_coords(t: &Template) -> [f64; 4] {
     let m = t.mass1 + t.mass2;
@@ -179,8 +184,7 @@ fn refine_from(
     let c0 = to_coords(&start);
     let mut objective = |c: &[f64]| -> f64 {
         evaluations += 1;
-        let full = [c[0], c[1], if spins { c[2] } else { 0.0 }, if spins { c[3] } else { 0.0 }];
-        let Some(t) = from_coords(&full, spin_max) else { return 1.0 };
+        let Some(t) = from_coords(&padded(c), spin_max) else { return 1.0 };
         let mut p = BinaryParams::new(t.mass1, t.mass2).with_spins(t.spin1z, t.spin2z);
         p.f_lower = f_lower_hz;
         if generator.plus_band(&p, &mut buf).is_err() {
@@ -202,12 +206,7 @@ fn refine_from(
     };
     let search = |simplex| nelder_mead(&mut objective, simplex, 1e-7, 120 * dims);
     let (x, v) = minimise_with_restarts(search, simplex_at, c0[..dims].to_vec(), -start_ff);
-    let mut full = [x[0], x[1], 0.0, 0.0];
-    if spins {
-        full[2] = x[2];
-        full[3] = x[3];
-    }
-    let (fitting_factor, template) = match from_coords(&full, spin_max) {
+    let (fitting_factor, template) = match from_coords(&padded(&x), spin_max) {
         Some(t) if -v >= start_ff => (-v, t),
         _ => (start_ff, start),
     };

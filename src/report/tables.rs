@@ -242,7 +242,7 @@ fn recovered_ff(results: &[&InjectionResult]) -> Vec<f64> {
 
 fn chi_eff_seed_abs_mean(members: &[&InjectionResult]) -> Option<f64> {
     let chi: Vec<f64> = members.iter().filter_map(|r| r.recovery()).map(|x| x.reported_chi_eff_seed().abs()).collect();
-    (!chi.is_empty()).then(|| chi.iter().sum::<f64>() / chi.len() as f64)
+    mean(&chi)
 }
 
 fn mean(x: &[f64]) -> Option<f64> {
@@ -282,15 +282,15 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunCompari
             .iter()
             .filter_map(|r| r.recovery().map(|x| (injection_key(r, same_set), x.reported_fitting_factor()))),
     );
-    // (this FF, gain) of every recovered injection with one unambiguous recovered match.
+    // (FF here, FF there) of every recovered injection with one unambiguous recovered match.
     let pair = |r: &InjectionResult| -> Option<(f64, f64)> {
         let f = r.recovery()?.reported_fitting_factor();
-        other_ff.get(&injection_key(r, same_set)).copied().flatten().map(|g| (f, f - g))
+        other_ff.get(&injection_key(r, same_set)).copied().flatten().map(|g| (f, g))
     };
     // Each system's gain at e0 = 0 (whatever the e0 grouping), by (m₁, m₂, l₀).
     let system = |r: &InjectionResult| [r.mass1.to_bits(), r.mass2.to_bits(), r.mean_per_ano.to_bits()];
     let zero_gain = unique_map(
-        res.iter().filter(|r| same(r.eccentricity, 0.0)).filter_map(|r| pair(r).map(|(_, gain)| (system(r), gain))),
+        res.iter().filter(|r| same(r.eccentricity, 0.0)).filter_map(|r| pair(r).map(|(f, g)| (system(r), f - g))),
     );
     let n_unmatched = res.iter().filter(|r| r.recovery().is_some() && pair(r).is_none()).count();
     let rows = groups
@@ -298,9 +298,10 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunCompari
         .map(|g| {
             let (mut ff, mut oth, mut gain, mut beyond) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
             for r in g.members.iter().map(|&i| &res[i]) {
-                let Some((f, d)) = pair(r) else { continue };
+                let Some((f, o)) = pair(r) else { continue };
+                let d = f - o;
                 ff.push(f);
-                oth.push(f - d);
+                oth.push(o);
                 gain.push(d);
                 if let Some(z) = zero_gain.get(&system(r)).copied().flatten() {
                     beyond.push(d - z);
