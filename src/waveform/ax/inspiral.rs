@@ -1357,31 +1357,23 @@ impl<'a> CoefficientNodes<'a> {
             t[0] * t[1] * t[3] * self.inv_den[2],
             t[0] * t[1] * t[2] * self.inv_den[3],
         ];
-        let mut a = [0.0; ORBIT_COEFFICIENT_COUNT];
-        weighted_sum_of_nodes(&w, &self.node_c, &mut a);
-        out.set_from_array(&a);
+        weighted_sum_of_nodes(&w, &self.node_c, out);
     }
 }
 
 crate::platform::dispatch_avx2! {
-    /// out = Σ_j w_j c_j, element by element (the Lagrange interpolation of the orbit coefficients).
+    /// out = Σ_j w_j c_j, coefficient by coefficient (the Lagrange interpolation of the orbit
+    /// coefficients).
     fn weighted_sum_of_nodes(
         w: &[f64; 4],
         c: &[[f64; ORBIT_COEFFICIENT_COUNT]; 4],
-        out: &mut [f64; ORBIT_COEFFICIENT_COUNT],
+        out: &mut OrbitCoefficients,
     ) => weighted_sum_of_nodes_body
 }
 
 #[inline(always)]
-fn weighted_sum_of_nodes_body(
-    w: &[f64; 4],
-    c: &[[f64; ORBIT_COEFFICIENT_COUNT]; 4],
-    out: &mut [f64; ORBIT_COEFFICIENT_COUNT],
-) {
-    let [c0, c1, c2, c3] = c;
-    for (i, a) in out.iter_mut().enumerate() {
-        *a = w[0] * c0[i] + w[1] * c1[i] + w[2] * c2[i] + w[3] * c3[i];
-    }
+fn weighted_sum_of_nodes_body(w: &[f64; 4], c: &[[f64; ORBIT_COEFFICIENT_COUNT]; 4], out: &mut OrbitCoefficients) {
+    out.set_weighted_sum(w, c);
 }
 
 /// Ring-buffer size of the streaming quadrature (≥ the 6-point stencil + lag).
@@ -1487,28 +1479,29 @@ fn sample_eccentric(
         // lanes the vector step leaves) one by one. Each predecessor's u is shifted into the
         // current 2π branch. The cos/sin/V carried along each lane's chain are re-synchronised
         // with direct evaluations every 256 samples.
+        // The group is solved in place in `chain.kp`: lane j holds its predecessor until lane j
+        // is solved (the four-lane solver leaves a lane it refuses as it was).
         let resync = k0 % 256 < LANES;
-        let mut sol = KeplerPoint::<F4>::default();
-        let mut ok = [false; LANES];
-        if n_ok == LANES && !resync && have_chain {
-            let ch = &chain;
-            (sol, ok) = solve_kepler_lanes(&LaneStarts {
+        let ok = if n_ok == LANES && !resync && have_chain {
+            let starts = LaneStarts {
                 orbits: &orbits,
                 lr: lrs,
-                prev: &ch.kp,
-                u_shift: std::array::from_fn(|j| (branch[j] - ch.kr[j]) * TAU),
-                prev_beta: ch.beta,
-                dl: std::array::from_fn(|j| ls[j] - ch.l[j]),
-                de: std::array::from_fn(|j| orbits[j].e - ch.e[j]),
-            });
-        }
+                u_shift: std::array::from_fn(|j| (branch[j] - chain.kr[j]) * TAU),
+                prev_beta: chain.beta,
+                dl: std::array::from_fn(|j| ls[j] - chain.l[j]),
+                de: std::array::from_fn(|j| orbits[j].e - chain.e[j]),
+            };
+            solve_kepler_lanes(&starts, &mut chain.kp)
+        } else {
+            [false; LANES]
+        };
+        let sol = &mut chain.kp;
         for j in 0..n_ok {
             let (oc, lr) = (&orbits[j], lrs[j]);
             if !ok[j] {
                 // (solution, l, β_φ, e, 2π branch) of the predecessor.
                 let from = if have_chain {
-                    let ch = &chain;
-                    Some((ch.kp.lane(j), ch.l[j], ch.beta[j], ch.e[j], ch.kr[j]))
+                    Some((sol.lane(j), chain.l[j], chain.beta[j], chain.e[j], chain.kr[j]))
                 } else if j > 0 {
                     Some((sol.lane(j - 1), ls[j - 1], orbits[j - 1].beta_phi, orbits[j - 1].e, branch[j - 1]))
                 } else {
@@ -1577,7 +1570,6 @@ fn sample_eccentric(
         if n_ok < kn {
             break; // an invalid orbit or a failed Kepler solve ends the inspiral here
         }
-        chain.kp = sol;
         for j in 0..LANES {
             (chain.l[j], chain.beta[j], chain.e[j], chain.kr[j]) = (ls[j], orbits[j].beta_phi, orbits[j].e, branch[j]);
         }

@@ -466,7 +466,7 @@ pub struct OrbitCoefficients {
 pub const ORBIT_COEFFICIENT_COUNT: usize = 26;
 
 impl OrbitCoefficients {
-    /// All coefficients as one array (for interpolation in time; inverse of [`Self::set_from_array`]).
+    /// All coefficients as one array (for interpolation in time, [`Self::set_weighted_sum`]).
     pub fn to_array(&self) -> [f64; ORBIT_COEFFICIENT_COUNT] {
         let mut a = [0.0; ORBIT_COEFFICIENT_COUNT];
         a[..14].copy_from_slice(&[
@@ -492,16 +492,18 @@ impl OrbitCoefficients {
         a
     }
 
-    /// Overwrite every coefficient from an array laid out as [`Self::to_array`] (in place, no copy
-    /// of the struct).
+    /// Overwrite every coefficient with Σ_j w_j c_j, of four arrays `c` laid out as
+    /// [`Self::to_array`] (the Lagrange interpolation of the coefficients in time). Written field
+    /// by field, in place: no intermediate array, no copy of the struct.
     #[inline(always)]
-    pub fn set_from_array(&mut self, a: &[f64; ORBIT_COEFFICIENT_COUNT]) {
+    pub fn set_weighted_sum(&mut self, w: &[f64; 4], c: &[[f64; ORBIT_COEFFICIENT_COUNT]; 4]) {
+        let v = |i: usize| w[0] * c[0][i] + w[1] * c[1][i] + w[2] * c[2][i] + w[3] * c[3][i];
         (self.x, self.e, self.s, self.mn, self.e_phi, self.beta_phi, self.r_a, self.r_b) =
-            (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]);
+            (v(0), v(1), v(2), v(3), v(4), v(5), v(6), v(7));
         (self.k_s1, self.k_s3, self.k_v, self.kp, self.x32, self.b1) =
-            (a[8], a[9], a[10], [a[11], a[12], a[13]], a[14], a[15]);
-        self.b2 = [a[16], a[17], a[18], a[19]];
-        self.b3 = [a[20], a[21], a[22], a[23], a[24], a[25]];
+            (v(8), v(9), v(10), [v(11), v(12), v(13)], v(14), v(15));
+        self.b2 = [v(16), v(17), v(18), v(19)];
+        self.b3 = [v(20), v(21), v(22), v(23), v(24), v(25)];
     }
 
     /// x^{3/2}.
@@ -547,6 +549,28 @@ impl KeplerPoint<F4> {
         self.inv_dl_du.0[j] = p.inv_dl_du;
         self.inv_d.0[j] = p.inv_d;
         self.d2l_du2.0[j] = p.d2l_du2;
+    }
+
+    /// Lane j of `new` where `accept[j]`; the other lanes are left as they are.
+    #[inline(always)]
+    pub fn accept_lanes(&mut self, new: &KeplerPoint<F4>, accept: [bool; LANES]) {
+        // A bitwise select, the same operation in every lane: per-lane branches or element
+        // access here make the compiler split the solver's vectors into scalars.
+        let mask: [u64; LANES] = accept.map(|a| (a as u64).wrapping_neg());
+        let pick = |old: &mut F4, n: F4| {
+            *old = F4(std::array::from_fn(|j| {
+                f64::from_bits((n.0[j].to_bits() & mask[j]) | (old.0[j].to_bits() & !mask[j]))
+            }))
+        };
+        pick(&mut self.u, new.u);
+        pick(&mut self.cos_u, new.cos_u);
+        pick(&mut self.sin_u, new.sin_u);
+        pick(&mut self.v_minus_u, new.v_minus_u);
+        pick(&mut self.l, new.l);
+        pick(&mut self.dl_du, new.dl_du);
+        pick(&mut self.inv_dl_du, new.inv_dl_du);
+        pick(&mut self.d2l_du2, new.d2l_du2);
+        pick(&mut self.inv_d, new.inv_d);
     }
 
     /// Lane j.
@@ -1081,14 +1105,13 @@ impl OrbitCoefficients {
 }
 
 /// The starts of four Kepler solves, one per lane j: the orbit `orbits[j]` and the reduced mean
-/// anomaly `lr[j]`; lane j of `prev`, a solved point of a nearby orbit whose u less `u_shift[j]`
-/// is in the 2π branch of `lr[j]`, with β_φ `prev_beta[j]`, its mean anomaly behind by `dl[j]` and
-/// its eccentricity behind by `de[j]`.
+/// anomaly `lr[j]`; lane j of the point passed with them to [`solve_kepler_lanes`] is a solved
+/// point of a nearby orbit whose u less `u_shift[j]` is in the 2π branch of `lr[j]`, with β_φ
+/// `prev_beta[j]`, its mean anomaly behind by `dl[j]` and its eccentricity behind by `de[j]`.
 #[derive(Debug, Clone, Copy)]
 pub struct LaneStarts<'a> {
     pub orbits: &'a [OrbitCoefficients; LANES],
     pub lr: [f64; LANES],
-    pub prev: &'a KeplerPoint<F4>,
     pub u_shift: [f64; LANES],
     pub prev_beta: [f64; LANES],
     pub dl: [f64; LANES],
@@ -1102,12 +1125,17 @@ crate::platform::dispatch_avx2! {
     /// where that is not enough (the prediction is more than 0.5 rad, the change of V too large for
     /// the series, the first Halley step ≥ 2e-3, the last ≥ 4e-7, or anything non-finite): solve it
     /// with [`OrbitCoefficients::solve_kepler_near`].
-    pub fn solve_kepler_lanes(starts: &LaneStarts<'_>) -> (KeplerPoint<F4>, [bool; LANES]) => solve_kepler_lanes_body
+    ///
+    /// `point` holds the starts on entry (see [`LaneStarts`]); on return each accepted lane holds
+    /// its solution and each refused lane still holds its start, for the scalar path. (Solving in
+    /// place saves the caller two copies of the point per group.)
+    pub fn solve_kepler_lanes(starts: &LaneStarts<'_>, point: &mut KeplerPoint<F4>) -> [bool; LANES] => solve_kepler_lanes_body
 }
 
 #[inline(always)]
-fn solve_kepler_lanes_body(starts: &LaneStarts<'_>) -> (KeplerPoint<F4>, [bool; LANES]) {
-    let LaneStarts { orbits, lr, prev, u_shift, prev_beta, dl, de } = *starts;
+fn solve_kepler_lanes_body(starts: &LaneStarts<'_>, point: &mut KeplerPoint<F4>) -> [bool; LANES] {
+    let LaneStarts { orbits, lr, u_shift, prev_beta, dl, de } = *starts;
+    let prev = *point;
     let k = KeplerCoefficients {
         e: F4::gather(orbits, |o| o.e),
         beta_phi: F4::gather(orbits, |o| o.beta_phi),
@@ -1117,7 +1145,7 @@ fn solve_kepler_lanes_body(starts: &LaneStarts<'_>) -> (KeplerPoint<F4>, [bool; 
         kp: [F4::gather(orbits, |o| o.kp[0]), F4::gather(orbits, |o| o.kp[1]), F4::gather(orbits, |o| o.kp[2])],
     };
     let lr = F4(lr);
-    let p = KeplerPoint { u: prev.u - F4(u_shift), ..*prev };
+    let p = KeplerPoint { u: prev.u - F4(u_shift), ..prev };
     let du0 = predicted_advance(&p, F4(dl), k.e, F4(de));
     let (cd, sd) = cos_sin_series(du0);
     let (c, s, w) = rotated_guess(k.beta_phi, p.cos_u, p.sin_u, F4(prev_beta), cd, sd);
@@ -1125,7 +1153,7 @@ fn solve_kepler_lanes_body(starts: &LaneStarts<'_>) -> (KeplerPoint<F4>, [bool; 
     let u = p.u + du0;
     let kp = k.parts(c, s, v);
     let (du1, idl) = kp.halley_step(u, lr);
-    let (point, last_step) = if du1.abs().all_below(4e-7) {
+    let (solution, last_step) = if du1.abs().all_below(4e-7) {
         (k.converged(&kp, u, c, s, v, du1, idl), du1)
     } else {
         // A second step, from u + δ₁ with V by the atan addition formula (|δ₁| < 2e-3).
@@ -1137,12 +1165,13 @@ fn solve_kepler_lanes_body(starts: &LaneStarts<'_>) -> (KeplerPoint<F4>, [bool; 
         (k.converged(&kp2, u2, c2, s2, v2, du2, idl2), du2)
     };
     let (du0, w, du1, last_step) = (du0.abs().0, w.abs().0, du1.abs().0, last_step.abs().0);
-    let finite = (point.l + point.inv_dl_du + point.inv_d + point.v_minus_u).0;
+    let finite = (solution.l + solution.inv_dl_du + solution.inv_d + solution.v_minus_u).0;
     // |w₂| ≤ |δ₁| < 2e-3 needs no check.
     let ok = std::array::from_fn(|j| {
         du0[j] < 0.5 && w[j] < 0.1 && du1[j] < 2e-3 && last_step[j] < 4e-7 && finite[j].is_finite()
     });
-    (point, ok)
+    point.accept_lanes(&solution, ok);
+    ok
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1426,18 +1455,21 @@ mod tests {
                 let l0: [f64; LANES] = std::array::from_fn(|j| -3.0 + 0.0297 * k as f64 + dl_step * j as f64);
                 let l1 = l0.map(|l| l + 4.0 * dl_step);
                 let prev = lanes_of(&l0.map(|l| before.solve_kepler(l).unwrap()));
-                let (sol, ok) = solve_kepler_lanes(&LaneStarts {
+                let mut sol = prev;
+                let starts = LaneStarts {
                     orbits: &[now; LANES],
                     lr: l1,
-                    prev: &prev,
                     u_shift: [0.0; LANES],
                     prev_beta: [before.beta_phi; LANES],
                     dl: [4.0 * dl_step; LANES],
                     de: [de; LANES],
-                });
+                };
+                let ok = solve_kepler_lanes(&starts, &mut sol);
                 for j in 0..LANES {
                     total += 1;
                     if !ok[j] {
+                        // A refused lane keeps its start.
+                        assert_eq!(sol.lane(j), prev.lane(j));
                         continue;
                     }
                     let p = sol.lane(j);
@@ -1457,16 +1489,18 @@ mod tests {
         // branch (u_shift).
         let now = OrbitCoefficients::new(&eo, 0.05, 0.3);
         let prev = lanes_of(&[now.solve_kepler(0.1).unwrap(); LANES]);
-        let (_, ok) = solve_kepler_lanes(&LaneStarts {
+        let mut sol = prev;
+        let starts = LaneStarts {
             orbits: &[now; LANES],
             lr: [1.1, 0.1, 0.1, 0.1],
-            prev: &prev,
             u_shift: [0.0, 0.0, TAU, 0.0],
             prev_beta: [now.beta_phi; LANES],
             dl: [1.0, 0.0, 0.0, 0.0],
             de: [0.0; LANES],
-        });
+        };
+        let ok = solve_kepler_lanes(&starts, &mut sol);
         assert_eq!(ok, [false, true, false, true]);
+        assert_eq!((sol.lane(0), sol.lane(2)), (prev.lane(0), prev.lane(2)));
     }
 
     fn lanes_of(points: &[KeplerPoint; LANES]) -> KeplerPoint<F4> {
