@@ -472,6 +472,10 @@ fn comparison_with_another_run_gives_the_known_gains() {
         assert!(close(row.gain_max.unwrap(), drop(row.e0)));
         assert_eq!(row.fraction_gained, Some(1.0));
         assert!(close(row.ff_mean.unwrap() - row.other_ff_mean.unwrap(), drop(row.e0)));
+        // The share of the loss there that is recovered here: drop / (1 − FF there), of the means.
+        let (f, o) = (row.ff_mean.unwrap(), row.other_ff_mean.unwrap());
+        assert!(close(row.mismatch_recovered.unwrap(), drop(row.e0) / (1.0 - o)), "e0 = {}", row.e0);
+        assert!(row.mismatch_recovered.unwrap() > 0.0 && f > o);
         // Beyond e0 = 0: drop(e0) − drop(0) = 0.1·e0, over the systems recovered in both at e0 = 0.
         assert!(close(row.gain_beyond_e0_zero_mean.unwrap(), 0.1 * row.e0), "e0 = {}", row.e0);
         // (50, 50) has no e0 = 0 pair; at e0 = 0.2 it is skipped here anyway.
@@ -485,6 +489,10 @@ fn comparison_with_another_run_gives_the_known_gains() {
         "markdown"
     );
     assert!(md.contains("mean FF gain +0.0200 at e0 = 0.00, +0.0300 at e0 = 0.10"), "findings line");
+    assert!(md.contains("share of the other run's mean FF loss recovered: "), "findings line");
+    let row0 = &c.rows[0];
+    let share0 = format!("{:.0} % at {}", 100.0 * row0.mismatch_recovered.unwrap(), row0.e0_label);
+    assert!(md.contains(&share0), "findings line: {share0}");
     let html = std::fs::read_to_string(&rep.index_html).unwrap();
     assert!(html.contains("mean gain beyond e0 = 0"));
     for m in &rep.tables.per_mass_bin {

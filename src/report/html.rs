@@ -126,8 +126,13 @@ pub fn findings(t: &Tables) -> Vec<String> {
             .filter(|r| r.e0 != 0.0)
             .filter_map(|r| r.gain_beyond_e0_zero_mean.map(|g| format!("{g:+.4} at {}", r.e0_label)))
             .collect();
+        let shares: Vec<String> = c
+            .rows
+            .iter()
+            .filter_map(|r| r.mismatch_recovered.map(|x| format!("{:.0} % at {}", 100.0 * x, r.e0_label)))
+            .collect();
         out.push(format!(
-            "Against {} ({} templates): mean FF gain {}{}.",
+            "Against {} ({} templates): mean FF gain {}{}{}.",
             c.other_run,
             c.other_n_templates,
             if gains.is_empty() { "— no injection recovered in both runs".to_string() } else { gains.join(", ") },
@@ -135,6 +140,11 @@ pub fn findings(t: &Tables) -> Vec<String> {
                 String::new()
             } else {
                 format!("; beyond each system's gain at e0 = 0: {}", beyond.join(", "))
+            },
+            if shares.is_empty() {
+                String::new()
+            } else {
+                format!("; share of the other run's mean FF loss recovered: {}", shares.join(", "))
             }
         ));
     }
@@ -323,7 +333,9 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
             title: "Against another run of the same injections".into(),
             description: format!(
                 "This run ({} {} templates) against {} ({} {} templates{}), injection by injection; gain = FF here \
-                 − FF there. 'Gain beyond e0 = 0' subtracts each system's gain at e0 = 0 (same m₁, m₂, l₀): the part \
+                 − FF there. 'Share of the loss there recovered' is (F̄ here − F̄ there)/(1 − F̄ there) of the mean \
+                 FFs: the same gain is most of the loss at high FF and little of it at low FF. 'Gain beyond e0 = 0' \
+                 subtracts each system's gain at e0 = 0 (same m₁, m₂, l₀): the part \
                  of the gain that comes with eccentricity rather than with the signal model's quasi-circular limit.{}",
                 t.metadata.n_templates,
                 t.metadata.template_approximant,
@@ -350,6 +362,7 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
                 "pairs",
                 "FF mean here",
                 "FF mean there",
+                "share of the loss there recovered",
                 "mean gain",
                 "max gain",
                 &format!("gain > {COMPARISON_GAIN_THRESHOLD}"),
@@ -364,6 +377,7 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
                         r.n_pairs.to_string(),
                         opt(r.ff_mean, 4),
                         opt(r.other_ff_mean, 4),
+                        pct(r.mismatch_recovered),
                         opt(r.gain_mean, 4),
                         opt(r.gain_max, 4),
                         pct(r.fraction_gained),

@@ -11,7 +11,7 @@ use super::RunData;
 use crate::campaign::results::{InjectionResult, Outcome, Summary};
 
 /// Schema tag of `tables.json`.
-pub const TABLES_SCHEMA: &str = "fitfactor-report-tables/2";
+pub const TABLES_SCHEMA: &str = "fitfactor-report-tables/3";
 
 /// The eccentricities at 14 Hz the seed paper discusses (Figs. nice_fig_v1–v3); the report uses
 /// those present in the run.
@@ -307,12 +307,14 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunCompari
                     beyond.push(d - z);
                 }
             }
+            let (ff_mean, other_ff_mean) = (mean(&ff), mean(&oth));
             ComparisonRow {
                 e0_label: g.label.clone(),
                 e0: g.e0,
                 n_pairs: ff.len(),
-                ff_mean: mean(&ff),
-                other_ff_mean: mean(&oth),
+                ff_mean,
+                other_ff_mean,
+                mismatch_recovered: ff_mean.zip(other_ff_mean).and_then(|(f, o)| mismatch_recovered(f, o)),
                 gain_mean: mean(&gain),
                 gain_max: gain.iter().copied().reduce(f64::max),
                 fraction_gained: (!gain.is_empty()).then(|| {
@@ -331,6 +333,15 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunCompari
         n_unmatched,
         rows,
     }
+}
+
+/// Share of the other run's mean mismatch 1 − F̄_other that this run's mean FF F̄ recovers,
+/// (F̄ − F̄_other)/(1 − F̄_other): 1 when this run recovers everything the other loses, 0 when it
+/// gains nothing. A gain of 0.03 is most of the loss at FF 0.95 but a small part of it at FF 0.75;
+/// this is the number that tells the two apart. `None` when the other run loses nothing.
+pub fn mismatch_recovered(ff_mean: f64, other_ff_mean: f64) -> Option<f64> {
+    let loss = 1.0 - other_ff_mean;
+    (loss > 0.0).then(|| (ff_mean - other_ff_mean) / loss)
 }
 
 fn group_stats(label: String, group: Option<&E0Group>, members: &[&InjectionResult]) -> GroupStats {
@@ -392,6 +403,9 @@ pub struct ComparisonRow {
     pub n_pairs: usize,
     pub ff_mean: Option<f64>,
     pub other_ff_mean: Option<f64>,
+    /// Share of the other run's mean mismatch that this run recovers ([`mismatch_recovered`] of
+    /// the two means).
+    pub mismatch_recovered: Option<f64>,
     /// Gain: this run's FF − the other run's, per injection.
     pub gain_mean: Option<f64>,
     pub gain_max: Option<f64>,
@@ -807,6 +821,16 @@ mod tests {
         assert_eq!(percentile(&v, 10.0), Some(1.0));
         assert_eq!(percentile(&v, 90.0), Some(9.0));
         assert_eq!(percentile(&[], 50.0), None);
+    }
+
+    /// The same gain is most of a small loss and a small part of a large one; nothing to recover
+    /// when the other run loses nothing.
+    #[test]
+    fn share_of_the_loss_recovered() {
+        assert!((mismatch_recovered(0.98, 0.95).unwrap() - 0.6).abs() < 1e-12);
+        assert!((mismatch_recovered(0.78, 0.75).unwrap() - 0.12).abs() < 1e-12);
+        assert!((mismatch_recovered(0.95, 0.96).unwrap() + 0.25).abs() < 1e-12, "a loss is negative");
+        assert_eq!(mismatch_recovered(1.0, 1.0), None);
     }
 
     #[test]
