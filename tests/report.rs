@@ -475,7 +475,7 @@ fn comparison_with_another_run_gives_the_known_gains() {
         // The share of the loss there that is recovered here: drop / (1 − FF there), of the means.
         let (f, o) = (row.ff_mean.unwrap(), row.other_ff_mean.unwrap());
         assert!(close(row.mismatch_recovered.unwrap(), drop(row.e0) / (1.0 - o)), "e0 = {}", row.e0);
-        assert!(row.mismatch_recovered.unwrap() > 0.0 && f > o);
+        assert!(f > o);
         // Beyond e0 = 0: drop(e0) − drop(0) = 0.1·e0, over the systems recovered in both at e0 = 0.
         assert!(close(row.gain_beyond_e0_zero_mean.unwrap(), 0.1 * row.e0), "e0 = {}", row.e0);
         // (50, 50) has no e0 = 0 pair; at e0 = 0.2 it is skipped here anyway.
@@ -490,9 +490,14 @@ fn comparison_with_another_run_gives_the_known_gains() {
     );
     assert!(md.contains("mean FF gain +0.0200 at e0 = 0.00, +0.0300 at e0 = 0.10"), "findings line");
     assert!(md.contains("share of the other run's mean FF loss recovered: "), "findings line");
-    let row0 = &c.rows[0];
-    let share0 = format!("{:.0} % at {}", 100.0 * row0.mismatch_recovered.unwrap(), row0.e0_label);
-    assert!(md.contains(&share0), "findings line: {share0}");
+    // The column and its cells, from the independently computed expectation drop/(1 − F̄ there).
+    assert!(md.contains("| share of the loss there recovered |"), "column header");
+    for row in &c.rows {
+        let expected = drop(row.e0) / (1.0 - row.other_ff_mean.unwrap());
+        let cell = format!("| {:.4} | {:.0} % |", row.other_ff_mean.unwrap(), 100.0 * expected);
+        assert!(md.contains(&cell), "table cell {cell}");
+        assert!(md.contains(&format!("{:.0} % at {}", 100.0 * expected, row.e0_label)), "findings line");
+    }
     let html = std::fs::read_to_string(&rep.index_html).unwrap();
     assert!(html.contains("mean gain beyond e0 = 0"));
     for m in &rep.tables.per_mass_bin {

@@ -1380,7 +1380,9 @@ fn weighted_sum_of_nodes_body(w: &[f64; 4], c: &[[f64; ORBIT_COEFFICIENT_COUNT];
 const RING: usize = 8;
 
 /// The last solved group of samples of the eccentric inspiral, one sample per lane: each
-/// lane's start for the next group.
+/// lane's start for the next group. Between groups `kp` belongs to `l`, `beta`, `e`, `kr`; while a
+/// group is solved `kp` is overwritten lane by lane (and left half-updated when the inspiral
+/// ends inside a group, after which nothing reads it).
 #[derive(Debug, Clone, Copy, Default)]
 struct LaneChain {
     /// The solutions at the reduced l.
@@ -1479,8 +1481,10 @@ fn sample_eccentric(
         // lanes the vector step leaves) one by one. Each predecessor's u is shifted into the
         // current 2π branch. The cos/sin/V carried along each lane's chain are re-synchronised
         // with direct evaluations every 256 samples.
-        // The group is solved in place in `chain.kp`: lane j holds its predecessor until lane j
-        // is solved (the four-lane solver leaves a lane it refuses as it was).
+        // The group is solved in place in `chain.kp`. With a previous group, lane j holds its
+        // predecessor (that group's lane j) until lane j is solved; the four-lane solver leaves a
+        // lane it refuses as it was. In the first group the predecessor of lane j is lane j − 1,
+        // solved just before it.
         let resync = k0 % 256 < LANES;
         let ok = if n_ok == LANES && !resync && have_chain {
             let starts = LaneStarts {

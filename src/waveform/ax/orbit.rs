@@ -1468,13 +1468,15 @@ mod tests {
                 for j in 0..LANES {
                     total += 1;
                     if !ok[j] {
-                        // A refused lane keeps its start.
-                        assert_eq!(sol.lane(j), prev.lane(j));
-                        continue;
+                        continue; // (none is refused here; the refusals are tested below)
                     }
                     let p = sol.lane(j);
                     accepted += 1;
                     let exact = now.solve_kepler(l1[j]).unwrap();
+                    // Every field of an accepted lane is overwritten (∂²l/∂u² is that of the
+                    // last Halley iterate, within 4e-7 of u).
+                    assert!((p.d2l_du2 - exact.d2l_du2).abs() < 1e-6, "{} vs {}", p.d2l_du2, exact.d2l_du2);
+                    assert_ne!(p.d2l_du2, prev.lane(j).d2l_du2);
                     assert!((p.u - exact.u).abs() < 1e-13, "x={x} e={e} l={}: {} vs {}", l1[j], p.u, exact.u);
                     assert!((p.cos_u - exact.cos_u).abs() < 1e-13 && (p.sin_u - exact.sin_u).abs() < 1e-13);
                     assert!((p.v_minus_u - exact.v_minus_u).abs() < 1e-13);
@@ -1492,15 +1494,20 @@ mod tests {
         let mut sol = prev;
         let starts = LaneStarts {
             orbits: &[now; LANES],
-            lr: [1.1, 0.1, 0.1, 0.1],
+            lr: [1.1, 0.12, 0.1, 0.12],
             u_shift: [0.0, 0.0, TAU, 0.0],
             prev_beta: [now.beta_phi; LANES],
-            dl: [1.0, 0.0, 0.0, 0.0],
+            dl: [1.0, 0.02, 0.0, 0.02],
             de: [0.0; LANES],
         };
         let ok = solve_kepler_lanes(&starts, &mut sol);
         assert_eq!(ok, [false, true, false, true]);
+        // The refused lanes keep their starts bit for bit; the accepted ones hold their solutions.
         assert_eq!((sol.lane(0), sol.lane(2)), (prev.lane(0), prev.lane(2)));
+        let exact = now.solve_kepler(0.12).unwrap();
+        for j in [1, 3] {
+            assert!((sol.lane(j).u - exact.u).abs() < 1e-13 && (sol.lane(j).l - 0.12).abs() < 1e-13);
+        }
     }
 
     fn lanes_of(points: &[KeplerPoint; LANES]) -> KeplerPoint<F4> {
