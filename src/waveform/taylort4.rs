@@ -525,7 +525,7 @@ fn integrate(setup: &OrbitSetup, delta_t: f64) -> Result<(Vec<f64>, Vec<f64>), W
 }
 
 /// Index of the sample that receives φ_ref (§5.2 step 5): the last one for f_ref = 0, the first
-/// for f_ref = f_min, otherwise the largest j with v[1..=j] ≤ v_ref (0 if v[1] > v_ref).
+/// for f_ref = f_min, otherwise the largest j with `v[1..=j]` ≤ v_ref (0 if `v[1]` > v_ref).
 fn reference_index(v: &[f64], p: &TaylorT4Params, m_kg: f64) -> usize {
     if p.f_ref_hz == 0.0 {
         v.len() - 1

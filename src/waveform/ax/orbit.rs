@@ -38,7 +38,7 @@ use super::lanes::{Real, F4, LANES};
 /// Coefficients [a0, a1, a2, a3, aπ] of a0 + a1η + a2η² + a3η³ + aπ π²η.
 type EtaCoef = [f64; 5];
 
-/// An e-polynomial Σ_j (coefs[j] evaluated at η) e^{2j + parity}.
+/// An e-polynomial Σ_j (`coefs[j]` evaluated at η) e^{2j + parity}.
 struct EPolyDef {
     parity: u32,
     coefs: &'static [EtaCoef],
@@ -308,7 +308,7 @@ const EPH3_N1: EPolyDef = EPolyDef {
 /// Most y = e² coefficients any table has.
 const MAX_Y: usize = 6;
 
-/// An e-polynomial with its η-dependence evaluated: e^parity Σ_j c[j] y^j.
+/// An e-polynomial with its η-dependence evaluated: e^parity Σ_j `c[j]` y^j.
 #[derive(Debug, Clone, Copy)]
 struct EPoly {
     parity: u32,
