@@ -62,6 +62,39 @@ fn zero_eccentricity_inspiral_matches_taylort4() {
     }
 }
 
+/// Acceptance 4, why it fails (a finding, pinned): the seed's 6PN add-ons (Eq. dxdtT4_byho) move
+/// the e0 = 0 inspiral away from TaylorT4 3.5PN before any merger is attached. Both inspirals
+/// are stopped at the same radius r_end (the same GW frequency: the conservative orbit is the
+/// same); the seed attached its merger somewhere in r ∈ [5, 8] M. At (5, 5) M☉ the overlap is
+/// 0.966 at r = 8 M (f_GW ≈ 286 Hz, where TaylorT4 3.5PN tracks equal-mass NR and the ax 3.5PN
+/// IMR model overlaps IMRPhenomD at 0.99) and 0.937 at 6 M. The printed gIRS merger can only be
+/// attached inside r ≈ 4.5 M (see `imr.rs`), after the inspiral has drifted further, so the
+/// IMR model stays near 0.90 there whatever the attachment.
+#[test]
+fn six_pn_add_ons_move_the_inspiral_before_the_seeds_attachment_window() {
+    for (m1, m2) in [(5.0, 5.0), (10.0, 10.0), (30.0, 10.0)] {
+        let mut o = Vec::new();
+        for r_end in [10.0, 8.0, 6.0] {
+            let mut p = ax_params(m1, m2, 0.0, 15.0);
+            p.r_end_m = r_end;
+            p.qc_corrections = QuasiCircularCorrections::ThreePointFivePn;
+            let ax35 = ax_inspiral(&p).unwrap();
+            p.qc_corrections = QuasiCircularCorrections::SixPn;
+            let ax6 = ax_inspiral(&p).unwrap();
+            let (mf, grid) = filter_for(ax35.hplus.duration_s().max(ax6.hplus.duration_s()));
+            let b35 = time_domain_to_band(&ax35.hplus, &ax35.hcross, AntennaPattern::OPTIMAL, &grid).unwrap();
+            let b6 = time_domain_to_band(&ax6.hplus, &ax6.hcross, AntennaPattern::OPTIMAL, &grid).unwrap();
+            o.push(overlap(&mf, &b35, &b6).0);
+        }
+        eprintln!(
+            "({m1}, {m2}): ax 6PN vs 3.5PN inspiral stopped at r = 10 / 8 / 6 M: {:.4} / {:.4} / {:.4}",
+            o[0], o[1], o[2]
+        );
+        assert!(o[0] > o[1] && o[1] > o[2], "({m1}, {m2}): the add-ons should matter more the deeper: {o:?}");
+        assert!(o[1] < 0.98, "({m1}, {m2}): already at r = 8 M: {o:?}");
+    }
+}
+
 /// Acceptance 5: overlaps of eccentric ax IMR signals (e0 at 14 Hz, f_lower 15 Hz) with their
 /// quasi-circular twins near the seed's values ((5,5) e0 = 0.1 → ~0.75, (8.75,1.25) → ~0.6,
 /// ±0.1), and falling with e0.
