@@ -15,6 +15,7 @@ use rayon::prelude::*;
 
 use super::Template;
 use crate::filter::{PeakRefinement, SignalFilter};
+use crate::waveform::params::chirp_mass;
 use crate::waveform::quasicircular::QuasiCircularGenerator;
 use crate::waveform::BinaryParams;
 
@@ -117,9 +118,8 @@ fn padded(c: &[f64]) -> [f64; 4] {
 
 /// (ln 𝓜, δ, χ₁, χ₂) of a template, δ = (m₁ − m₂)/M.
 fn to_coords(t: &Template) -> [f64; 4] {
-    let m = t.mass1 + t.mass2;
-    let eta = t.mass1 * t.mass2 / (m * m);
-    [(eta.powf(0.6) * m).ln(), (t.mass1 - t.mass2) / m, t.spin1z, t.spin2z]
+    let delta = (t.mass1 - t.mass2) / (t.mass1 + t.mass2);
+    [chirp_mass(t.mass1, t.mass2).ln(), delta, t.spin1z, t.spin2z]
 }
 
 /// The template at (ln 𝓜, δ, χ₁, χ₂) with m₁ ≥ m₂ (for δ < 0 the bodies, with their spins, swap

@@ -2,7 +2,7 @@
 //! style sheet is inline) and the Markdown summary (`report.md`, next to the PNG/SVG files).
 
 use super::plots::Picture;
-use super::tables::{fmt_e0, SystemKind, Tables, COMPARISON_GAIN_THRESHOLD};
+use super::tables::{fmt_e0, ComparisonRow, SystemKind, Tables, COMPARISON_GAIN_THRESHOLD};
 use super::{ReportError, ReportOptions};
 
 /// A table as text cells.
@@ -118,34 +118,29 @@ pub fn findings(t: &Tables) -> Vec<String> {
         });
     }
     if let Some(c) = &t.comparison {
-        let gains: Vec<String> =
-            c.rows.iter().filter_map(|r| r.gain_mean.map(|g| format!("{g:+.4} at {}", r.e0_label))).collect();
-        let beyond: Vec<String> = c
-            .rows
-            .iter()
-            .filter(|r| r.e0 != 0.0)
-            .filter_map(|r| r.gain_beyond_e0_zero_mean.map(|g| format!("{g:+.4} at {}", r.e0_label)))
-            .collect();
-        let shares: Vec<String> = c
-            .rows
-            .iter()
-            .filter_map(|r| r.mismatch_recovered.map(|x| format!("{:.0} % at {}", 100.0 * x, r.e0_label)))
-            .collect();
+        // "value at e0 = …" for each row that has the value, comma-separated.
+        let per_e0 = |value: &dyn Fn(&ComparisonRow) -> Option<String>| -> String {
+            c.rows
+                .iter()
+                .filter_map(|r| value(r).map(|v| format!("{v} at {}", r.e0_label)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let clause = |label: &str, list: String| if list.is_empty() { list } else { format!("; {label}: {list}") };
+        let gains = per_e0(&|r| r.gain_mean.map(|g| format!("{g:+.4}")));
         out.push(format!(
             "Against {} ({} templates): mean FF gain {}{}{}.",
             c.other_run,
             c.other_n_templates,
-            if gains.is_empty() { "— no injection recovered in both runs".to_string() } else { gains.join(", ") },
-            if beyond.is_empty() {
-                String::new()
-            } else {
-                format!("; beyond each system's gain at e0 = 0: {}", beyond.join(", "))
-            },
-            if shares.is_empty() {
-                String::new()
-            } else {
-                format!("; share of the other run's mean FF loss recovered: {}", shares.join(", "))
-            }
+            if gains.is_empty() { "— no injection recovered in both runs".to_string() } else { gains },
+            clause(
+                "beyond each system's gain at e0 = 0",
+                per_e0(&|r| r.gain_beyond_e0_zero_mean.filter(|_| r.e0 != 0.0).map(|g| format!("{g:+.4}")))
+            ),
+            clause(
+                "share of the other run's mean FF loss recovered",
+                per_e0(&|r| r.mismatch_recovered.map(|x| format!("{:.0} %", 100.0 * x)))
+            )
         ));
     }
     out.push(

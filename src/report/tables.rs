@@ -249,6 +249,11 @@ fn mean(x: &[f64]) -> Option<f64> {
     (!x.is_empty()).then(|| x.iter().sum::<f64>() / x.len() as f64)
 }
 
+/// Fraction of `x` for which `pred` holds; `None` for no values.
+fn fraction(x: &[f64], pred: impl Fn(f64) -> bool) -> Option<f64> {
+    (!x.is_empty()).then(|| x.iter().filter(|&&v| pred(v)).count() as f64 / x.len() as f64)
+}
+
 /// Identity of an injection across runs: its index when both runs used the same injection set,
 /// else (mass1, mass2, eccentricity, mean anomaly) bit for bit.
 type InjectionKey = [u64; 4];
@@ -317,9 +322,7 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunCompari
                 mismatch_recovered: ff_mean.zip(other_ff_mean).and_then(|(f, o)| mismatch_recovered(f, o)),
                 gain_mean: mean(&gain),
                 gain_max: gain.iter().copied().reduce(f64::max),
-                fraction_gained: (!gain.is_empty()).then(|| {
-                    gain.iter().filter(|&&d| d > COMPARISON_GAIN_THRESHOLD).count() as f64 / gain.len() as f64
-                }),
+                fraction_gained: fraction(&gain, |d| d > COMPARISON_GAIN_THRESHOLD),
                 gain_beyond_e0_zero_mean: mean(&beyond),
                 n_with_e0_zero: beyond.len(),
             }
@@ -367,10 +370,7 @@ fn group_stats(label: String, group: Option<&E0Group>, members: &[&InjectionResu
         effective_ff: finite(s.effective_ff),
         fraction_ff_at_least: FF_THRESHOLDS
             .iter()
-            .map(|&t| ThresholdFraction {
-                threshold: t,
-                fraction: (!ff.is_empty()).then(|| ff.iter().filter(|&&f| f >= t).count() as f64 / ff.len() as f64),
-            })
+            .map(|&t| ThresholdFraction { threshold: t, fraction: fraction(&ff, |f| f >= t) })
             .collect(),
     }
 }
