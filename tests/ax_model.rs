@@ -8,8 +8,9 @@
 use fitfactor::detector::AntennaPattern;
 use fitfactor::filter::{MatchedFilter, NoiseWeighting, PeakRefinement};
 use fitfactor::psd::ZdhpPsd;
+use fitfactor::series::TimeSeries;
 use fitfactor::waveform::ax::imr::{ax_waveform, AxImrOptions};
-use fitfactor::waveform::ax::inspiral::{ax_inspiral, AxParams};
+use fitfactor::waveform::ax::inspiral::{ax_inspiral, AxInspiral, AxParams};
 use fitfactor::waveform::ax::radiation::QuasiCircularCorrections;
 use fitfactor::waveform::conditioning::{analysis_grid, strain_band, time_domain_to_band};
 use fitfactor::waveform::quasicircular::FdGrid;
@@ -92,6 +93,70 @@ fn six_pn_add_ons_move_the_inspiral_before_the_seeds_attachment_window() {
         );
         assert!(o[0] > o[1] && o[1] > o[2], "({m1}, {m2}): the add-ons should matter more the deeper: {o:?}");
         assert!(o[1] < 0.98, "({m1}, {m2}): already at r = 8 M: {o:?}");
+    }
+}
+
+/// h₊ − i h× of a face-on ax inspiral.
+fn face_on(w: &AxInspiral) -> Vec<Complex64> {
+    w.hplus.data.iter().zip(&w.hcross.data).map(|(&p, &c)| Complex64::new(p, -c)).collect()
+}
+
+/// `first` up to its last sample, then `cont` from the sample where its GW frequency (backward
+/// difference of 2φ) first reaches `first`'s final one, rotated and scaled so that h₊ − i h× is
+/// continuous there: a hybrid whose part after the join is `cont` exactly.
+fn join(first: &AxInspiral, cont: &AxInspiral) -> (TimeSeries, TimeSeries) {
+    let j = first.len() - 1;
+    let omega_end = first.phi_rad[j] - first.phi_rad[j - 1];
+    let k = (1..cont.len()).find(|&k| cont.phi_rad[k] - cont.phi_rad[k - 1] >= omega_end).unwrap();
+    let (z1, z2) = (face_on(first), face_on(cont));
+    // The sample after the join continues from z1[j] as z2[k + 1] continues from z2[k].
+    let rot = z1[j] / z2[k];
+    let z: Vec<Complex64> = z1.iter().copied().chain(z2[k + 1..].iter().map(|&v| v * rot)).collect();
+    let dt = first.hplus.delta_t_s;
+    let hp = TimeSeries::new(z.iter().map(|v| v.re).collect(), dt, 0.0).unwrap();
+    let hc = TimeSeries::new(z.iter().map(|v| -v.im).collect(), dt, 0.0).unwrap();
+    (hp, hc)
+}
+
+/// Acceptance 4, why it fails (a finding, pinned): the seed's 6PN inspiral caps the IMR overlap
+/// whatever merger follows it. The 6PN inspiral is joined at r* in the seed's attachment window
+/// [5, 8] M to the 3.5PN inspiral's own continuation (h, frequency continuous) and compared with
+/// the whole 3.5PN inspiral: the part after r* is then exact, so what is lost is the 6PN
+/// inspiral's before r*. The 3.5PN inspiral stands in for the quasi-circular reference: joined to
+/// the exact IMRPhenomD or SEOBNRv2 merger instead it overlaps them at 0.9996–0.9998 at (5, 5),
+/// while the 6PN inspiral then reaches at most 0.90 in the window (`benches/ax_hybrid_bound.py`,
+/// `results/ax_hybrid_bound*.csv`; with the merger's SNR in the comparison the cap is lower than
+/// here). Measured here, r* = 8 / 6.5 / 5 M: (5, 5) 0.919 / 0.917 / 0.923, (10, 10) 0.919 /
+/// 0.910 / 0.907.
+#[test]
+fn six_pn_inspiral_caps_the_overlap_whatever_merger_follows() {
+    for (m1, m2) in [(5.0, 5.0), (10.0, 10.0)] {
+        let mut p = ax_params(m1, m2, 0.0, 15.0);
+        p.qc_corrections = QuasiCircularCorrections::ThreePointFivePn;
+        let whole35 = ax_inspiral(&p).unwrap();
+        let (mf, grid) = filter_for(whole35.hplus.duration_s());
+        let band =
+            |hp: &TimeSeries, hc: &TimeSeries| time_domain_to_band(hp, hc, AntennaPattern::OPTIMAL, &grid).unwrap();
+        let reference = band(&whole35.hplus, &whole35.hcross);
+        let mut o = Vec::new();
+        for r_join in [8.0, 6.5, 5.0] {
+            let mut q = p.clone();
+            q.r_end_m = r_join;
+            // Control: the 3.5PN inspiral joined to itself is the whole 3.5PN inspiral.
+            let first35 = ax_inspiral(&q).unwrap();
+            let (hp, hc) = join(&first35, &whole35);
+            let control = overlap(&mf, &reference, &band(&hp, &hc)).0;
+            assert!(control > 0.9999, "({m1}, {m2}) r* = {r_join}: self-join {control}");
+            q.qc_corrections = QuasiCircularCorrections::SixPn;
+            let first6 = ax_inspiral(&q).unwrap();
+            let (hp, hc) = join(&first6, &whole35);
+            o.push(overlap(&mf, &reference, &band(&hp, &hc)).0);
+        }
+        eprintln!(
+            "({m1}, {m2}): ax 6PN inspiral to r* = 8 / 6.5 / 5 M + the exact continuation, vs 3.5PN: {:.4} / {:.4} / {:.4}",
+            o[0], o[1], o[2]
+        );
+        assert!(o.iter().all(|&v| v < 0.93), "({m1}, {m2}): a join in r* ∈ [5, 8] M reaching 0.93: {o:?}");
     }
 }
 

@@ -29,13 +29,7 @@ pub struct AxModelArgs {
 
 impl AxModelArgs {
     pub fn settings(&self) -> Result<ReferenceSettings> {
-        let qc_corrections = match self.qc_corrections.as_str() {
-            "6pn" => QuasiCircularCorrections::SixPn,
-            "3.5pn" => QuasiCircularCorrections::ThreePointFivePn,
-            "4.5pn-complete" => QuasiCircularCorrections::CompleteFourPointFivePn,
-            "6pn-complete4.5" => QuasiCircularCorrections::SixPnWithComplete4p5Pn,
-            other => anyhow::bail!("--qc-corrections {other}: expected 6pn, 3.5pn, 4.5pn-complete or 6pn-complete4.5"),
-        };
+        let qc_corrections = parse_qc_corrections(&self.qc_corrections)?;
         let amplitude_form = match self.girs_amplitude.as_str() {
             "energy-balance" => GirsAmplitude::EnergyBalance,
             "seed-printed" => GirsAmplitude::SeedPrinted,
@@ -43,6 +37,17 @@ impl AxModelArgs {
         };
         Ok(ReferenceSettings { qc_corrections, amplitude_form, ..ReferenceSettings::default() })
     }
+}
+
+/// The `--qc-corrections` names of [`QuasiCircularCorrections`].
+pub fn parse_qc_corrections(name: &str) -> Result<QuasiCircularCorrections> {
+    Ok(match name {
+        "6pn" => QuasiCircularCorrections::SixPn,
+        "3.5pn" => QuasiCircularCorrections::ThreePointFivePn,
+        "4.5pn-complete" => QuasiCircularCorrections::CompleteFourPointFivePn,
+        "6pn-complete4.5" => QuasiCircularCorrections::SixPnWithComplete4p5Pn,
+        other => anyhow::bail!("--qc-corrections {other}: expected 6pn, 3.5pn, 4.5pn-complete or 6pn-complete4.5"),
+    })
 }
 
 /// The attachment radii scanned for t*_opt.

@@ -98,6 +98,14 @@ pub struct WaveformCmd {
     /// ax: the inspiral alone (no merger-ringdown, no e ≤ 0.05 condition at attachment).
     #[arg(long)]
     pub inspiral_only: bool,
+    /// ax: quasi-circular add-ons of the inspiral, `6pn` (seed Eq. dxdtT4_byho, the default),
+    /// `3.5pn` (Eq. def_35pn only), or the diagnostics `4.5pn-complete` and `6pn-complete4.5`
+    /// (as for `ax-validate`).
+    #[arg(long, default_value = "6pn")]
+    pub qc_corrections: String,
+    /// ax, with --inspiral-only: stop the inspiral at this separation r/M (default 4.9).
+    #[arg(long, requires = "inspiral_only")]
+    pub r_end: Option<f64>,
 }
 
 pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
@@ -157,6 +165,10 @@ pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
                 "published" => EdotVariant::Published,
                 other => bail!("--ecc-variant must be corrected or published, not '{other}'"),
             };
+            a.qc_corrections = super::ax::parse_qc_corrections(&c.qc_corrections)?;
+            if let Some(r_end) = c.r_end {
+                a.r_end_m = r_end;
+            }
             let opts = AxImrOptions { inspiral_only: c.inspiral_only, ..AxImrOptions::default() };
             let w = ax_waveform(&a, &opts)?;
             let generation_s = start.elapsed().as_secs_f64();
