@@ -78,7 +78,7 @@ def ax_inspiral(exe, m1, m2, qc):
 
 
 def one_pair(args):
-    exe, m1, m2, reference = args
+    exe, m1, m2, reference, variants = args
     M = m1 + m2
     eta = m1 * m2 / M**2
     m_s = M * MTSUN
@@ -98,7 +98,7 @@ def one_pair(args):
     phase_spline = CubicSpline(r_t, r_phase)
 
     rows = []
-    for qc in ("6pn", "3.5pn"):
+    for qc in variants:
         hp, hc = ax_inspiral(exe, m1, m2, qc)
         a_amp, a_phase = complex_strain(hp, hc)
         a_omega = np.gradient(a_phase, dt)
@@ -161,16 +161,18 @@ def main():
     ap.add_argument("--pairs", default=None, help="m1:m2,m1:m2,... (default: the 55-pair grid of ax-validate)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count())
     ap.add_argument("--reference", default="IMRPhenomD", help="IMRPhenomD (default) or SEOBNRv2 (LAL, time domain)")
+    ap.add_argument("--variants", default="6pn,3.5pn", type=lambda v: v.split(","),
+                    help="ax --qc-corrections values to test (default 6pn,3.5pn)")
     a = ap.parse_args()
     if a.pairs:
         pairs = [tuple(float(v) for v in p.split(":")) for p in a.pairs.split(",")]
     else:
         pairs = [(m1, m2) for i, m1 in enumerate(MASSES) for m2 in MASSES[: i + 1]]
     with Pool(a.jobs) as pool:
-        res = pool.map(one_pair, [(a.fitfactor, m1, m2, a.reference) for m1, m2 in pairs])
+        res = pool.map(one_pair, [(a.fitfactor, m1, m2, a.reference, a.variants) for m1, m2 in pairs])
     rows = [r for rr in res for r in rr]
     summary = []
-    for qc in ("6pn", "3.5pn"):
+    for qc in a.variants:
         ow = np.array([r[3] for r in rows if r[2] == qc])
         oa = np.array([r[5] for r in rows if r[2] == qc])
         summary.append(f"{qc:6s} best in window: mean {ow.mean():.4f} min {ow.min():.4f};  "

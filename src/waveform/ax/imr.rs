@@ -25,7 +25,10 @@
 //! r* ∈ [5, 8] M to the exact IMRPhenomD (SEOBNRv2) merger, h and frequency continuous, reaches
 //! at best a mean of 0.944 (0.946) and a minimum of 0.846 (0.847) over the same grid
 //! (`benches/ax_hybrid_bound.py`, `results/ax_hybrid_bound*.csv`); at low mass this model is at
-//! that cap already, at high mass the gIRS attachment inside r ≈ 4.5 M is what loses.
+//! that cap already, at high mass the gIRS attachment inside r ≈ 4.5 M is what loses. With the
+//! complete 4PN/4.5PN a₄, a_{9/2} (the `SixPnWithComplete4p5Pn` diagnostic) the cap is 0.998 /
+//! 0.982, but that inspiral with the gIRS merger gives 0.889 / 0.773: the merger as printed is
+//! the second ingredient that keeps the model from the seed's figure.
 //!
 //! **Inclination.** The gIRS merger is a (2,2) mode: after t* the polarisations are
 //! h₊ = ½(1 + cos²ι) Re h, h× = −cos ι Im h of the face-on h = h₊ − i h×. Before t* the inspiral's
