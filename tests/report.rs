@@ -480,8 +480,30 @@ fn comparison_with_another_run_gives_the_known_gains() {
         assert!(close(row.gain_beyond_e0_zero_mean.unwrap(), 0.1 * row.e0), "e0 = {}", row.e0);
         // (50, 50) has no e0 = 0 pair; at e0 = 0.2 it is skipped here anyway.
         assert_eq!(row.n_with_e0_zero, row.n_pairs - usize::from(row.e0 == 0.1), "e0 = {}", row.e0);
+        // Per total-mass bin: every system lands in one bin, each bin's mean is 0.1·e0 too.
+        let bins = &row.gain_beyond_e0_zero_by_mass;
+        assert_eq!(bins.len(), rep.tables.mass_bin_edges.len());
+        assert_eq!(bins.iter().map(|b| b.n_systems).sum::<usize>(), row.n_with_e0_zero, "e0 = {}", row.e0);
+        for b in bins {
+            let in_bin = records_at(&here, row.e0)
+                .iter()
+                .filter(|r| r.mass1 + r.mass2 >= b.mtotal_min && b.mtotal_max.is_none_or(|h| r.mass1 + r.mass2 < h))
+                .count();
+            assert!(b.n_systems <= in_bin, "e0 = {} from {} M☉", row.e0, b.mtotal_min);
+            match b.mean {
+                Some(g) => assert!(close(g, 0.1 * row.e0), "e0 = {} from {} M☉: {g}", row.e0, b.mtotal_min),
+                None => assert_eq!(b.n_systems, 0),
+            }
+        }
     }
     let md = std::fs::read_to_string(&rep.report_md).unwrap();
+    assert!(md.contains("Gain beyond e0 = 0 per total-mass bin"), "per-mass-bin table");
+    for row in &c.rows {
+        for b in row.gain_beyond_e0_zero_by_mass.iter().filter(|b| b.n_systems > 0) {
+            let cell = format!("{:+.4} ({})", 0.1 * row.e0, b.n_systems);
+            assert!(md.contains(&cell), "per-mass-bin cell {cell}");
+        }
+    }
     assert!(
         md.contains("Against another run of the same injections")
             && md.contains("| 0.0200 |")

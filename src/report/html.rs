@@ -384,6 +384,43 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
                 })
                 .collect(),
         });
+        // The same gain beyond e0 = 0 per total-mass bin: bins with systems in some row.
+        let bins: Vec<usize> = (0..t.mass_bin_edges.len())
+            .filter(|&k| c.rows.iter().any(|r| r.gain_beyond_e0_zero_by_mass.get(k).is_some_and(|b| b.n_systems > 0)))
+            .collect();
+        let label = |b: &super::tables::MassBinGain| match b.mtotal_max {
+            Some(h) => format!("[{}, {}) M☉", mass(b.mtotal_min), mass(h)),
+            None => format!("≥ {} M☉", mass(b.mtotal_min)),
+        };
+        if let Some(first) = c.rows.first().filter(|_| !bins.is_empty()) {
+            let mut headers = vec!["e0".to_string()];
+            headers.extend(bins.iter().map(|&k| label(&first.gain_beyond_e0_zero_by_mass[k])));
+            out.push(TextTable {
+                title: "Gain beyond e0 = 0 per total-mass bin".into(),
+                description:
+                    "The mean gain beyond each system's own gain at e0 = 0 (as above) over the systems of each \
+                              total-mass bin, with their number: where it stays near zero the other bank's templates \
+                              gain nothing from eccentricity, only from the signal model's quasi-circular limit (the \
+                              seed: aligned spins help eccentric signals only at low total mass)."
+                        .into(),
+                headers,
+                rows: c
+                    .rows
+                    .iter()
+                    .map(|r| {
+                        let mut row = vec![r.e0_label.clone()];
+                        row.extend(bins.iter().map(|&k| {
+                            let b = &r.gain_beyond_e0_zero_by_mass[k];
+                            match b.mean {
+                                Some(g) => format!("{g:+.4} ({})", b.n_systems),
+                                None => "—".into(),
+                            }
+                        }));
+                        row
+                    })
+                    .collect(),
+            });
+        }
     }
 
     out.push(TextTable {

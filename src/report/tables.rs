@@ -11,7 +11,7 @@ use super::RunData;
 use crate::campaign::results::{InjectionResult, Outcome, Summary};
 
 /// Schema tag of `tables.json`.
-pub const TABLES_SCHEMA: &str = "fitfactor-report-tables/3";
+pub const TABLES_SCHEMA: &str = "fitfactor-report-tables/4";
 
 /// The eccentricities at 14 Hz the seed paper discusses (Figs. nice_fig_v1–v3); the report uses
 /// those present in the run.
@@ -276,8 +276,9 @@ fn unique_map<K: std::hash::Hash + Eq>(items: impl Iterator<Item = (K, f64)>) ->
     m
 }
 
-/// [`RunComparison`] of `run` against `other`, over `run`'s e0 groups.
-pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunComparison {
+/// [`RunComparison`] of `run` against `other`, over `run`'s e0 groups; the gain beyond e0 = 0 is
+/// also split over the total-mass bins with edges `mass_bin_edges` (the last bin open).
+pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData, mass_bin_edges: &[f64]) -> RunComparison {
     let res = &run.results.results;
     let same_set = other.results.identity.injections_hash == run.results.identity.injections_hash;
     let other_ff = unique_map(
@@ -302,6 +303,7 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunCompari
         .iter()
         .map(|g| {
             let (mut ff, mut oth, mut gain, mut beyond) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            let mut beyond_by_mass: Vec<Vec<f64>> = vec![Vec::new(); mass_bin_edges.len()];
             for r in g.members.iter().map(|&i| &res[i]) {
                 let Some((f, o)) = pair(r) else { continue };
                 let d = f - o;
@@ -310,6 +312,9 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunCompari
                 gain.push(d);
                 if let Some(z) = zero_gain.get(&system(r)).copied().flatten() {
                     beyond.push(d - z);
+                    if let Some(k) = mass_bin(mass_bin_edges, r.mass1 + r.mass2) {
+                        beyond_by_mass[k].push(d - z);
+                    }
                 }
             }
             let (ff_mean, other_ff_mean) = (mean(&ff), mean(&oth));
@@ -325,6 +330,16 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunCompari
                 fraction_gained: fraction(&gain, |d| d > COMPARISON_GAIN_THRESHOLD),
                 gain_beyond_e0_zero_mean: mean(&beyond),
                 n_with_e0_zero: beyond.len(),
+                gain_beyond_e0_zero_by_mass: beyond_by_mass
+                    .iter()
+                    .enumerate()
+                    .map(|(k, v)| MassBinGain {
+                        mtotal_min: mass_bin_edges[k],
+                        mtotal_max: mass_bin_edges.get(k + 1).copied(),
+                        n_systems: v.len(),
+                        mean: mean(v),
+                    })
+                    .collect(),
             }
         })
         .collect();
@@ -336,6 +351,12 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData) -> RunCompari
         n_unmatched,
         rows,
     }
+}
+
+/// Index k of the total-mass bin [edges[k], edges[k + 1]) holding `total_mass` (the last bin
+/// open); `None` below the first edge.
+fn mass_bin(edges: &[f64], total_mass: f64) -> Option<usize> {
+    edges.iter().rposition(|&lo| total_mass >= lo)
 }
 
 /// Share of the other run's mean mismatch 1 − F̄_other that this run's mean FF F̄ recovers,
@@ -416,6 +437,19 @@ pub struct ComparisonRow {
     /// model's quasi-circular limit.
     pub gain_beyond_e0_zero_mean: Option<f64>,
     pub n_with_e0_zero: usize,
+    /// [`Self::gain_beyond_e0_zero_mean`] per total-mass bin (the seed finds aligned spins
+    /// helping eccentric signals only at low total mass).
+    pub gain_beyond_e0_zero_by_mass: Vec<MassBinGain>,
+}
+
+/// The mean gain beyond e0 = 0 of the systems in one total-mass bin.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MassBinGain {
+    pub mtotal_min: f64,
+    /// `None`: open bin.
+    pub mtotal_max: Option<f64>,
+    pub n_systems: usize,
+    pub mean: Option<f64>,
 }
 
 /// This run against another run of the same injections (e.g. an aligned-spin bank against a
@@ -666,13 +700,8 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
     for g in &groups {
         for (k, &lo) in mass_bin_edges.iter().enumerate() {
             let hi = mass_bin_edges.get(k + 1).copied();
-            let cell: Vec<&InjectionResult> = members(g)
-                .into_iter()
-                .filter(|r| {
-                    let m = r.mass1 + r.mass2;
-                    m >= lo && hi.is_none_or(|h| m < h)
-                })
-                .collect();
+            let cell: Vec<&InjectionResult> =
+                members(g).into_iter().filter(|r| mass_bin(mass_bin_edges, r.mass1 + r.mass2) == Some(k)).collect();
             if cell.is_empty() {
                 continue;
             }
@@ -802,7 +831,7 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
         seed_comparison,
         ff_distribution,
         skipped,
-        comparison: other.map(|o| compare(run, &groups, o)),
+        comparison: other.map(|o| compare(run, &groups, o, mass_bin_edges)),
         notes,
     }
 }
