@@ -171,6 +171,9 @@ def main():
     with Pool(a.jobs) as pool:
         res = pool.map(one_pair, [(a.fitfactor, m1, m2, a.reference, a.variants) for m1, m2 in pairs])
     rows = [r for rr in res for r in rr]
+    infeasible = [r[:3] for r in rows if r[4] is None or r[6] is None]
+    if infeasible:
+        sys.exit(f"no feasible join (reference frequency range) for {infeasible}: the summary would be wrong")
     summary = []
     for qc in a.variants:
         ow = np.array([r[3] for r in rows if r[2] == qc])
