@@ -353,7 +353,7 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData, mass_bin_edge
     }
 }
 
-/// Index k of the total-mass bin [edges[k], edges[k + 1]) holding `total_mass` (the last bin
+/// Index k of the total-mass bin `[edges[k], edges[k + 1])` holding `total_mass` (the last bin
 /// open); `None` below the first edge.
 fn mass_bin(edges: &[f64], total_mass: f64) -> Option<usize> {
     edges.iter().rposition(|&lo| total_mass >= lo)
