@@ -14,8 +14,8 @@ rotated and scaled so that the complex strain h = h+ - i hx is continuous there 
 and frequency continuous: the standard hybrid). The merger part is then exact, so the overlap of
 this hybrid with IMRPhenomD (aLIGO ZDHP, 15 Hz, maximised over t_c and phi_c) is what the inspiral
 allows when attached at t*. The best over t* in the seed's window (harmonic r* in [5M, 8M]) is
-the most any merger model attached there could give the seed's inspiral, unless the merger were
-wrong in a way that happens to cancel the inspiral's error.
+what a correct merger attached there gives the seed's inspiral; a merger that is wrong in a way
+that cancels part of the inspiral's error could do better (this is not a bound on such mergers).
 
 The same is done with the 3.5PN-only inspiral (`--qc-corrections 3.5pn`, ~TaylorT4), which
 checks the method: at q ~ 1, where TaylorT4 tracks NR, it must come out near 1.
@@ -120,7 +120,8 @@ def one_pair(args):
             fp = tp.to_frequencyseries()
         psd = aLIGOZeroDetHighPower(n_fft // 2 + 1, df, F_LOWER)
 
-        targets = np.linspace(R_MAX, R_END + 0.05, N_R)
+        # The window's edges are sampled exactly.
+        targets = np.unique(np.concatenate([np.linspace(R_MAX, R_END + 0.05, N_R), WINDOW]))[::-1]
         best = {"all": (-1.0, None), "window": (-1.0, None)}
         # Smoothed r (monotonic decreasing along the inspiral) for choosing t*.
         r_mono = np.minimum.accumulate(r)
@@ -131,11 +132,8 @@ def one_pair(args):
             w = a_omega[j]
             if not (om_seg[0] < w < om_seg[-1]):
                 continue
-            k_loc = int(np.searchsorted(om_seg, w))
-            # refine the reference time where its frequency equals w
-            t_lo, t_hi = r_t[k0 + max(k_loc - 1, 0)], r_t[k0 + min(k_loc, len(om_seg) - 1)]
-            w_lo, w_hi = r_omega[k0 + max(k_loc - 1, 0)], r_omega[k0 + min(k_loc, len(om_seg) - 1)]
-            t_r = t_lo if w_hi == w_lo else t_lo + (w - w_lo) * (t_hi - t_lo) / (w_hi - w_lo)
+            # The reference time where its (monotonic envelope of the) frequency equals w.
+            t_r = float(np.interp(w, om_seg, r_t[seg]))
             tt = t_r + dt * np.arange(1, int((r_t[-1] - t_r) / dt))
             scale = a_amp[j] / amp_spline(t_r)
             dphi = a_phase[j] - phase_spline(t_r)
@@ -179,12 +177,12 @@ def main():
         ow = np.array([r[3] for r in rows if r[2] == qc])
         oa = np.array([r[5] for r in rows if r[2] == qc])
         summary.append(f"{qc:6s} best in window: mean {ow.mean():.4f} min {ow.min():.4f};  "
-                       f"best anywhere: mean {oa.mean():.4f} min {oa.min():.4f}  ({len(ow)} pairs)")
+                       f"best over the scan: mean {oa.mean():.4f} min {oa.min():.4f}  ({len(ow)} pairs)")
     with open(a.out, "w") as f:
         f.write(f"# written by benches/ax_hybrid_bound.py (lalsuite {lal.__version__}): ax e0 = 0 inspiral + the exact "
                 f"{a.reference} merger (h, frequency continuous at r*), overlap with {a.reference} (ZDHP, 15 Hz, "
-                f"8192 Hz); best r* in the seed's window [{WINDOW[0]}, {WINDOW[1]}] M (harmonic r, 2PN) and over r* "
-                f"in [{R_END}, {R_MAX}] M\n")
+                f"8192 Hz); best r* in the seed's window [{WINDOW[0]}, {WINDOW[1]}] M (harmonic r, 2PN) and "
+                f"over the scanned r* in [{R_END + 0.05}, {R_MAX}] M (r_any_m = {R_MAX}: best at the scan's outer end)\n")
         for line in summary:
             f.write(f"# {line}\n")
         f.write("mass1,mass2,qc_corrections,overlap_window,r_window_m,overlap_any,r_any_m\n")

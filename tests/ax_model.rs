@@ -96,11 +96,6 @@ fn six_pn_add_ons_move_the_inspiral_before_the_seeds_attachment_window() {
     }
 }
 
-/// h₊ − i h× of a face-on ax inspiral.
-fn face_on(w: &AxInspiral) -> Vec<Complex64> {
-    w.hplus.data.iter().zip(&w.hcross.data).map(|(&p, &c)| Complex64::new(p, -c)).collect()
-}
-
 /// `first` up to its last sample, then `cont` from the sample where its GW frequency (backward
 /// difference of 2φ) first reaches `first`'s final one, rotated and scaled so that h₊ − i h× is
 /// continuous there: a hybrid whose part after the join is `cont` exactly.
@@ -108,7 +103,7 @@ fn join(first: &AxInspiral, cont: &AxInspiral) -> (TimeSeries, TimeSeries) {
     let j = first.len() - 1;
     let omega_end = first.phi_rad[j] - first.phi_rad[j - 1];
     let k = (1..cont.len()).find(|&k| cont.phi_rad[k] - cont.phi_rad[k - 1] >= omega_end).unwrap();
-    let (z1, z2) = (face_on(first), face_on(cont));
+    let (z1, z2) = (first.h_face_on(), cont.h_face_on());
     // The sample after the join continues from z1[j] as z2[k + 1] continues from z2[k].
     let rot = z1[j] / z2[k];
     let z: Vec<Complex64> = z1.iter().copied().chain(z2[k + 1..].iter().map(|&v| v * rot)).collect();
@@ -118,8 +113,9 @@ fn join(first: &AxInspiral, cont: &AxInspiral) -> (TimeSeries, TimeSeries) {
     (hp, hc)
 }
 
-/// Acceptance 4, why it fails (a finding, pinned): the seed's 6PN inspiral caps the IMR overlap
-/// whatever merger follows it. The 6PN inspiral is joined at r* in the seed's attachment window
+/// Acceptance 4, why it fails (a finding, pinned): even a correct continuation from the seed's
+/// attachment window on leaves the seed's 6PN inspiral well below 0.95 (a merger whose errors
+/// cancel part of the inspiral's is not covered). The 6PN inspiral is joined at r* in the window
 /// [5, 8] M to the 3.5PN inspiral's own continuation (h, frequency continuous) and compared with
 /// the whole 3.5PN inspiral: the part after r* is then exact, so what is lost is the 6PN
 /// inspiral's before r*. The 3.5PN inspiral stands in for the quasi-circular reference: joined to
@@ -129,7 +125,7 @@ fn join(first: &AxInspiral, cont: &AxInspiral) -> (TimeSeries, TimeSeries) {
 /// here). Measured here, r* = 8 / 6.5 / 5 M: (5, 5) 0.919 / 0.917 / 0.923, (10, 10) 0.919 /
 /// 0.910 / 0.907.
 #[test]
-fn six_pn_inspiral_caps_the_overlap_whatever_merger_follows() {
+fn six_pn_inspiral_joined_to_the_exact_continuation_stays_below_0_93() {
     for (m1, m2) in [(5.0, 5.0), (10.0, 10.0)] {
         let mut p = ax_params(m1, m2, 0.0, 15.0);
         p.qc_corrections = QuasiCircularCorrections::ThreePointFivePn;
@@ -157,6 +153,8 @@ fn six_pn_inspiral_caps_the_overlap_whatever_merger_follows() {
             o[0], o[1], o[2]
         );
         assert!(o.iter().all(|&v| v < 0.93), "({m1}, {m2}): a join in r* ∈ [5, 8] M reaching 0.93: {o:?}");
+        // … and not because the join or the overlap broke down (measured 0.907–0.923).
+        assert!(o.iter().all(|&v| v > 0.88), "({m1}, {m2}): {o:?}");
     }
 }
 

@@ -552,3 +552,62 @@ fn comparison_with_another_run_gives_the_known_gains() {
     let missing = ReportOptions { compare: Some(tmp("compare-nothing")), ..ReportOptions::default() };
     assert!(generate(&RunData::load(&dh).unwrap(), &dh.join("report3"), &missing).is_err());
 }
+
+/// `--compare` per total-mass bin, with a drop that differs between bins (0.02 + e0·g, g = 0.05
+/// below 25 M☉, 0.15 in [25, 60) M☉, 0.30 above): each bin's mean gain beyond e0 = 0 is e0·g of
+/// that bin and its count is the number of systems, enumerated here, recovered at e0 and at 0.
+#[test]
+fn gain_beyond_e0_zero_per_mass_bin_follows_a_mass_dependent_drop() {
+    let here = example_results();
+    let mut there = here.clone();
+    let g = |m: f64| {
+        if m < 25.0 {
+            0.05
+        } else if m < 60.0 {
+            0.15
+        } else {
+            0.30
+        }
+    };
+    for r in &mut there.results {
+        let (e0, m) = (r.eccentricity, r.mass1 + r.mass2);
+        if let Outcome::Recovered(x) = &mut r.outcome {
+            x.fitting_factor -= 0.02 + e0 * g(m);
+        }
+    }
+    let (dh, dt) = (tmp("bins-here"), tmp("bins-there"));
+    write_run(&dh, &here, 10.0, 100.0);
+    write_run(&dt, &there, 10.0, 100.0);
+    let opts = ReportOptions { compare: Some(dt), mass_bins: vec![0.0, 25.0, 60.0], ..ReportOptions::default() };
+    let rep = generate(&RunData::load(&dh).unwrap(), &dh.join("report"), &opts).unwrap();
+    let c = rep.tables.comparison.as_ref().expect("a comparison");
+    let md = std::fs::read_to_string(&rep.report_md).unwrap();
+    let edges = [(0.0, Some(25.0), 0.05), (25.0, Some(60.0), 0.15), (60.0, None, 0.30)];
+    let mut n_nonzero_bins = 0;
+    for row in c.rows.iter().filter(|r| r.e0 != 0.0) {
+        let bins = &row.gain_beyond_e0_zero_by_mass;
+        assert_eq!(bins.len(), 3);
+        for (b, &(lo, hi, gk)) in bins.iter().zip(&edges) {
+            assert_eq!((b.mtotal_min, b.mtotal_max), (lo, hi));
+            let expected_n = records_at(&here, row.e0)
+                .iter()
+                .filter(|r| r.mass1 + r.mass2 >= lo && hi.is_none_or(|h| r.mass1 + r.mass2 < h))
+                .filter(|r| r.recovery().is_some() && record(&here, r.mass1, r.mass2, 0.0).recovery().is_some())
+                .count();
+            assert_eq!(b.n_systems, expected_n, "e0 = {} from {lo} M☉", row.e0);
+            assert!(expected_n > 0, "the example has systems in every bin");
+            let mean = b.mean.unwrap();
+            assert!((mean - row.e0 * gk).abs() < 1e-12, "e0 = {} from {lo} M☉: {mean}", row.e0);
+            assert!(
+                md.contains(&format!("{:+.4} ({expected_n})", row.e0 * gk)),
+                "cell for e0 = {} from {lo} M☉",
+                row.e0
+            );
+            n_nonzero_bins += 1;
+        }
+        // The pooled mean is the count-weighted mean of the bins, not any one bin's.
+        let pooled = bins.iter().map(|b| b.mean.unwrap() * b.n_systems as f64).sum::<f64>() / row.n_with_e0_zero as f64;
+        assert!((row.gain_beyond_e0_zero_mean.unwrap() - pooled).abs() < 1e-12);
+    }
+    assert_eq!(n_nonzero_bins, 6, "two eccentric e0 values × three bins");
+}

@@ -37,6 +37,22 @@ fn ax_inspiral_options_are_refused_where_they_do_not_apply() {
     assert!(ax_duration_s(&["--r-end", "8"]).unwrap_err().contains("--inspiral-only"));
     let e = ax_duration_s(&["--qc-corrections", "7pn"]).unwrap_err();
     assert!(e.contains("expected 6pn, 3.5pn"), "{e}");
+    // ax options given to another model are refused, not ignored.
+    let out = Command::new(BIN)
+        .args([
+            "waveform",
+            "--approximant",
+            "IMRPhenomD",
+            "--mass1",
+            "10",
+            "--mass2",
+            "10",
+            "--qc-corrections",
+            "3.5pn",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("options of the ax model"));
     // An end radius inside the model's breakdown is a typed error that names the limit.
     let e = ax_duration_s(&["--inspiral-only", "--r-end", "1"]).unwrap_err();
     assert!(e.contains("r_end_m"), "{e}");

@@ -100,9 +100,9 @@ pub struct WaveformCmd {
     pub inspiral_only: bool,
     /// ax: quasi-circular add-ons of the inspiral, `6pn` (seed Eq. dxdtT4_byho, the default),
     /// `3.5pn` (Eq. def_35pn only), or the diagnostics `4.5pn-complete` and `6pn-complete4.5`
-    /// (as for `ax-validate`).
-    #[arg(long, default_value = "6pn")]
-    pub qc_corrections: String,
+    /// (as for `ax-validate`); default 6pn.
+    #[arg(long)]
+    pub qc_corrections: Option<String>,
     /// ax, with --inspiral-only: stop the inspiral at this separation r/M (default 4.9).
     #[arg(long, requires = "inspiral_only")]
     pub r_end: Option<f64>,
@@ -110,6 +110,12 @@ pub struct WaveformCmd {
 
 pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
     let (approximant, p) = c.source.params()?;
+    if approximant != Approximant::Ax && (c.qc_corrections.is_some() || c.r_end.is_some() || c.inspiral_only) {
+        bail!(
+            "--qc-corrections, --r-end and --inspiral-only are options of the ax model, not of {}",
+            approximant.name()
+        );
+    }
     let start = std::time::Instant::now();
     match approximant {
         Approximant::IMRPhenomD | Approximant::IMRPhenomXAS | Approximant::TaylorF2 => {
@@ -165,7 +171,7 @@ pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
                 "published" => EdotVariant::Published,
                 other => bail!("--ecc-variant must be corrected or published, not '{other}'"),
             };
-            a.qc_corrections = super::ax::parse_qc_corrections(&c.qc_corrections)?;
+            a.qc_corrections = super::ax::parse_qc_corrections(c.qc_corrections.as_deref().unwrap_or("6pn"))?;
             if let Some(r_end) = c.r_end {
                 a.r_end_m = r_end;
             }

@@ -21,13 +21,14 @@
 //! 6PN add-ons of Eq. dxdtT4_byho speed up comparable-mass inspirals (+10 % in ẋ at x = 0.15 for
 //! η = 1/4), so the inspiral alone already overlaps TaylorT4/PhenomD/SEOBNRv2 at only ≈ 0.91 at
 //! (5, 5); the 3.5PN variant gives 0.95–0.99 there but fails at q ≳ 4, where the 6PN terms help.
-//! (iv) No merger can close that gap where the seed attached it: the 6PN inspiral joined at
-//! r* ∈ [5, 8] M to the exact IMRPhenomD (SEOBNRv2) merger, h and frequency continuous, reaches
-//! at best a mean of 0.944 (0.946) and a minimum of 0.846 (0.847) over the same grid
+//! (iv) A correct merger where the seed attached it comes to about the seed's mean (~0.95), not its
+//! minimum (~0.90): the 6PN inspiral joined at r* ∈ [5, 8] M to the exact IMRPhenomD (SEOBNRv2) merger,
+//! h and frequency continuous, gives at best a mean of 0.946 (0.947) and a minimum of 0.848
+//! (0.850) over the same grid
 //! (`benches/ax_hybrid_bound.py`, `results/ax_hybrid_bound*.csv`); at low mass this model is at
 //! that cap already, at high mass the gIRS attachment inside r ≈ 4.5 M is what loses. With the
 //! complete 4PN/4.5PN a₄, a_{9/2} (the `SixPnWithComplete4p5Pn` diagnostic) the cap is 0.998 /
-//! 0.982, but that inspiral with the gIRS merger gives 0.889 / 0.773: the merger as printed is
+//! 0.984, but that inspiral with the gIRS merger gives 0.889 / 0.773: the merger as printed is
 //! the second ingredient that keeps the model from the seed's figure.
 //!
 //! **Inclination.** The gIRS merger is a (2,2) mode: after t* the polarisations are
