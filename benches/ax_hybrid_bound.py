@@ -59,10 +59,9 @@ def harmonic_r(x, eta):
 
 
 def complex_strain(hp, hc):
+    """h = h+ - i hx, its amplitude and its (increasing) phase."""
     z = np.asarray(hp) - 1j * np.asarray(hc)
-    amp = np.abs(z)
-    phase = -np.unwrap(np.angle(z))  # increasing
-    return amp, phase
+    return z, np.abs(z), -np.unwrap(np.angle(z))
 
 
 def ax_inspiral(exe, m1, m2, qc):
@@ -86,7 +85,7 @@ def one_pair(args):
 
     # Reference in the time domain, from below f_lower so that any join frequency is covered.
     rp, rc = get_td_waveform(approximant=reference, mass1=m1, mass2=m2, delta_t=dt, f_lower=10.0)
-    r_amp, r_phase = complex_strain(rp, rc)
+    _, r_amp, r_phase = complex_strain(rp, rc)
     k_peak = int(np.argmax(r_amp))
     r_t = np.arange(len(r_amp)) * dt
     r_omega = np.gradient(r_phase, dt)
@@ -100,7 +99,7 @@ def one_pair(args):
     rows = []
     for qc in variants:
         hp, hc = ax_inspiral(exe, m1, m2, qc)
-        a_amp, a_phase = complex_strain(hp, hc)
+        a_z, a_amp, a_phase = complex_strain(hp, hc)
         a_omega = np.gradient(a_phase, dt)
         x = (a_omega * m_s / 2.0) ** (2.0 / 3.0)
         r = harmonic_r(x, eta)
@@ -138,7 +137,7 @@ def one_pair(args):
             scale = a_amp[j] / amp_spline(t_r)
             dphi = a_phase[j] - phase_spline(t_r)
             z_m = scale * amp_spline(tt) * np.exp(-1j * (phase_spline(tt) + dphi))
-            z = np.concatenate([(np.asarray(hp) - 1j * np.asarray(hc))[: j + 1], z_m])
+            z = np.concatenate([a_z[: j + 1], z_m])
             h = TimeSeries(np.real(z), delta_t=dt)
             # The abrupt start at f_lower tapered over 0.25 s, as `fitfactor ax-validate` does.
             h = td_taper(h, h.start_time, h.start_time + 0.25, side="left")
@@ -186,9 +185,8 @@ def main():
         for line in summary:
             f.write(f"# {line}\n")
         f.write("mass1,mass2,qc_corrections,overlap_window,r_window_m,overlap_any,r_any_m\n")
-        for r in rows:
-            f.write("%g,%g,%s,%.6f,%s,%.6f,%s\n" % (r[0], r[1], r[2], r[3],
-                    "" if r[4] is None else "%.3f" % r[4], r[5], "" if r[6] is None else "%.3f" % r[6]))
+        for r in rows:  # every r* is set (infeasible joins refused above)
+            f.write("%g,%g,%s,%.6f,%.3f,%.6f,%.3f\n" % r)
     print("\n".join(summary))
 
 

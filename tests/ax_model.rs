@@ -96,9 +96,9 @@ fn six_pn_add_ons_move_the_inspiral_before_the_seeds_attachment_window() {
     }
 }
 
-/// `first` up to its last sample, then `cont` from the sample where its GW frequency (backward
-/// difference of 2φ) first reaches `first`'s final one, rotated and scaled so that h₊ − i h× is
-/// continuous there: a hybrid whose part after the join is `cont` exactly.
+/// `first` up to its last sample, then `cont` from the sample where its orbital frequency
+/// (backward difference of φ, per sample) first reaches `first`'s final one, rotated and scaled so
+/// that h₊ − i h× is continuous there: a hybrid whose part after the join is `cont` exactly.
 fn join(first: &AxInspiral, cont: &AxInspiral) -> (TimeSeries, TimeSeries) {
     let j = first.len() - 1;
     let omega_end = first.phi_rad[j] - first.phi_rad[j - 1];

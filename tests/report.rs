@@ -188,6 +188,12 @@ fn record(res: &ScanResults, m1: f64, m2: f64, e0: f64) -> &InjectionResult {
         .unwrap()
 }
 
+/// Whether the total mass of `r` is in `[lo, hi)` (`hi` = `None`: no upper edge).
+fn in_mass_bin(r: &InjectionResult, lo: f64, hi: Option<f64>) -> bool {
+    let m = r.mass1 + r.mass2;
+    m >= lo && hi.is_none_or(|h| m < h)
+}
+
 fn ff_of(r: &InjectionResult) -> f64 {
     r.recovery().unwrap().fitting_factor
 }
@@ -485,10 +491,8 @@ fn comparison_with_another_run_gives_the_known_gains() {
         assert_eq!(bins.len(), rep.tables.mass_bin_edges.len());
         assert_eq!(bins.iter().map(|b| b.n_systems).sum::<usize>(), row.n_with_e0_zero, "e0 = {}", row.e0);
         for b in bins {
-            let in_bin = records_at(&here, row.e0)
-                .iter()
-                .filter(|r| r.mass1 + r.mass2 >= b.mtotal_min && b.mtotal_max.is_none_or(|h| r.mass1 + r.mass2 < h))
-                .count();
+            let in_bin =
+                records_at(&here, row.e0).iter().filter(|r| in_mass_bin(r, b.mtotal_min, b.mtotal_max)).count();
             assert!(b.n_systems <= in_bin, "e0 = {} from {} M☉", row.e0, b.mtotal_min);
             match b.mean {
                 Some(g) => assert!(close(g, 0.1 * row.e0), "e0 = {} from {} M☉: {g}", row.e0, b.mtotal_min),
@@ -525,7 +529,7 @@ fn comparison_with_another_run_gives_the_known_gains() {
     for m in &rep.tables.per_mass_bin {
         let chi: Vec<f64> = records_at(&here, m.e0)
             .iter()
-            .filter(|r| r.mass1 + r.mass2 >= m.mtotal_min && m.mtotal_max.is_none_or(|h| r.mass1 + r.mass2 < h))
+            .filter(|r| in_mass_bin(r, m.mtotal_min, m.mtotal_max))
             .filter_map(|r| r.recovery().map(|x| x.reported_chi_eff_seed().abs()))
             .collect();
         let expected = (!chi.is_empty()).then(|| chi.iter().sum::<f64>() / chi.len() as f64);
@@ -591,7 +595,7 @@ fn gain_beyond_e0_zero_per_mass_bin_follows_a_mass_dependent_drop() {
             assert_eq!((b.mtotal_min, b.mtotal_max), (lo, hi));
             let expected_n = records_at(&here, row.e0)
                 .iter()
-                .filter(|r| r.mass1 + r.mass2 >= lo && hi.is_none_or(|h| r.mass1 + r.mass2 < h))
+                .filter(|r| in_mass_bin(r, lo, hi))
                 .filter(|r| r.recovery().is_some() && record(&here, r.mass1, r.mass2, 0.0).recovery().is_some())
                 .count();
             assert_eq!(b.n_systems, expected_n, "e0 = {} from {lo} M☉", row.e0);

@@ -24,6 +24,14 @@ pub fn mass(x: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
+/// A total-mass bin for text: `[lo, hi) M☉`, or `≥ lo M☉` for the open last bin.
+fn mass_bin_label(lo: f64, hi: Option<f64>) -> String {
+    match hi {
+        Some(h) => format!("[{}, {}) M☉", mass(lo), mass(h)),
+        None => format!("≥ {} M☉", mass(lo)),
+    }
+}
+
 fn pct(x: Option<f64>) -> String {
     x.map_or_else(|| "—".to_string(), |v| format!("{:.0} %", v * 100.0))
 }
@@ -306,10 +314,7 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
             .map(|m| {
                 vec![
                     m.e0_label.clone(),
-                    match m.mtotal_max {
-                        Some(h) => format!("[{}, {}) M☉", mass(m.mtotal_min), mass(h)),
-                        None => format!("≥ {} M☉", mass(m.mtotal_min)),
-                    },
+                    mass_bin_label(m.mtotal_min, m.mtotal_max),
                     m.n_injections.to_string(),
                     m.n_recovered.to_string(),
                     m.n_skipped.to_string(),
@@ -388,13 +393,10 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
         let bins: Vec<usize> = (0..t.mass_bin_edges.len())
             .filter(|&k| c.rows.iter().any(|r| r.gain_beyond_e0_zero_by_mass.get(k).is_some_and(|b| b.n_systems > 0)))
             .collect();
-        let label = |b: &super::tables::MassBinGain| match b.mtotal_max {
-            Some(h) => format!("[{}, {}) M☉", mass(b.mtotal_min), mass(h)),
-            None => format!("≥ {} M☉", mass(b.mtotal_min)),
-        };
-        if let Some(first) = c.rows.first().filter(|_| !bins.is_empty()) {
+        if !bins.is_empty() {
+            let edges = &t.mass_bin_edges;
             let mut headers = vec!["e0".to_string()];
-            headers.extend(bins.iter().map(|&k| label(&first.gain_beyond_e0_zero_by_mass[k])));
+            headers.extend(bins.iter().map(|&k| mass_bin_label(edges[k], edges.get(k + 1).copied())));
             out.push(TextTable {
                 title: "Gain beyond e0 = 0 per total-mass bin".into(),
                 description:

@@ -698,10 +698,11 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
 
     let mut per_mass_bin = Vec::new();
     for g in &groups {
+        let in_group = members(g);
         for (k, &lo) in mass_bin_edges.iter().enumerate() {
             let hi = mass_bin_edges.get(k + 1).copied();
             let cell: Vec<&InjectionResult> =
-                members(g).into_iter().filter(|r| mass_bin(mass_bin_edges, r.mass1 + r.mass2) == Some(k)).collect();
+                in_group.iter().copied().filter(|r| mass_bin(mass_bin_edges, r.mass1 + r.mass2) == Some(k)).collect();
             if cell.is_empty() {
                 continue;
             }
