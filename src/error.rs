@@ -82,6 +82,8 @@ pub enum WaveformError {
     Backend { model: &'static str, message: String },
     #[error(transparent)]
     Filter(#[from] FilterError),
+    #[error(transparent)]
+    Input(#[from] crate::input::InputError),
 }
 
 impl WaveformError {

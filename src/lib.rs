@@ -13,6 +13,7 @@ pub mod detector;
 pub mod error;
 pub mod filter;
 pub mod injection;
+pub mod input;
 pub mod io;
 pub mod platform;
 pub mod psd;
@@ -22,3 +23,4 @@ pub mod series;
 pub mod waveform;
 
 pub use error::{Bound, FilterError, FormatError, PsdError, WaveformError};
+pub use input::InputError;

@@ -19,7 +19,7 @@ use num_complex::Complex64;
 
 /// Filter and grid (ZDHP, 15 Hz, 8192 Hz) long enough for `duration_s`.
 fn filter_for(duration_s: f64) -> (MatchedFilter, FdGrid) {
-    let (delta_f, n_bins) = analysis_grid(duration_s, 8192.0);
+    let (delta_f, n_bins) = analysis_grid(duration_s, 8192.0).unwrap();
     let w = NoiseWeighting::new(&ZdhpPsd, delta_f, n_bins, 15.0, None).unwrap();
     let grid = FdGrid::from_weighting(&w);
     (MatchedFilter::new(w), grid)

@@ -116,8 +116,8 @@ fn shards_merge_to_the_single_process_result() {
         parts.push(d.join(RESULTS_FILE));
     }
     let merged_dir = tmp("merged");
-    assert!(merge_runs(&parts[..2], &merged_dir).is_err(), "an incomplete set of shards is refused");
-    merge_runs(&parts, &merged_dir).unwrap();
+    assert!(merge_runs(&parts[..2], &merged_dir, false).is_err(), "an incomplete set of shards is refused");
+    merge_runs(&parts, &merged_dir, false).unwrap();
     assert_eq!(std::fs::read(merged_dir.join(RESULTS_CSV)).unwrap(), std::fs::read(whole.join(RESULTS_CSV)).unwrap());
 }
 

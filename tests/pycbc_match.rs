@@ -94,7 +94,7 @@ fn overlaps_equal_pycbc_optimized_match() {
         // the fixture's grid is the scan's choice for this pair
         let duration =
             duration_estimate_s(&params).max(newtonian_chirp_time_s(p.template.mass1, p.template.mass2, f_lower));
-        assert_eq!(analysis_grid(duration, sample_rate), (p.delta_f, p.n_bins), "pair {n}: grid");
+        assert_eq!(analysis_grid(duration, sample_rate), Ok((p.delta_f, p.n_bins)), "pair {n}: grid");
 
         // the library, directly
         let w = NoiseWeighting::new(&ZdhpPsd, p.delta_f, p.n_bins, f_lower, None).unwrap();

@@ -161,12 +161,14 @@ pub fn parse_csv(text: &str, path: &str) -> Result<ImportedTable, BankError> {
                 }
             }
         };
-        templates.push(Template::new(
+        let t = Template::new(
             num(Some(i_m1), "mass1")?,
             num(Some(i_m2), "mass2")?,
             num(i_s1, "spin1z")?,
             num(i_s2, "spin2z")?,
-        ));
+        );
+        t.validate().map_err(|e| bad(i + 1, e.to_string()))?;
+        templates.push(t);
         if i_fl.is_some() {
             f_lowers.push(num(i_fl, "f_lower")?);
         }

@@ -40,6 +40,22 @@ impl Axis {
         Self::count(x, x, 1)
     }
 
+    /// The number of values, without making them.
+    pub fn n_points(&self) -> Result<usize, BankError> {
+        match self.spacing {
+            Spacing::Count(n) if n <= MAX_AXIS_POINTS => Ok(n),
+            Spacing::Step(s) if s > 0.0 && s.is_finite() && self.range.min <= self.range.max => {
+                let n = ((self.range.max - self.range.min) / s + 1e-9).floor() + 1.0;
+                if n <= MAX_AXIS_POINTS as f64 {
+                    Ok(n as usize)
+                } else {
+                    Err(BankError::Settings(format!("axis step {s} gives {n} points: at most {MAX_AXIS_POINTS}")))
+                }
+            }
+            _ => self.values().map(|v| v.len()),
+        }
+    }
+
     /// The axis values.
     pub fn values(&self) -> Result<Vec<f64>, BankError> {
         let (a, b) = (self.range.min, self.range.max);
@@ -48,6 +64,9 @@ impl Axis {
         }
         Ok(match self.spacing {
             Spacing::Count(0) => return Err(BankError::Settings("an axis needs at least one point".into())),
+            Spacing::Count(n) if n > MAX_AXIS_POINTS => {
+                return Err(BankError::Settings(format!("an axis of {n} points: at most {MAX_AXIS_POINTS}")))
+            }
             Spacing::Count(1) => vec![if a == b { a } else { 0.5 * (a + b) }],
             Spacing::Count(n) => {
                 let d = (n - 1) as f64;
@@ -58,7 +77,7 @@ impl Axis {
                     return Err(BankError::Settings(format!("axis step {s} must be positive")));
                 }
                 let n = ((b - a) / s + 1e-9).floor() as usize + 1;
-                if n > 10_000_000 {
+                if n > MAX_AXIS_POINTS {
                     return Err(BankError::Settings(format!("axis step {s} over [{a}, {b}] gives {n} points")));
                 }
                 (0..n).map(|i| a + s * i as f64).collect()
@@ -75,6 +94,9 @@ impl Axis {
         }
     }
 }
+
+/// Most points one grid axis may have.
+pub const MAX_AXIS_POINTS: usize = 10_000_000;
 
 /// The two mass coordinates of a grid.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -95,6 +117,12 @@ impl MassAxes {
             Self::ChirpMassEta { mchirp, eta } => (mchirp.values()?, eta.values()?),
             Self::ChirpTimes { tau0, tau3 } => (tau0.values()?, tau3.values()?),
         };
+        crate::input::check_memory(
+            &format!("the {} × {} mass grid", a.len(), b.len()),
+            a.len() as u128 * b.len() as u128,
+            std::mem::size_of::<(f64, f64)>() as u64,
+            "; use fewer points per axis",
+        )?;
         let mut out = Vec::with_capacity(a.len() * b.len());
         for &x in &a {
             for &y in &b {
@@ -147,6 +175,17 @@ impl GridSpec {
         self.region.validate()?;
         let s1 = self.spin1z.values()?;
         let s2 = self.spin2z.values()?;
+        let n_mass = match self.masses {
+            MassAxes::ComponentMasses { mass1: a, mass2: b }
+            | MassAxes::ChirpMassEta { mchirp: a, eta: b }
+            | MassAxes::ChirpTimes { tau0: a, tau3: b } => a.n_points()? as u128 * b.n_points()? as u128,
+        };
+        crate::input::check_memory(
+            &format!("a grid of up to {n_mass} mass points × {} × {} spins", s1.len(), s2.len()),
+            n_mass * s1.len() as u128 * s2.len() as u128,
+            std::mem::size_of::<Template>() as u64,
+            "; use fewer points per axis",
+        )?;
         let mut out = Vec::new();
         for (m1, m2) in self.masses.mass_points(f_lower_hz)? {
             if !self.region.masses_allowed(m1, m2) {

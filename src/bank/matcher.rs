@@ -97,7 +97,7 @@ impl MatchEngine {
         check_region_for_approximant(settings, region)?;
         let f_lower = settings.f_lower_hz;
         let longest_s = region.longest_chirp_time_s(f_lower);
-        let (delta_f, n_bins) = analysis_grid(longest_s, settings.sample_rate_hz);
+        let (delta_f, n_bins) = analysis_grid(longest_s, settings.sample_rate_hz)?;
         let nyquist = settings.sample_rate_hz / 2.0;
         let f_upper = match settings.f_upper_hz {
             Some(f) => f.min(nyquist),

@@ -74,8 +74,58 @@ pub enum BankError {
     Psd(#[from] PsdError),
     #[error("checkpoint {path}: {message}")]
     Checkpoint { path: String, message: String },
+    #[error(transparent)]
+    Input(#[from] crate::input::InputError),
     #[error("{path}: {message}")]
     Import { path: String, message: String },
+}
+
+/// The templates a scan filters, from a native bank file or a CSV table, with what the file says
+/// about how to generate them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BankInput {
+    pub templates: Vec<Template>,
+    /// The bank's template approximant (a native bank always has one; a CSV table when it has the
+    /// column).
+    pub approximant: Option<Approximant>,
+    /// The templates' f_lower in Hz, when the file records it.
+    pub f_lower_hz: Option<f64>,
+}
+
+/// Columns that mark a table as something other than a bank (a scan's results.csv, an injection
+/// table): such a file passed as a bank is refused instead of being read as templates.
+const NOT_BANK_COLUMNS: &[&str] = &["fitting_factor", "injection_index", "eccentricity", "mean_per_ano"];
+
+/// Read a bank for a scan: `.csv` as a CSV table (see [`format`]; every row validated, with its
+/// line), anything else as a native bank file.
+pub fn read_bank_input(path: &Path) -> Result<BankInput, BankError> {
+    let p = path.display().to_string();
+    if path.extension().is_some_and(|e| e == "csv") {
+        let text = std::fs::read_to_string(path).map_err(|source| FormatError::Io { path: p.clone(), source })?;
+        if let Some(header) = text.lines().find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#')) {
+            if let Some(c) = header.split(',').map(str::trim).find(|c| NOT_BANK_COLUMNS.contains(c)) {
+                return Err(BankError::Import {
+                    path: p,
+                    message: format!(
+                        "the header has a '{c}' column: this is not a template bank (a scan's results table or an \
+                         injection table?)"
+                    ),
+                });
+            }
+        }
+        let table = format::parse_csv(&text, &p)?;
+        return Ok(BankInput {
+            templates: table.templates,
+            approximant: table.approximant,
+            f_lower_hz: table.f_lower_hz,
+        });
+    }
+    let bank = Bank::read(path)?;
+    Ok(BankInput {
+        approximant: Some(bank.settings.approximant),
+        f_lower_hz: Some(bank.settings.f_lower_hz),
+        templates: bank.templates,
+    })
 }
 
 /// One template: component masses in M☉ (detector frame) and aligned spins.
@@ -90,6 +140,15 @@ pub struct Template {
 impl Template {
     pub fn new(mass1: f64, mass2: f64, spin1z: f64, spin2z: f64) -> Self {
         Self { mass1, mass2, spin1z, spin2z }
+    }
+
+    /// Positive, finite masses and |χ_i| ≤ 1 (the Kerr bound; a model may allow less).
+    pub fn validate(&self) -> Result<(), crate::input::InputError> {
+        crate::input::positive("mass1", self.mass1)?;
+        crate::input::positive("mass2", self.mass2)?;
+        crate::input::in_range("spin1z", self.spin1z, -1.0, 1.0)?;
+        crate::input::in_range("spin2z", self.spin2z, -1.0, 1.0)?;
+        Ok(())
     }
 
     /// The waveform parameters at f_lower (face-on, 1 Mpc, zero phase; f_ref = f_lower).
@@ -630,6 +689,12 @@ impl Bank {
     /// message that says which.
     pub fn read(path: &Path) -> Result<Self, BankError> {
         let bank: Bank = native::read(path, BANK_KIND, BANK_SCHEMA_VERSION)?;
+        if let Some((i, e)) = bank.templates.iter().enumerate().find_map(|(i, t)| t.validate().err().map(|e| (i, e))) {
+            return Err(BankError::Format(FormatError::Invalid {
+                path: path.display().to_string(),
+                message: format!("template {i}: {e}"),
+            }));
+        }
         if bank.format_version != BANK_FORMAT_VERSION {
             return Err(BankError::Format(FormatError::Invalid {
                 path: path.display().to_string(),

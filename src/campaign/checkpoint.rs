@@ -1,5 +1,8 @@
 //! The scan checkpoint: an append-only log of length-prefixed, checksummed records, so finished
-//! work survives any interruption (SIGKILL included) and a damaged tail is detected and redone.
+//! work survives any interruption (SIGKILL included). Damage costs exactly the damaged records: a
+//! record whose checksum fails is skipped and the reader resynchronises on the next intact record
+//! (a valid length, checksum and payload), and a partial last record is cut; the log is then
+//! rewritten with the intact records only, so the damaged ones are redone by the caller.
 //!
 //! Layout: the native container header (kind `scan-ckpt`) holding the run's identity, then records
 //! `[u32 payload length][u32 CRC-32 of payload][payload]`, little-endian, each payload one
@@ -27,10 +30,17 @@ pub struct CheckpointLog {
 
 /// What [`CheckpointLog::open`] found in an existing log.
 pub struct Recovered<T> {
+    /// The intact records, in file order.
     pub records: Vec<T>,
-    /// Bytes of a damaged or partial tail that were cut off (0 for a clean log).
-    pub truncated_bytes: u64,
+    /// Damaged stretches skipped (each one or more records lost; a partial last record counts).
+    pub damaged_records: usize,
+    /// Bytes dropped with them (0 for a clean log).
+    pub damaged_bytes: u64,
 }
+
+/// Longest record payload accepted when reading, bytes (a scan record is well under 1 KiB): a
+/// damaged length field cannot make the reader look past this.
+pub const MAX_RECORD_BYTES: usize = 1 << 20;
 
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> FormatError + '_ {
     move |source| FormatError::Io { path: path.display().to_string(), source }
@@ -62,10 +72,17 @@ impl CheckpointLog {
         if all.len() < 8 {
             return Err(FormatError::Invalid { path: p, message: "checkpoint header truncated".into() });
         }
-        let hlen = u64::from_le_bytes(all[..8].try_into().expect("8 bytes")) as usize;
-        if all.len() < 8 + hlen {
-            return Err(FormatError::Invalid { path: p, message: "checkpoint header truncated".into() });
+        let hlen = u64::from_le_bytes(all[..8].try_into().expect("8 bytes"));
+        if hlen > (all.len() - 8) as u64 {
+            return Err(FormatError::Invalid {
+                path: p,
+                message: format!(
+                    "checkpoint header truncated or damaged: its length field says {hlen} bytes, the file has {}",
+                    all.len()
+                ),
+            });
         }
+        let hlen = hlen as usize;
         let found: I = native::from_bytes(&all[8..8 + hlen], KIND, SCHEMA, &p)?;
         if &found != identity {
             return Err(FormatError::Invalid {
@@ -75,28 +92,49 @@ impl CheckpointLog {
                 ),
             });
         }
+        let body = 8 + hlen;
+        let record_at = |pos: usize| -> Option<(T, usize)> {
+            let head = all.get(pos..pos + 8)?;
+            let len = u32::from_le_bytes(head[..4].try_into().expect("4")) as usize;
+            let crc = u32::from_le_bytes(head[4..].try_into().expect("4"));
+            if len > MAX_RECORD_BYTES {
+                return None;
+            }
+            let payload = all.get(pos + 8..pos + 8 + len)?;
+            if native::crc32(payload) != crc {
+                return None;
+            }
+            native::decode_payload::<T>(payload).ok().map(|r| (r, pos + 8 + len))
+        };
         let mut records = Vec::new();
-        let mut pos = 8 + hlen;
-        while pos + 8 <= all.len() {
-            let len = u32::from_le_bytes(all[pos..pos + 4].try_into().expect("4")) as usize;
-            let crc = u32::from_le_bytes(all[pos + 4..pos + 8].try_into().expect("4"));
-            let end = pos + 8 + len;
-            if end > all.len() || native::crc32(&all[pos + 8..end]) != crc {
-                break;
+        let mut intact: Vec<std::ops::Range<usize>> = Vec::new();
+        let (mut damaged_records, mut damaged_bytes) = (0usize, 0u64);
+        let mut pos = body;
+        while pos < all.len() {
+            if let Some((r, end)) = record_at(pos) {
+                records.push(r);
+                intact.push(pos..end);
+                pos = end;
+                continue;
             }
-            match native::decode_payload::<T>(&all[pos + 8..end]) {
-                Ok(r) => records.push(r),
-                Err(_) => break,
-            }
-            pos = end;
+            // damaged here: the next position where an intact record starts, else the end
+            let next = (pos + 1..all.len()).find(|&q| record_at(q).is_some()).unwrap_or(all.len());
+            damaged_records += 1;
+            damaged_bytes += (next - pos) as u64;
+            pos = next;
         }
-        let truncated_bytes = (all.len() - pos) as u64;
-        if truncated_bytes > 0 {
-            f.set_len(pos as u64).map_err(io_err(path))?;
-            f.sync_all().map_err(io_err(path))?;
+        if damaged_records > 0 {
+            // keep the intact records only, so an append continues a clean log
+            let mut clean = all[..body].to_vec();
+            for r in &intact {
+                clean.extend_from_slice(&all[r.clone()]);
+            }
+            drop(f);
+            native::write_atomic(path, &clean)?;
+            f = OpenOptions::new().read(true).write(true).open(path).map_err(io_err(path))?;
         }
         f.seek(SeekFrom::End(0)).map_err(io_err(path))?;
-        Ok((Self { path: path.to_path_buf(), file: f }, Recovered { records, truncated_bytes }))
+        Ok((Self { path: path.to_path_buf(), file: f }, Recovered { records, damaged_records, damaged_bytes }))
     }
 
     /// Append one record and make it durable.
@@ -135,13 +173,50 @@ mod tests {
         std::fs::write(&p, &bytes).unwrap();
         let (mut log, rec) = CheckpointLog::open::<_, (u32, f64)>(&p, &id).unwrap();
         assert_eq!(rec.records, (0..4).map(|i| (i, i as f64 * 0.5)).collect::<Vec<_>>());
-        assert!(rec.truncated_bytes > 3);
+        assert!(rec.damaged_bytes > 3 && rec.damaged_records == 1);
         log.append(&(4u32, 2.0)).unwrap();
         drop(log);
         let (_, rec) = CheckpointLog::open::<_, (u32, f64)>(&p, &id).unwrap();
         assert_eq!(rec.records.len(), 5);
-        assert_eq!(rec.truncated_bytes, 0);
+        assert_eq!(rec.damaged_bytes, 0);
         // a different run is refused
         assert!(CheckpointLog::open::<_, (u32, f64)>(&p, &("run".to_string(), 43u64)).is_err());
+    }
+
+    /// One damaged record in the middle costs that record only, wherever the damage is (length
+    /// field, checksum, payload), and the repaired log reads clean afterwards.
+    #[test]
+    fn damage_in_the_middle_costs_exactly_the_damaged_record() {
+        let dir = std::env::temp_dir().join(format!("ff-ckpt-mid-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let id = ("run".to_string(), 7u64);
+        let p = dir.join("c.ckpt");
+        let mut log = CheckpointLog::create(&p, &id).unwrap();
+        for i in 0..24u32 {
+            log.append(&(i, i as f64 * 0.25, format!("record {i}"))).unwrap();
+        }
+        drop(log);
+        let good = std::fs::read(&p).unwrap();
+        let hlen = u64::from_le_bytes(good[..8].try_into().unwrap()) as usize;
+        let body = 8 + hlen;
+        let rec_len = 8 + u32::from_le_bytes(good[body..body + 4].try_into().unwrap()) as usize;
+        for offset_in_record in [0usize, 2, 5, 8, 12, rec_len - 1] {
+            let mut bytes = good.clone();
+            let third = body + 3 * rec_len; // record 3 of 24 (records 0-9 have equal length)
+            bytes[third + offset_in_record.min(rec_len - 1)] ^= 0x5A;
+            std::fs::write(&p, &bytes).unwrap();
+            let (_, rec) = CheckpointLog::open::<_, (u32, f64, String)>(&p, &id).unwrap();
+            let kept: Vec<u32> = rec.records.iter().map(|r| r.0).collect();
+            assert_eq!(kept, (0..24).filter(|&i| i != 3).collect::<Vec<_>>(), "offset {offset_in_record}");
+            assert_eq!(rec.damaged_records, 1);
+            let (_, again) = CheckpointLog::open::<_, (u32, f64, String)>(&p, &id).unwrap();
+            assert_eq!((again.records.len(), again.damaged_records), (23, 0), "the log was repaired");
+        }
+        // an absurd header length is refused, not a panic
+        let mut bytes = good.clone();
+        bytes[..8].copy_from_slice(&u64::MAX.to_le_bytes());
+        std::fs::write(&p, &bytes).unwrap();
+        let e = CheckpointLog::open::<_, (u32, f64, String)>(&p, &id).err().unwrap().to_string();
+        assert!(e.contains("length field"), "{e}");
     }
 }

@@ -14,6 +14,7 @@ pub mod scan;
 
 use serde::{Deserialize, Serialize};
 
+use crate::input::{self, InputError};
 use crate::psd::PsdSpec;
 use crate::waveform::Approximant;
 
@@ -88,6 +89,37 @@ impl Default for ScanSettings {
     }
 }
 
+/// Most candidates re-evaluated exactly per injection (`exact_top`).
+pub const MAX_EXACT_TOP: usize = 10_000;
+
+impl ScanSettings {
+    /// Refuse run-wide settings that cannot work, before any injection is attempted: f_lower and
+    /// the sample rate positive, f_lower below f_upper, f_upper at or below Nyquist, a
+    /// quasi-circular frequency-domain template family, a positive chirp-mass window, and
+    /// 1 ≤ exact_top ≤ [`MAX_EXACT_TOP`].
+    pub fn validate(&self) -> Result<(), InputError> {
+        input::positive("f_lower (Hz)", self.f_lower_hz)?;
+        let nyquist = input::positive("sample_rate (Hz)", self.sample_rate_hz)? / 2.0;
+        let f_upper = match self.f_upper_hz {
+            Some(f) => input::at_most("f_upper (Hz), vs Nyquist = sample_rate/2", f, nyquist)?,
+            None => nyquist,
+        };
+        input::below("f_lower (Hz), vs f_upper", self.f_lower_hz, f_upper)?;
+        if !self.template_approximant.is_frequency_domain() {
+            return Err(InputError::invalid(
+                "template_approximant",
+                self.template_approximant,
+                "templates must come from a quasi-circular frequency-domain model (IMRPhenomD, IMRPhenomXAS, TaylorF2)",
+            ));
+        }
+        input::positive("mchirp_window", self.mchirp_window)?;
+        if self.exact_top == 0 || self.exact_top > MAX_EXACT_TOP {
+            return Err(InputError::invalid("exact_top", self.exact_top, format!("must be in 1 … {MAX_EXACT_TOP}")));
+        }
+        Ok(())
+    }
+}
+
 /// The identity of a run: its settings and the content hashes of its inputs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunIdentity {
@@ -102,15 +134,7 @@ pub struct RunIdentity {
     pub code_version: String,
 }
 
-/// FNV-1a, 64 bit (Fowler–Noll–Vo): a stable content hash for run identities.
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h = 0xcbf2_9ce4_8422_2325u64;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01B3);
-    }
-    h
-}
+pub use crate::io::fnv1a64;
 
 /// Hex content hash of any serialisable value (through the native payload encoding).
 pub fn content_hash<T: Serialize>(value: &T) -> String {

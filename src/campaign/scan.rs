@@ -18,6 +18,7 @@ use super::{content_hash, RunIdentity, ScanSettings, Shard, Template};
 use crate::error::FormatError;
 use crate::filter::{MatchedFilter, NoiseWeighting, PeakRefinement, SignalFilter};
 use crate::injection::{Injection, InjectionSet};
+use crate::io::output::{ClaimOptions, RunDirectory};
 use crate::psd::PsdModel;
 use crate::waveform::conditioning::{analysis_grid, duration_estimate_s, newtonian_chirp_time_s, strain_band};
 use crate::waveform::quasicircular::{FdGrid, QuasiCircularGenerator};
@@ -30,6 +31,8 @@ pub enum ScanError {
     Format(#[from] FormatError),
     #[error("{0}")]
     Setup(String),
+    #[error(transparent)]
+    Input(#[from] crate::input::InputError),
 }
 
 /// How a scan ended (returned once per run, so the size of the `Finished` variant does not matter).
@@ -37,9 +40,21 @@ pub enum ScanError {
 #[allow(clippy::large_enum_variant)]
 pub enum ScanEnd {
     /// Every injection of the shard is done; the results are written.
-    Finished { results: ScanResults, wall_time_s: f64, pairs_per_s: f64 },
+    Finished { results: ScanResults, wall_time_s: f64, pairs_per_s: f64, resumed: Option<Resumed> },
     /// Stopped early (SIGINT, `--max-time`); everything finished so far is in the checkpoint.
-    Interrupted { done: usize, remaining: usize },
+    Interrupted { done: usize, remaining: usize, resumed: Option<Resumed> },
+}
+
+/// What a resumed scan found in its checkpoint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Resumed {
+    /// Intact records taken over (one per injection).
+    pub records: usize,
+    /// Damaged stretches skipped (their injections are redone) and the bytes they held.
+    pub damaged_records: usize,
+    pub damaged_bytes: u64,
+    /// Records of an injection already recorded, dropped (the first one is kept).
+    pub duplicates_dropped: usize,
 }
 
 /// Run-time controls that do not change the numbers.
@@ -55,6 +70,9 @@ pub struct ScanControl {
     pub max_injections: Option<usize>,
     /// Show a progress bar.
     pub progress: bool,
+    /// Start in an output directory that holds other files or an earlier run's outputs (those
+    /// outputs are removed first; other files are left alone).
+    pub force: bool,
 }
 
 impl Default for ScanControl {
@@ -65,6 +83,7 @@ impl Default for ScanControl {
             stop: Arc::new(AtomicBool::new(false)),
             max_injections: None,
             progress: false,
+            force: false,
         }
     }
 }
@@ -74,6 +93,8 @@ pub const CHECKPOINT_FILE: &str = "checkpoint.ckpt";
 pub const RESULTS_FILE: &str = "results.ffr";
 pub const RESULTS_CSV: &str = "results.csv";
 pub const SUMMARY_JSON: &str = "summary.json";
+/// Every file a scan writes into its run directory.
+pub const RUN_FILES: &[&str] = &[CHECKPOINT_FILE, RESULTS_FILE, RESULTS_CSV, SUMMARY_JSON];
 
 /// The identity of a scan of `templates` × `injections`.
 pub fn run_identity(
@@ -118,7 +139,7 @@ fn chirp_mass(m1: f64, m2: f64) -> f64 {
 
 impl<'a> Engine<'a> {
     fn grid_tools(&self, duration_s: f64) -> Result<Arc<GridTools>, String> {
-        let (delta_f, n_bins) = analysis_grid(duration_s, self.settings.sample_rate_hz);
+        let (delta_f, n_bins) = analysis_grid(duration_s, self.settings.sample_rate_hz).map_err(|e| e.to_string())?;
         let mut cache = self.grids.lock().expect("grid cache lock");
         if let Some(t) = cache.get(&n_bins) {
             return Ok(t.clone());
@@ -325,28 +346,36 @@ pub fn run_scan(
     control: &ScanControl,
 ) -> Result<ScanEnd, ScanError> {
     let start = Instant::now();
-    std::fs::create_dir_all(out_dir)
-        .map_err(|source| FormatError::Io { path: out_dir.display().to_string(), source })?;
+    settings.validate()?;
+    injections.validate().map_err(|e| ScanError::Setup(format!("the injection set: {e}")))?;
+    let signal_approximant: Approximant =
+        injections.meta.approximant.parse().map_err(|e: crate::WaveformError| ScanError::Setup(e.to_string()))?;
+    let claim = ClaimOptions { resume: control.resume, force: control.force };
+    let _run_dir = RunDirectory::claim(out_dir, RUN_FILES, &[CHECKPOINT_FILE], claim)?;
     let identity = run_identity(templates, injections, settings, shard);
     let ckpt_path: PathBuf = out_dir.join(CHECKPOINT_FILE);
+    let mut resumed = None;
     let (mut log, mut done): (CheckpointLog, Vec<InjectionResult>) = if ckpt_path.exists() {
-        if !control.resume {
-            return Err(ScanError::Setup(format!(
-                "{} exists: pass --resume to continue that run, or choose another --out",
-                ckpt_path.display()
-            )));
-        }
-        let (log, rec) = CheckpointLog::open(&ckpt_path, &identity)?;
-        if rec.truncated_bytes > 0 && control.progress {
-            eprintln!("checkpoint: cut a damaged tail of {} bytes; that injection is redone", rec.truncated_bytes);
-        }
-        (log, rec.records)
+        let (log, rec) = CheckpointLog::open::<_, InjectionResult>(&ckpt_path, &identity)?;
+        let mut seen = std::collections::HashSet::new();
+        let n_read = rec.records.len();
+        let records: Vec<InjectionResult> = rec
+            .records
+            .into_iter()
+            .filter(|r| r.injection_index < injections.len() && shard.contains(r.injection_index))
+            .filter(|r| seen.insert(r.injection_index))
+            .collect();
+        resumed = Some(Resumed {
+            records: records.len(),
+            damaged_records: rec.damaged_records,
+            damaged_bytes: rec.damaged_bytes,
+            duplicates_dropped: n_read - records.len(),
+        });
+        (log, records)
     } else {
         (CheckpointLog::create(&ckpt_path, &identity)?, Vec::new())
     };
     let psd = settings.psd.load().map_err(|e| ScanError::Setup(e.to_string()))?;
-    let signal_approximant: Approximant =
-        injections.meta.approximant.parse().map_err(|e: crate::WaveformError| ScanError::Setup(e.to_string()))?;
     let engine = Engine {
         templates,
         template_mchirp: templates.iter().map(|t| chirp_mass(t.mass1, t.mass2)).collect(),
@@ -375,7 +404,7 @@ pub fn run_scan(
             || control.max_injections.is_some_and(|m| n_new >= m)
         {
             bar.finish_and_clear();
-            return Ok(ScanEnd::Interrupted { done: done.len(), remaining: todo.len() - n_new });
+            return Ok(ScanEnd::Interrupted { done: done.len(), remaining: todo.len() - n_new, resumed });
         }
         let r = engine.scan_one(i, &injections.injections[i], injections);
         log.append(&r)?;
@@ -390,15 +419,18 @@ pub fn run_scan(
     let wall = start.elapsed().as_secs_f64();
     let pairs_per_s = pairs as f64 / wall.max(1e-9);
     write_outputs(out_dir, &results, wall, pairs_per_s)?;
-    Ok(ScanEnd::Finished { results, wall_time_s: wall, pairs_per_s })
+    Ok(ScanEnd::Finished { results, wall_time_s: wall, pairs_per_s, resumed })
 }
 
 /// Merge the results files of a run's shards into `out_dir` (native, CSV, summary).
-pub fn merge_runs(parts: &[PathBuf], out_dir: &Path) -> Result<ScanResults, ScanError> {
+/// `force` as for a scan's output directory ([`ScanControl::force`]); a part inside `out_dir`
+/// under a name the merge writes is refused.
+pub fn merge_runs(parts: &[PathBuf], out_dir: &Path, force: bool) -> Result<ScanResults, ScanError> {
+    let inputs: Vec<&Path> = parts.iter().map(PathBuf::as_path).collect();
+    crate::io::output::refuse_overwriting_inputs(out_dir, RUN_FILES, &inputs)?;
     let loaded: Result<Vec<ScanResults>, FormatError> = parts.iter().map(|p| ScanResults::read(p)).collect();
     let merged = ScanResults::merge(loaded?).map_err(ScanError::Setup)?;
-    std::fs::create_dir_all(out_dir)
-        .map_err(|source| FormatError::Io { path: out_dir.display().to_string(), source })?;
+    let _out = RunDirectory::claim(out_dir, RUN_FILES, &[], ClaimOptions { resume: false, force })?;
     write_outputs(out_dir, &merged, f64::NAN, f64::NAN)?;
     Ok(merged)
 }

@@ -119,7 +119,7 @@ pub fn run_map(c: AttachMapCmd, out: Output) -> Result<()> {
             Err(e) => failures.push(format!("M = {m}, q = {q}: {e}")),
         }
     }
-    std::fs::write(&c.out, text)?;
+    fitfactor::io::output::write_atomic(&c.out, text.as_bytes())?;
     if out.json {
         println!(
             "{}",
@@ -200,7 +200,7 @@ pub fn run_validate(c: ValidateCmd, out: Output) -> Result<()> {
     if let Some(dir) = c.out.parent() {
         std::fs::create_dir_all(dir)?;
     }
-    std::fs::write(&c.out, text)?;
+    fitfactor::io::output::write_atomic(&c.out, text.as_bytes())?;
     let mean = ok.iter().sum::<f64>() / ok.len().max(1) as f64;
     let min = ok.iter().copied().fold(f64::INFINITY, f64::min);
     if out.json {

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
@@ -394,7 +394,7 @@ fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
 fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
-        b = b.num_threads(n);
+        b = b.num_threads(fitfactor::input::check_threads(n)?);
     }
     b.build().context("starting the worker threads")
 }
@@ -421,19 +421,27 @@ impl LateProgress {
     }
 }
 
-fn run_stochastic(c: StochasticCmd, out: Output) -> Result<()> {
+fn run_stochastic(c: StochasticCmd, out: Output) -> Result<i32> {
     let config = c.config()?;
     let checkpoint = (!c.no_checkpoint).then(|| c.checkpoint.clone().unwrap_or_else(|| with_suffix(&c.out, ".ckpt")));
-    let interrupt = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupt.clone();
-        // First Ctrl-C: checkpoint at the next batch boundary and exit; a second one exits at once.
-        let _ = ctrlc::set_handler(move || {
-            if flag.swap(true, Ordering::SeqCst) {
-                std::process::exit(130);
-            }
-        });
+    if let Some(ck) = checkpoint.as_deref().filter(|ck| ck.exists() && !c.resume && c.extend.is_none()) {
+        bail!(
+            "{} holds an earlier build's checkpoint: pass --resume to continue it, or remove it (or choose another \
+             --out) to start afresh",
+            ck.display()
+        );
     }
+    let mut inputs: Vec<&Path> = c.matching.psd.psd_file.iter().map(PathBuf::as_path).collect();
+    inputs.extend(c.extend.as_deref());
+    fitfactor::io::output::refuse_overwriting_inputs(&c.out, &[], &inputs)?;
+    if let Some(ck) = &checkpoint {
+        if ck == &c.out {
+            bail!("--checkpoint {} is the output bank: give them different names", ck.display());
+        }
+        fitfactor::io::output::refuse_overwriting_inputs(ck, &[], &inputs)?;
+    }
+    // First signal: checkpoint at the next batch boundary and return; a second one exits at once.
+    let interrupt = super::interrupt_flag("stopping: checkpointing the bank build...");
     let threshold = config.convergence.sbank_threshold;
     let bar = ProgressBar::new_spinner();
     bar.set_style(ProgressStyle::with_template("{spinner} {elapsed_precise} {msg}").expect("valid template"));
@@ -488,7 +496,7 @@ fn run_stochastic(c: StochasticCmd, out: Output) -> Result<()> {
                 "interrupted after {} proposals with {} templates; {where_}; rerun with --resume to continue",
                 stats.proposals, stats.templates
             );
-            std::process::exit(130);
+            Ok(130)
         }
         BuildOutcome::Finished { bank, reason, stats } => {
             bank.write(&c.out).with_context(|| format!("writing {}", c.out.display()))?;
@@ -521,7 +529,7 @@ fn run_stochastic(c: StochasticCmd, out: Output) -> Result<()> {
                 );
                 println!("wall        {:.2} s", stats.wall_s);
             }
-            Ok(())
+            Ok(0)
         }
     }
 }
@@ -869,13 +877,15 @@ fn run_import(c: ImportCmd, out: Output) -> Result<()> {
     Ok(())
 }
 
-pub fn run(c: BankCmd, out: Output) -> Result<()> {
+/// `fitfactor bank …`; `Ok` holds the exit code (130 after an interrupted stochastic build).
+pub fn run(c: BankCmd, out: Output) -> Result<i32> {
+    let done = |r: Result<()>| r.map(|()| 0);
     match c.what {
-        BankWhat::Grid(c) => run_grid(*c, out),
+        BankWhat::Grid(c) => done(run_grid(*c, out)),
         BankWhat::Stochastic(c) => run_stochastic(*c, out),
-        BankWhat::Verify(c) => run_verify(*c, out),
-        BankWhat::Info(c) => run_info(c, out),
-        BankWhat::Export(c) => run_export(*c, out),
-        BankWhat::Import(c) => run_import(*c, out),
+        BankWhat::Verify(c) => done(run_verify(*c, out)),
+        BankWhat::Info(c) => done(run_info(c, out)),
+        BankWhat::Export(c) => done(run_export(*c, out)),
+        BankWhat::Import(c) => done(run_import(*c, out)),
     }
 }

@@ -89,7 +89,7 @@ fn bench_templates(grids: &[String], repeats: usize, out: Output) -> Result<()> 
     let p = BinaryParams::new(5.0, 5.0);
     let t = median_seconds(
         || {
-            std::hint::black_box(taylort4_polarizations(&taylort4_params(&p, 1.0 / 8192.0)).unwrap());
+            std::hint::black_box(taylort4_polarizations(&taylort4_params(&p, 1.0 / 8192.0).unwrap()).unwrap());
         },
         repeats,
     );

@@ -1,14 +1,13 @@
 //! `inject`, `scan` and `merge`.
 
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
-use fitfactor::campaign::scan::{merge_runs, run_scan, ScanControl, ScanEnd, RESULTS_FILE};
-use fitfactor::campaign::{ScanSettings, Shard, Template};
+use fitfactor::campaign::scan::{merge_runs, run_scan, ScanControl, ScanEnd, RESULTS_FILE, RUN_FILES};
+use fitfactor::campaign::{ScanSettings, Shard};
 use fitfactor::injection::{InjectionSet, RandomSpec};
+use fitfactor::waveform::Approximant;
 
 use super::{Output, PsdArgs};
 
@@ -103,7 +102,7 @@ fn parse_mass_pair(text: &str) -> Result<[f64; 2], String> {
 
 fn write_set(mut set: InjectionSet, common: &InjectCommon, out: Output) -> Result<()> {
     set.meta.approximant = common.approximant.clone();
-    let _: fitfactor::waveform::Approximant = common.approximant.parse()?;
+    set.validate()?;
     if common.out.extension().is_some_and(|e| e == "csv") {
         set.write_csv(&common.out)?;
     } else if fitfactor::injection::is_hdf5_name(&common.out) {
@@ -167,37 +166,6 @@ pub fn run_inject(c: InjectCmd, out: Output) -> Result<()> {
     }
 }
 
-/// Read a bank: the native bank format, or a CSV with the header `mass1,mass2,spin1z,spin2z`.
-pub fn load_templates(path: &Path) -> Result<Vec<Template>> {
-    if path.extension().is_some_and(|e| e == "csv") {
-        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        let mut lines = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
-        let header: Vec<&str> = lines.next().context("empty bank file")?.split(',').map(str::trim).collect();
-        let col = |name: &str| header.iter().position(|h| *h == name);
-        let (Some(i1), Some(i2)) = (col("mass1"), col("mass2")) else {
-            bail!("{}: the CSV header needs mass1 and mass2 columns", path.display());
-        };
-        let (s1, s2) = (col("spin1z"), col("spin2z"));
-        let mut out = Vec::new();
-        for (n, line) in lines.enumerate() {
-            let v: Vec<&str> = line.split(',').map(str::trim).collect();
-            let num = |i: Option<usize>| -> Result<f64> {
-                match i {
-                    None => Ok(0.0),
-                    Some(i) => v
-                        .get(i)
-                        .context("missing column")?
-                        .parse::<f64>()
-                        .with_context(|| format!("{}: row {}", path.display(), n + 2)),
-                }
-            };
-            out.push(Template { mass1: num(Some(i1))?, mass2: num(Some(i2))?, spin1z: num(s1)?, spin2z: num(s2)? });
-        }
-        return Ok(out);
-    }
-    super::bank_templates(path)
-}
-
 #[derive(Args, Debug)]
 pub struct ScanCmd {
     /// Template bank (native bank file, or CSV with mass1,mass2,spin1z,spin2z).
@@ -212,6 +180,10 @@ pub struct ScanCmd {
     /// Continue an interrupted run from its checkpoint.
     #[arg(long)]
     pub resume: bool,
+    /// Start even though --out holds other files or an earlier run's outputs: fitfactor's own
+    /// outputs there (and, without --resume, the checkpoint) are removed first; other files are kept.
+    #[arg(long)]
+    pub force: bool,
     /// Filter the whole bank (no chirp-mass pre-filter), on the grid the pre-filter would use: the
     /// FF equals the pre-filtered one unless a template outside the window does better.
     #[arg(long)]
@@ -241,9 +213,10 @@ pub struct ScanCmd {
     /// Sample rate of the analysis grid, Hz.
     #[arg(long, default_value_t = 8192.0)]
     pub sample_rate: f64,
-    /// Template approximant.
-    #[arg(long, default_value = "IMRPhenomD")]
-    pub template_approximant: String,
+    /// Template approximant (default: the bank's own; IMRPhenomD for a CSV table without an
+    /// approximant column). One that contradicts the bank is refused.
+    #[arg(long)]
+    pub template_approximant: Option<String>,
     /// Stop starting new injections after this many seconds (then exit with --checkpoint-exit-code).
     #[arg(long)]
     pub max_time: Option<f64>,
@@ -255,28 +228,30 @@ pub struct ScanCmd {
     pub max_injections: Option<usize>,
 }
 
-/// Install a SIGINT/SIGTERM handler that asks the scan to stop after the injection in progress.
-pub fn stop_flag() -> Arc<AtomicBool> {
-    let stop = Arc::new(AtomicBool::new(false));
-    let s = stop.clone();
-    let _ = ctrlc::set_handler(move || {
-        if s.swap(true, Ordering::SeqCst) {
-            std::process::exit(130); // a second signal: give up at once
-        }
-        eprintln!("stopping after the injection in progress (finished work is checkpointed)...");
-    });
-    stop
-}
-
-pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<()> {
-    let templates = load_templates(&c.bank)?;
+pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
+    let bank = fitfactor::bank::read_bank_input(&c.bank)?;
     let injections = InjectionSet::read(&c.injections)?;
+    let template_approximant = scan_template_approximant(&c, &bank)?;
+    if let Some(f) = bank.f_lower_hz.filter(|_| c.bank.extension().is_some_and(|e| e == "csv")) {
+        if f != c.f_lower {
+            bail!(
+                "{}: the bank's f_lower column says {f} Hz, the scan's --f-lower is {} Hz: give --f-lower {f}",
+                c.bank.display(),
+                c.f_lower
+            );
+        }
+    }
+    let max_time = match c.max_time {
+        Some(t) if !(0.0..=1e9).contains(&t) => bail!("--max-time {t}: give a number of seconds in 0 … 1e9"),
+        t => t.map(std::time::Duration::from_secs_f64),
+    };
+    let templates = bank.templates;
     let settings = ScanSettings {
         psd: c.psd.spec()?,
         f_lower_hz: c.f_lower,
         f_upper_hz: c.f_upper,
         sample_rate_hz: c.sample_rate,
-        template_approximant: c.template_approximant.parse()?,
+        template_approximant,
         mchirp_window: c.mchirp_window,
         exhaustive: c.exhaustive,
         exact_top: c.exact_top,
@@ -285,13 +260,33 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<()> {
     let shard = Shard::parse(&c.shard).map_err(anyhow::Error::msg)?;
     let control = ScanControl {
         resume: c.resume,
-        max_time: c.max_time.map(std::time::Duration::from_secs_f64),
-        stop: stop_flag(),
+        max_time,
+        stop: super::interrupt_flag("stopping: the injections in progress are checkpointed..."),
         max_injections: c.max_injections,
         progress: !out.quiet && !out.json,
+        force: c.force,
     };
-    match run_scan(&templates, &injections, &settings, shard, &c.out, &control)? {
-        ScanEnd::Finished { results, wall_time_s, pairs_per_s } => {
+    let mut inputs = vec![c.bank.as_path(), c.injections.as_path()];
+    inputs.extend(c.psd.psd_file.as_deref());
+    fitfactor::io::output::refuse_overwriting_inputs(&c.out, RUN_FILES, &inputs)?;
+    let end = run_scan(&templates, &injections, &settings, shard, &c.out, &control)?;
+    let resumed = match &end {
+        ScanEnd::Finished { resumed, .. } | ScanEnd::Interrupted { resumed, .. } => *resumed,
+    };
+    if let Some(r) = resumed.filter(|_| !out.quiet && !out.json) {
+        eprintln!("resumed: {} injections from the checkpoint", r.records);
+        if r.damaged_records > 0 {
+            eprintln!(
+                "checkpoint: {} damaged stretch(es), {} bytes, skipped; those injections are redone",
+                r.damaged_records, r.damaged_bytes
+            );
+        }
+        if r.duplicates_dropped > 0 {
+            eprintln!("checkpoint: {} duplicate record(s) dropped (the first of each kept)", r.duplicates_dropped);
+        }
+    }
+    match end {
+        ScanEnd::Finished { results, wall_time_s, pairs_per_s, .. } => {
             let s = fitfactor::campaign::results::Summary::of(&results.results);
             if out.json {
                 println!(
@@ -306,16 +301,29 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<()> {
                 );
                 println!("results in {}", c.out.display());
             }
-            Ok(())
+            Ok(0)
         }
-        ScanEnd::Interrupted { done, remaining } => {
+        ScanEnd::Interrupted { done, remaining, .. } => {
             if out.json {
                 println!("{}", serde_json::json!({"finished": false, "done": done, "remaining": remaining}));
             } else if !out.quiet {
                 eprintln!("checkpointed {done} injections, {remaining} to go: rerun with --resume");
             }
-            std::process::exit(c.checkpoint_exit_code)
+            Ok(c.checkpoint_exit_code)
         }
+    }
+}
+
+/// The scan's template approximant: `--template-approximant` when given (refused when it
+/// contradicts the bank's own), else the bank's, else IMRPhenomD.
+fn scan_template_approximant(c: &ScanCmd, bank: &fitfactor::bank::BankInput) -> Result<Approximant> {
+    let given: Option<Approximant> = c.template_approximant.as_deref().map(str::parse).transpose()?;
+    match (given, bank.approximant) {
+        (Some(g), Some(b)) if g != b => {
+            bail!("--template-approximant {g} contradicts the bank {}, whose templates are {b}", c.bank.display())
+        }
+        (Some(a), _) | (None, Some(a)) => Ok(a),
+        (None, None) => Ok(Approximant::IMRPhenomD),
     }
 }
 
@@ -327,12 +335,15 @@ pub struct MergeCmd {
     /// Directory for the merged results.
     #[arg(long)]
     pub out: PathBuf,
+    /// Write into --out even though it holds other files or earlier outputs (replaced; other files kept).
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub fn run_merge(c: MergeCmd, out: Output) -> Result<()> {
     let files: Vec<PathBuf> =
         c.parts.iter().map(|p| if p.is_dir() { p.join(RESULTS_FILE) } else { p.clone() }).collect();
-    let merged = merge_runs(&files, &c.out)?;
+    let merged = merge_runs(&files, &c.out, c.force)?;
     if out.json {
         println!("{}", serde_json::json!({"n_injections": merged.results.len(), "out": c.out}));
     } else if !out.quiet {

@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -56,7 +57,10 @@ fn empty_stage() -> Stage {
     Stage { args: Vec::new() }
 }
 
-fn run_stage(exe: &Path, name: &str, args: &[String], quiet: bool) -> Result<()> {
+/// Run one stage and wait for it. A SIGINT/SIGTERM that reaches the campaign (a scheduler may
+/// signal only the process it started) is passed on to the stage, which checkpoints and exits;
+/// the campaign then stops too.
+fn run_stage(exe: &Path, name: &str, args: &[String], quiet: bool, interrupt: &AtomicBool) -> Result<()> {
     if !quiet {
         eprintln!("== {name}: fitfactor {}", args.join(" "));
     }
@@ -64,7 +68,27 @@ fn run_stage(exe: &Path, name: &str, args: &[String], quiet: bool) -> Result<()>
     if quiet {
         cmd.arg("--quiet");
     }
-    let status = cmd.args(args).status().with_context(|| format!("starting the {name} stage"))?;
+    let mut child = cmd.args(args).spawn().with_context(|| format!("starting the {name} stage"))?;
+    let mut forwarded = false;
+    let status = loop {
+        if let Some(status) = child.try_wait().with_context(|| format!("waiting for the {name} stage"))? {
+            break status;
+        }
+        if interrupt.load(Ordering::SeqCst) && !forwarded {
+            forwarded = true;
+            #[cfg(unix)]
+            // SAFETY: a signal to our own child process, which has not been reaped yet.
+            unsafe {
+                libc::kill(child.id() as libc::pid_t, libc::SIGTERM);
+            }
+            #[cfg(not(unix))]
+            let _ = child.kill();
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    if forwarded {
+        bail!("interrupted in the {name} stage (its work is checkpointed); rerun the campaign to resume");
+    }
     if !status.success() {
         bail!("the {name} stage failed ({status}); rerun the campaign to resume");
     }
@@ -88,6 +112,7 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<()> {
     let dir = c.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&cfg.name));
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let exe = std::env::current_exe()?;
+    let interrupt = super::interrupt_flag("stopping: the stage in progress checkpoints its work...");
     let start = std::time::Instant::now();
     let (bank, inj, run, report) =
         (dir.join("bank.ffb"), dir.join("injections.ffi"), dir.join("run"), dir.join("report"));
@@ -99,13 +124,13 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<()> {
         let mut a = vec!["bank".to_string()];
         a.extend(cfg.bank.args.iter().cloned());
         a.extend(["--out".into(), p(&bank)]);
-        run_stage(&exe, "bank", &a, out.quiet)?;
+        run_stage(&exe, "bank", &a, out.quiet, &interrupt)?;
     }
     if !inj.exists() {
         let mut a = vec!["inject".to_string()];
         a.extend(cfg.injections.args.iter().cloned());
         a.extend(["--out".into(), p(&inj)]);
-        run_stage(&exe, "injections", &a, out.quiet)?;
+        run_stage(&exe, "injections", &a, out.quiet, &interrupt)?;
     }
     if !run.join(fitfactor::campaign::scan::RESULTS_FILE).exists() {
         let mut a: Vec<String> = ["scan", "--bank", &p(&bank), "--injections", &p(&inj), "--out", &p(&run), "--resume"]
@@ -113,12 +138,12 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<()> {
             .map(|s| s.to_string())
             .collect();
         a.extend(cfg.scan.args.iter().cloned());
-        run_stage(&exe, "scan", &a, out.quiet)?;
+        run_stage(&exe, "scan", &a, out.quiet, &interrupt)?;
     }
     if !report.join("index.html").exists() {
         let mut a = vec!["report".to_string(), p(&run), "--out".into(), p(&report)];
         a.extend(cfg.report.args.iter().cloned());
-        run_stage(&exe, "report", &a, out.quiet)?;
+        run_stage(&exe, "report", &a, out.quiet, &interrupt)?;
     }
     let wall = start.elapsed().as_secs_f64();
     if out.json {

@@ -2,7 +2,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use fitfactor::detector::AntennaPattern;
 use fitfactor::filter::{MatchedFilter, NoiseWeighting, PeakRefinement};
-use fitfactor::waveform::conditioning::{analysis_grid, duration_estimate_s, strain_band};
+use fitfactor::waveform::conditioning::{analysis_grid, check_params, duration_estimate_s, strain_band};
 use fitfactor::waveform::quasicircular::FdGrid;
 use fitfactor::waveform::BinaryParams;
 
@@ -44,8 +44,11 @@ fn parse(s: &str, f_lower: f64) -> Result<(fitfactor::waveform::Approximant, Bin
 pub fn run(c: MatchCmd, out: Output) -> Result<()> {
     let (sa, sp) = parse(&c.signal, c.f_lower)?;
     let (ta, tp) = parse(&c.template, c.f_lower)?;
+    // each model's validity range first: a parameter it refuses must not cost a huge grid
+    check_params(sa, &sp, c.sample_rate).context("the signal")?;
+    check_params(ta, &tp, c.sample_rate).context("the template")?;
     let duration = duration_estimate_s(&sp).max(duration_estimate_s(&tp));
-    let (delta_f, n_bins) = analysis_grid(duration, c.sample_rate);
+    let (delta_f, n_bins) = analysis_grid(duration, c.sample_rate)?;
     let (_, model) = c.psd.load()?;
     let weighting = NoiseWeighting::new(model.as_ref(), delta_f, n_bins, c.f_lower, c.f_upper)?;
     let grid = FdGrid::from_weighting(&weighting);

@@ -16,7 +16,7 @@ mod waveform;
 use std::path::PathBuf;
 
 use anyhow::Result;
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, CommandFactory, Parser, Subcommand};
 use fitfactor::psd::{PsdModel, PsdSpec};
 
 #[derive(Parser, Debug)]
@@ -96,7 +96,7 @@ pub struct PsdArgs {
 impl PsdArgs {
     pub fn spec(&self) -> Result<PsdSpec> {
         Ok(match &self.psd_file {
-            Some(path) => PsdSpec::File { path: path.clone(), is_asd: self.asd },
+            Some(path) => PsdSpec::from_file(path, self.asd)?,
             None => PsdSpec::from_name(&self.psd)?,
         })
     }
@@ -114,29 +114,93 @@ pub struct Output {
     pub json: bool,
 }
 
-/// Templates of a native bank file (the bank module's format).
-pub fn bank_templates(path: &std::path::Path) -> Result<Vec<fitfactor::campaign::Template>> {
-    Ok(fitfactor::bank::Bank::read(path)?.templates)
+/// The flag a SIGINT/SIGTERM sets: long runs poll it, checkpoint what is done and return. The first
+/// signal prints `message`; a second one ends the process at once (exit 130), losing only the work
+/// in progress since the last checkpoint.
+pub fn interrupt_flag(message: &'static str) -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::atomic::Ordering;
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let f = flag.clone();
+    let _ = ctrlc::set_handler(move || {
+        if f.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("{message}");
+    });
+    flag
 }
 
-pub fn run(cli: Cli) -> Result<()> {
+/// The command tree with the settings every option shares, applied once here instead of on each
+/// field:
+/// - negative numbers in the space form (`--spin1z -0.5`, `--eccentricity -0.1,0.2`), as PyCBC's
+///   argparse tools take them;
+/// - every floating-point option parsed as a *finite* number, so `nan` or `inf` is refused with the
+///   option's name before any work starts.
+pub fn command() -> clap::Command {
+    with_shared_arg_settings(Cli::command())
+}
+
+fn with_shared_arg_settings(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|arg| {
+        if arg.is_positional() || !arg.get_action().takes_values() {
+            return arg;
+        }
+        let delimited = arg.get_value_delimiter().is_some();
+        let is_f64 = arg.get_value_parser().type_id() == std::any::TypeId::of::<f64>();
+        let hyphen_values = delimited || arg.is_allow_hyphen_values_set();
+        let arg = arg.allow_negative_numbers(true).allow_hyphen_values(hyphen_values);
+        if is_f64 {
+            arg.value_parser(parse_finite_f64)
+        } else {
+            arg
+        }
+    })
+    .mut_subcommands(with_shared_arg_settings)
+}
+
+/// A floating-point option value: a number that is finite (NaN and ±∞ are refused).
+fn parse_finite_f64(text: &str) -> Result<f64, String> {
+    let v: f64 = text.trim().parse().map_err(|_| format!("'{text}' is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("{v} is not a finite number"))
+    }
+}
+
+/// Writing to a closed standard output (`fitfactor … | head`) ends the process quietly, as it ends
+/// `cat` or `grep`, instead of panicking in `println!`. Every output file is written under a
+/// temporary name and renamed, so a process ended this way leaves no partial file behind.
+pub fn restore_default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: setting the disposition of SIGPIPE to its default is async-signal-safe and done once,
+    // before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+/// Run one command; `Ok` holds the process exit code (0, or a scan's `--checkpoint-exit-code`
+/// after a timed or signalled stop, or 130 after an interrupted bank build).
+pub fn run(cli: Cli) -> Result<i32> {
     let out = Output { quiet: cli.quiet, json: cli.json };
+    let done = |r: Result<()>| r.map(|()| 0);
     match cli.command {
-        Command::Psd(c) => psd::run(c, out),
-        Command::Overlap(c) => overlap::run(c, out),
-        Command::Waveform(c) => waveform::run(c, out),
-        Command::Match(c) => matching::run(c, out),
-        Command::Inject(c) => campaign::run_inject(c, out),
+        Command::Psd(c) => done(psd::run(c, out)),
+        Command::Overlap(c) => done(overlap::run(c, out)),
+        Command::Waveform(c) => done(waveform::run(c, out)),
+        Command::Match(c) => done(matching::run(c, out)),
+        Command::Inject(c) => done(campaign::run_inject(c, out)),
         Command::Scan(c) => campaign::run_scan_cmd(c, out),
-        Command::Merge(c) => campaign::run_merge(c, out),
+        Command::Merge(c) => done(campaign::run_merge(c, out)),
         Command::Bank(c) => bank::run(c, out),
-        Command::Submit(c) => submit::run(c, out),
-        Command::Report(c) => report::run(c, out),
-        Command::AxAttachMap(c) => ax::run_map(c, out),
-        Command::AxValidate(c) => ax::run_validate(c, out),
-        Command::EccMap(c) => model_maps::run_ecc_map(c, out),
-        Command::Cycles(c) => model_maps::run_cycles(c, out),
-        Command::Campaign(c) => campaign_run::run(c, out),
-        Command::Bench(c) => bench::run(c, out),
+        Command::Submit(c) => done(submit::run(c, out)),
+        Command::Report(c) => done(report::run(c, out)),
+        Command::AxAttachMap(c) => done(ax::run_map(c, out)),
+        Command::AxValidate(c) => done(ax::run_validate(c, out)),
+        Command::EccMap(c) => done(model_maps::run_ecc_map(c, out)),
+        Command::Cycles(c) => done(model_maps::run_cycles(c, out)),
+        Command::Campaign(c) => done(campaign_run::run(c, out)),
+        Command::Bench(c) => done(bench::run(c, out)),
     }
 }

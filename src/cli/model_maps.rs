@@ -53,7 +53,7 @@ pub fn run_ecc_map(c: EccMapCmd, out: Output) -> Result<()> {
             value: v.clone().ok(),
         });
     }
-    std::fs::write(c.out.join("ecc_map.csv"), csv)?;
+    fitfactor::io::output::write_atomic(&c.out.join("ecc_map.csv"), csv.as_bytes())?;
     let labels = PlaneMapLabels {
         name: "ecc_map",
         title: "Residual eccentricity at the ISCO frequency",
@@ -105,7 +105,7 @@ pub fn run_cycles(c: CyclesCmd, out: Output) -> Result<()> {
         rows.push(PlaneValue { panel: "N(3.5PN) − N(6PN)".into(), mass1: a, mass2: b, value: v.map(|(x, y)| x - y) });
         rows.push(PlaneValue { panel: "N(6PN)".into(), mass1: a, mass2: b, value: v.map(|x| x.1) });
     }
-    std::fs::write(c.out.join("cycles.csv"), csv)?;
+    fitfactor::io::output::write_atomic(&c.out.join("cycles.csv"), csv.as_bytes())?;
     // two quantities of different scale: one picture each
     for (name, panel, bar) in
         [("cycles_difference", "N(3.5PN) − N(6PN)", "ΔN (GW cycles)"), ("cycles_6pn", "N(6PN)", "GW cycles to x = 1/6")]

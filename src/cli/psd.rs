@@ -25,11 +25,21 @@ pub struct PsdCmd {
 }
 
 pub fn run(c: PsdCmd, out: Output) -> Result<()> {
-    if !(c.delta_f > 0.0) {
-        bail!("--delta-f must be positive, got {}", c.delta_f);
-    }
+    fitfactor::input::positive("--delta-f (Hz)", c.delta_f)?;
+    fitfactor::input::at_least("--f-lower (Hz)", c.f_lower, 0.0)?;
     if !(c.f_lower < c.f_upper) {
         bail!("--f-lower {} Hz must be below --f-upper {} Hz", c.f_lower, c.f_upper);
+    }
+    // two f64 columns per row, plus their text or JSON form
+    let rows_needed = ((c.f_upper - c.f_lower) / c.delta_f).ceil() + 1.0;
+    fitfactor::input::check_memory(
+        &format!("{rows_needed:.3e} PSD rows"),
+        rows_needed.min(u128::MAX as f64) as u128,
+        96,
+        "; raise --delta-f or narrow [--f-lower, --f-upper]",
+    )?;
+    if let (Some(o), Some(i)) = (&c.out, &c.psd.psd_file) {
+        fitfactor::io::output::refuse_overwriting_inputs(o, &[], &[i.as_path()])?;
     }
     let (spec, model) = c.psd.load()?;
     model.check_covers(c.f_lower, c.f_upper)?;
@@ -49,7 +59,7 @@ pub fn run(c: PsdCmd, out: Output) -> Result<()> {
             "psd_per_hz": rows.iter().map(|r| r[1]).collect::<Vec<_>>(),
         });
         match &c.out {
-            Some(p) => std::fs::write(p, serde_json::to_string(&v)?)?,
+            Some(p) => fitfactor::io::output::write_atomic(p, serde_json::to_string(&v)?.as_bytes())?,
             None => println!("{v}"),
         }
         return Ok(());

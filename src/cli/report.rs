@@ -64,6 +64,9 @@ pub fn run(c: ReportCmd, out: Output) -> Result<()> {
     let rep = generate_from_run(&c.run, c.out.as_deref(), &opts)
         .with_context(|| format!("writing the report of {}", c.run.display()))?;
     let t = &rep.tables;
+    for w in t.notes.iter().filter(|n| n.contains("impossible")) {
+        eprintln!("warning: {w}");
+    }
     if out.json {
         let per_e0: Vec<_> = t
             .per_e0

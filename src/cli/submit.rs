@@ -61,7 +61,7 @@ fn scan_line(exe: &Path, c: &SubmitCmd, bank: &Path, inj: &Path, out: &Path, sha
 }
 
 pub fn run(c: SubmitCmd, out: Output) -> Result<()> {
-    if !c.slurm && !c.condor {
+    if !c.slurm & !c.condor {
         bail!("choose --slurm or --condor");
     }
     if c.shards == 0 {
@@ -87,8 +87,8 @@ pub fn run(c: SubmitCmd, out: Output) -> Result<()> {
             "#!/bin/bash\n#SBATCH --job-name=fitfactor-merge\n#SBATCH --output={}/merge.log\n{opts}set -euo pipefail\n{merge}\n",
             sub.display()
         );
-        std::fs::write(sub.join("scan.sbatch"), array)?;
-        std::fs::write(sub.join("merge.sbatch"), merge_job)?;
+        fitfactor::io::output::write_atomic(&sub.join("scan.sbatch"), array.as_bytes())?;
+        fitfactor::io::output::write_atomic(&sub.join("merge.sbatch"), merge_job.as_bytes())?;
         written.extend([sub.join("scan.sbatch"), sub.join("merge.sbatch")]);
         if !c.dry_run {
             let o = Command::new("sbatch")
@@ -143,9 +143,9 @@ pub fn run(c: SubmitCmd, out: Output) -> Result<()> {
             sub.display()
         );
         let dag = "JOB scan scan.sub\nJOB merge merge.sub\nPARENT scan CHILD merge\nRETRY scan 3\n".to_string();
-        std::fs::write(sub.join("scan.sub"), scan_sub)?;
-        std::fs::write(sub.join("merge.sub"), merge_sub)?;
-        std::fs::write(sub.join("campaign.dag"), dag)?;
+        fitfactor::io::output::write_atomic(&sub.join("scan.sub"), scan_sub.as_bytes())?;
+        fitfactor::io::output::write_atomic(&sub.join("merge.sub"), merge_sub.as_bytes())?;
+        fitfactor::io::output::write_atomic(&sub.join("campaign.dag"), dag.as_bytes())?;
         written.extend([sub.join("scan.sub"), sub.join("merge.sub"), sub.join("campaign.dag")]);
         if !c.dry_run {
             let st = Command::new("condor_submit_dag")

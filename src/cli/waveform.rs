@@ -110,6 +110,10 @@ pub struct WaveformCmd {
 
 pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
     let (approximant, p) = c.source.params()?;
+    if !approximant.is_frequency_domain() {
+        fitfactor::input::positive("--sample-rate (Hz)", c.sample_rate)?;
+    }
+    fitfactor::waveform::conditioning::check_params(approximant, &p, c.sample_rate)?;
     if approximant != Approximant::Ax && (c.qc_corrections.is_some() || c.r_end.is_some() || c.inspiral_only) {
         bail!(
             "--qc-corrections, --r-end and --inspiral-only are options of the ax model, not of {}",
@@ -119,10 +123,16 @@ pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
     let start = std::time::Instant::now();
     match approximant {
         Approximant::IMRPhenomD | Approximant::IMRPhenomXAS | Approximant::TaylorF2 => {
-            if !(c.delta_f > 0.0) {
-                bail!("--delta-f must be positive");
-            }
-            let n_bins = (c.f_upper / c.delta_f).floor() as usize + 2;
+            fitfactor::input::positive("--delta-f (Hz)", c.delta_f)?;
+            fitfactor::input::positive("--f-upper (Hz)", c.f_upper)?;
+            let bins = (c.f_upper / c.delta_f).floor() + 2.0;
+            fitfactor::input::check_memory(
+                &format!("{bins:.3e} frequency bins"),
+                bins.min(u128::MAX as f64) as u128,
+                2 * 16 + 96,
+                "; raise --delta-f or lower --f-upper",
+            )?;
+            let n_bins = bins as usize;
             let band = cutoff_bins(p.f_lower, Some(c.f_upper), c.delta_f, n_bins)?;
             let grid = FdGrid::new(c.delta_f, n_bins, fitfactor::filter::Band { k_upper: band.k_upper + 1, ..band })?;
             let generator = QuasiCircularGenerator::new(approximant, &grid)?;
@@ -150,7 +160,7 @@ pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
             }
         }
         Approximant::TaylorT4 => {
-            let (hp, hc) = taylort4_polarizations(&taylort4_params(&p, 1.0 / c.sample_rate))?;
+            let (hp, hc) = taylort4_polarizations(&taylort4_params(&p, 1.0 / c.sample_rate)?)?;
             let generation_s = start.elapsed().as_secs_f64();
             let rows = (0..hp.data.len()).map(|j| vec![hp.time_s(j), hp.data[j], hc.data[j]]);
             if !(out.json && c.out.is_none()) {
@@ -165,7 +175,7 @@ pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
             }
         }
         Approximant::Ax => {
-            let mut a = ax_params(&p, c.sample_rate);
+            let mut a = ax_params(&p, c.sample_rate)?;
             a.edot_variant = match c.ecc_variant.as_str() {
                 "corrected" => EdotVariant::Corrected,
                 "published" => EdotVariant::Published,

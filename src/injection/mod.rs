@@ -12,8 +12,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::detector::AntennaPattern;
 use crate::error::FormatError;
+use crate::input::{self, InputError};
 use crate::io::native;
+use crate::waveform::ax::inspiral::MAX_ECCENTRICITY;
 use crate::waveform::params::{BinaryParams, DEFAULT_F_ECC_HZ};
+use crate::waveform::Approximant;
 
 #[cfg(feature = "hdf5")]
 pub mod hdf5;
@@ -62,6 +65,38 @@ impl Injection {
             theta_det: None,
             phi_det: None,
         }
+    }
+
+    /// The fields' ranges for a signal of `approximant`: masses positive, 0 ≤ e₀ ≤ the ax model's
+    /// limit (0 for a quasi-circular family), finite angles, a sky position given whole or not at all.
+    pub fn validate(&self, approximant: Approximant) -> Result<(), InputError> {
+        input::positive("mass1", self.mass1)?;
+        input::positive("mass2", self.mass2)?;
+        let e_max = if approximant == Approximant::Ax { MAX_ECCENTRICITY } else { 0.0 };
+        input::in_range("eccentricity", self.eccentricity, 0.0, e_max)?;
+        for (name, v) in [
+            ("mean_per_ano", self.mean_per_ano),
+            ("coa_phase", self.coa_phase),
+            ("inclination", self.inclination),
+            ("polarization", self.polarization),
+        ] {
+            input::finite(name, v)?;
+        }
+        match (self.theta_det, self.phi_det) {
+            (Some(t), Some(p)) => {
+                input::finite("theta_det", t)?;
+                input::finite("phi_det", p)?;
+            }
+            (None, None) => {}
+            _ => {
+                return Err(InputError::invalid(
+                    "theta_det, phi_det",
+                    format!("{:?}, {:?}", self.theta_det, self.phi_det),
+                    "give both angles of the sky position or neither (optimal orientation)",
+                ))
+            }
+        }
+        Ok(())
     }
 
     /// F₊, F× for this injection (seed Eqs. f+/fx; optimal when no sky position is given).
@@ -130,6 +165,19 @@ pub struct InjectionMeta {
     pub builder: InjectionBuilder,
 }
 
+impl InjectionMeta {
+    /// A known signal approximant and positive, finite f_lower and f_ecc.
+    pub fn validate(&self) -> Result<Approximant, InputError> {
+        let approximant: Approximant = self
+            .approximant
+            .parse()
+            .map_err(|e: crate::WaveformError| InputError::invalid("approximant", &self.approximant, e.to_string()))?;
+        input::positive("f_lower (Hz)", self.f_lower_hz)?;
+        input::positive("f_ecc (Hz)", self.f_ecc_hz)?;
+        Ok(approximant)
+    }
+}
+
 /// An injection set.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct InjectionSet {
@@ -156,6 +204,38 @@ pub struct RandomSpec {
     pub random_mean_anomaly: bool,
     /// Draw isotropic orientations (else optimally oriented).
     pub random_orientation: bool,
+}
+
+impl RandomSpec {
+    /// Refuse a draw that cannot work before drawing: n in 1 … what memory holds, positive finite
+    /// mass bounds with min ≤ max (component masses, total mass), q_max ≥ 1, 0 ≤ e_min ≤ e_max < 1.
+    /// The component-mass bounds hold in both sampling modes.
+    pub fn validate(&self) -> Result<(), InputError> {
+        if self.n == 0 {
+            return Err(InputError::invalid("n", 0, "at least one injection"));
+        }
+        input::check_memory(
+            "the injection set",
+            self.n as u128,
+            std::mem::size_of::<Injection>() as u64,
+            "; lower --n or split the set",
+        )?;
+        for (lo_name, lo, hi_name, hi) in [
+            ("mass1_min", self.mass1_min, "mass1_max", self.mass1_max),
+            ("mass2_min", self.mass2_min, "mass2_max", self.mass2_max),
+            ("mtotal_min", self.mtotal_min, "mtotal_max", self.mtotal_max),
+        ] {
+            input::at_least(lo_name, lo, 0.0)?;
+            input::positive(hi_name, hi)?;
+            input::ordered(lo_name, lo, hi_name, hi)?;
+        }
+        input::positive("mass1_min", self.mass1_min)?;
+        input::positive("mass2_min", self.mass2_min)?;
+        input::at_least("mratio_max", self.q_max, 1.0)?;
+        input::at_least("eccentricity_min", self.eccentricity_min, 0.0)?;
+        input::below("eccentricity_max", self.eccentricity_max, 1.0)?;
+        input::ordered("eccentricity_min", self.eccentricity_min, "eccentricity_max", self.eccentricity_max)
+    }
 }
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a counter-based stream, so injection i's parameters
@@ -244,6 +324,7 @@ impl InjectionSet {
 
     /// Seeded random draws (rejection sampling on the mass constraints, deterministic per index).
     pub fn random(spec: &RandomSpec, seed: u64, f_lower_hz: f64, f_ecc_hz: f64) -> Result<Self, String> {
+        spec.validate().map_err(|e| e.to_string())?;
         let two_pi = 2.0 * std::f64::consts::PI;
         let mut injections = Vec::with_capacity(spec.n);
         for i in 0..spec.n as u64 {
@@ -259,8 +340,8 @@ impl InjectionSet {
                     let b = spec.mass2_min + (spec.mass2_max - spec.mass2_min) * u(1);
                     (a.max(b), a.min(b))
                 };
-                let ok_m1 = (spec.mass1_min..=spec.mass1_max).contains(&m1) || spec.uniform_in_mtotal_q;
-                let ok_m2 = (spec.mass2_min..=spec.mass2_max).contains(&m2) || spec.uniform_in_mtotal_q;
+                let ok_m1 = (spec.mass1_min..=spec.mass1_max).contains(&m1);
+                let ok_m2 = (spec.mass2_min..=spec.mass2_max).contains(&m2);
                 if ok_m1 && ok_m2 && m1 / m2 <= spec.q_max && (spec.mtotal_min..=spec.mtotal_max).contains(&(m1 + m2)) {
                     let e = spec.eccentricity_min + (spec.eccentricity_max - spec.eccentricity_min) * u(2);
                     let mut inj = Injection::optimal(m1, m2, e);
@@ -293,6 +374,16 @@ impl InjectionSet {
         })
     }
 
+    /// Every field of the set in range ([`InjectionMeta::validate`], [`Injection::validate`]); the
+    /// error names the injection's index.
+    pub fn validate(&self) -> Result<(), InputError> {
+        let approximant = self.meta.validate()?;
+        for (i, inj) in self.injections.iter().enumerate() {
+            inj.validate(approximant).map_err(|e| e.at(format!("injection {i}")))?;
+        }
+        Ok(())
+    }
+
     pub fn len(&self) -> usize {
         self.injections.len()
     }
@@ -307,12 +398,17 @@ impl InjectionSet {
 
     /// Read a native file, a CSV written by [`Self::write_csv`], or (with the `hdf5` feature) a
     /// PyCBC-style HDF5 file (`.hdf`, `.h5`, `.hdf5`), by extension.
+    /// Every set read is validated ([`Self::validate`]): a field out of range is refused with the
+    /// file, the injection's index (its line, for CSV) and the limit.
     pub fn read(path: &Path) -> Result<Self, FormatError> {
-        match path.extension().and_then(|e| e.to_str()) {
-            Some("csv") => Self::read_csv(path),
-            _ if is_hdf5_name(path) => Self::read_hdf5(path),
-            _ => native::read_of_versions(path, FILE_KIND, READABLE_SCHEMA_VERSIONS),
-        }
+        let set: Self = match path.extension().and_then(|e| e.to_str()) {
+            Some("csv") => Self::read_csv(path)?,
+            _ if is_hdf5_name(path) => Self::read_hdf5(path)?,
+            _ => native::read_of_versions(path, FILE_KIND, READABLE_SCHEMA_VERSIONS)?,
+        };
+        set.validate()
+            .map_err(|e| FormatError::Invalid { path: path.display().to_string(), message: e.to_string() })?;
+        Ok(set)
     }
 
     /// Read a PyCBC-style HDF5 injection file (module `hdf5`; needs the `hdf5` feature).
@@ -382,11 +478,22 @@ impl InjectionSet {
         for (n, line) in textual.lines().enumerate() {
             let line = line.trim();
             if let Some(c) = line.strip_prefix('#') {
+                let malformed = |message: String| FormatError::Malformed { path: p.clone(), line: n + 1, message };
+                let number = |key: &str, v: &str| {
+                    v.parse::<f64>()
+                        .ok()
+                        .filter(|x| x.is_finite() && *x > 0.0)
+                        .ok_or_else(|| malformed(format!("{key}={v}: expected a positive number of Hz")))
+                };
                 for kv in c.split_whitespace() {
                     match kv.split_once('=') {
-                        Some(("f_lower", v)) => meta.f_lower_hz = v.parse().unwrap_or(meta.f_lower_hz),
-                        Some(("f_ecc", v)) => meta.f_ecc_hz = v.parse().unwrap_or(meta.f_ecc_hz),
-                        Some(("approximant", v)) => meta.approximant = v.to_string(),
+                        Some(("f_lower", v)) => meta.f_lower_hz = number("f_lower", v)?,
+                        Some(("f_ecc", v)) => meta.f_ecc_hz = number("f_ecc", v)?,
+                        Some(("approximant", v)) => {
+                            let _: Approximant =
+                                v.parse().map_err(|e: crate::WaveformError| malformed(e.to_string()))?;
+                            meta.approximant = v.to_string()
+                        }
                         _ => {}
                     }
                 }
@@ -416,7 +523,7 @@ impl InjectionSet {
                 });
             }
             let opt = |x: f64| if x.is_nan() { None } else { Some(x) };
-            injections.push(Injection {
+            let inj = Injection {
                 mass1: v[0],
                 mass2: v[1],
                 eccentricity: v[2],
@@ -426,7 +533,16 @@ impl InjectionSet {
                 polarization: v[6],
                 theta_det: opt(v[7]),
                 phi_det: opt(v[8]),
-            });
+            };
+            let approximant: Approximant = meta.approximant.parse().map_err(|e: crate::WaveformError| {
+                FormatError::Malformed { path: p.clone(), line: n + 1, message: e.to_string() }
+            })?;
+            inj.validate(approximant).map_err(|e| FormatError::Malformed {
+                path: p.clone(),
+                line: n + 1,
+                message: e.to_string(),
+            })?;
+            injections.push(inj);
         }
         Ok(Self { meta, injections })
     }

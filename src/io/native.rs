@@ -17,7 +17,6 @@
 //! Files are written atomically (temporary file, fsync, rename). A truncated, corrupted, foreign or
 //! wrong-version file is refused with a message that says which.
 
-use std::io::Write;
 use std::path::Path;
 
 use serde::de::DeserializeOwned;
@@ -152,25 +151,9 @@ pub fn from_bytes_of_versions<T: DeserializeOwned>(
     decode_payload(payload).map_err(|m| invalid(format!("corrupted payload: {m}")))
 }
 
-/// Write `bytes` to `path` atomically: a temporary file beside it, fsync, rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FormatError> {
-    let p = path.display().to_string();
-    let io = |source| FormatError::Io { path: p.clone(), source };
-    let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{file_name}.tmp{}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(io)?;
-        f.write_all(bytes).map_err(io)?;
-        f.sync_all().map_err(io)?;
-    }
-    std::fs::rename(&tmp, path).map_err(io)?;
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        if let Ok(d) = std::fs::File::open(dir) {
-            let _ = d.sync_all();
-        }
-    }
-    Ok(())
-}
+/// Write `bytes` to `path` atomically ([`super::output::write_atomic`]: a temporary file beside
+/// it, fsync, rename).
+pub use super::output::write_atomic;
 
 /// Write a native file atomically.
 pub fn write<T: Serialize>(path: &Path, kind: &str, schema_version: u32, value: &T) -> Result<(), FormatError> {

@@ -74,7 +74,7 @@ pub fn read_time_series(path: &Path, column: usize) -> Result<TimeSeries, Format
 }
 
 /// Write rows of numbers as text columns (17 significant digits, so values round-trip), with an
-/// optional `#` header line, to a file or, with `None`, to standard output.
+/// optional `#` header line, to a file (atomically) or, with `None`, to standard output.
 pub fn write_columns(
     path: Option<&Path>,
     header: &str,
@@ -82,16 +82,22 @@ pub fn write_columns(
 ) -> Result<(), FormatError> {
     let name = path.map(|p| p.display().to_string()).unwrap_or_else(|| "<stdout>".into());
     let io = |source| FormatError::Io { path: name.clone(), source };
-    let mut out: Box<dyn Write> = match path {
-        Some(p) => Box::new(std::io::BufWriter::new(std::fs::File::create(p).map_err(io)?)),
-        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
+    let write_all = |out: &mut dyn Write| -> std::io::Result<()> {
+        if !header.is_empty() {
+            writeln!(out, "# {header}")?;
+        }
+        for row in rows {
+            let line: Vec<String> = row.iter().map(|v| format!("{v:.16e}")).collect();
+            writeln!(out, "{}", line.join(" "))?;
+        }
+        out.flush()
     };
-    if !header.is_empty() {
-        writeln!(out, "# {header}").map_err(io)?;
+    match path {
+        Some(p) => {
+            let mut f = super::output::AtomicFile::create(p)?;
+            write_all(&mut f).map_err(io)?;
+            f.commit()
+        }
+        None => write_all(&mut std::io::BufWriter::new(std::io::stdout().lock())).map_err(io),
     }
-    for row in rows {
-        let line: Vec<String> = row.iter().map(|v| format!("{v:.16e}")).collect();
-        writeln!(out, "{}", line.join(" ")).map_err(io)?;
-    }
-    out.flush().map_err(io)
 }

@@ -83,8 +83,13 @@ pub enum PsdSpec {
     AligoMidHighSensitivityP1200087,
     /// LAL's `aLIGOMidLowSensitivityP1200087`.
     AligoMidLowSensitivityP1200087,
-    /// A two-column file; `is_asd` when its second column is the ASD.
+    /// A two-column file; `is_asd` when its second column is the ASD (read by path: files written
+    /// before [`Self::HashedFile`] existed).
     File { path: PathBuf, is_asd: bool },
+    /// A two-column file identified by its content: `content_hash` is the FNV-1a hash (hex) of its
+    /// bytes, so a file changed between a run and its resume, or between shards, gives a
+    /// different run identity and is refused ([`Self::from_file`], [`Self::load`]).
+    HashedFile { path: PathBuf, is_asd: bool, content_hash: String },
 }
 
 /// Names accepted by [`PsdSpec::from_name`].
@@ -108,6 +113,16 @@ impl PsdSpec {
         }
     }
 
+    /// A PSD (or, with `is_asd`, ASD) file, identified by the hash of its content.
+    pub fn from_file(path: &std::path::Path, is_asd: bool) -> Result<Self, PsdError> {
+        let bytes = read_psd_file(path)?;
+        Ok(Self::HashedFile {
+            path: path.to_path_buf(),
+            is_asd,
+            content_hash: format!("{:016x}", crate::io::fnv1a64(&bytes)),
+        })
+    }
+
     /// A short label for metadata and reports.
     pub fn label(&self) -> String {
         match self {
@@ -115,7 +130,9 @@ impl PsdSpec {
             Self::AligoZeroDetHighPowerTable => "aLIGOZeroDetHighPowerTable".into(),
             Self::AligoMidHighSensitivityP1200087 => "aLIGOMidHighSensitivityP1200087".into(),
             Self::AligoMidLowSensitivityP1200087 => "aLIGOMidLowSensitivityP1200087".into(),
-            Self::File { path, is_asd } => format!("{}:{}", if *is_asd { "asd" } else { "psd" }, path.display()),
+            Self::File { path, is_asd } | Self::HashedFile { path, is_asd, .. } => {
+                format!("{}:{}", if *is_asd { "asd" } else { "psd" }, path.display())
+            }
         }
     }
 
@@ -142,8 +159,27 @@ impl PsdSpec {
                 Interpolation::LalLinearFrequencyLogAsd,
             )?),
             Self::File { path, is_asd } => Arc::new(TabulatedPsd::from_file(path, *is_asd, Interpolation::LogLog)?),
+            Self::HashedFile { path, is_asd, content_hash } => {
+                let bytes = read_psd_file(path)?;
+                let now = format!("{:016x}", crate::io::fnv1a64(&bytes));
+                if &now != content_hash {
+                    return Err(PsdError::Io {
+                        path: path.display().to_string(),
+                        message: format!("its content changed (hash {now}, the run was set up with {content_hash})"),
+                    });
+                }
+                let text = String::from_utf8(bytes).map_err(|_| PsdError::Io {
+                    path: path.display().to_string(),
+                    message: "not a text file (invalid UTF-8)".into(),
+                })?;
+                Arc::new(TabulatedPsd::parse(&text, &path.display().to_string(), *is_asd, Interpolation::LogLog)?)
+            }
         })
     }
+}
+
+fn read_psd_file(path: &std::path::Path) -> Result<Vec<u8>, PsdError> {
+    std::fs::read(path).map_err(|e| PsdError::Io { path: path.display().to_string(), message: e.to_string() })
 }
 
 /// S_n at bins k Δf for k in `bins` (a range of bin indices), checking that the model covers them.

@@ -165,8 +165,42 @@ impl RunData {
                 }
             },
         }
+        run.warnings.extend(impossible_values(&run.results));
         Ok(run)
     }
+}
+
+/// One warning per recovered injection whose recorded numbers cannot come from a scan: a fitting
+/// factor outside [0, 1] (an overlap of normalised signals; 1e-9 allowed for rounding) or not
+/// finite, a non-finite or non-positive σ, |χ_eff| > 1. The report still shows them, flagged.
+pub fn impossible_values(results: &ScanResults) -> Vec<String> {
+    let mut out = Vec::new();
+    for r in &results.results {
+        let Some(x) = r.recovery() else { continue };
+        let mut problems = Vec::new();
+        let overlap_ok = |v: f64| (0.0..=1.0 + 1e-9).contains(&v);
+        if !overlap_ok(x.fitting_factor) {
+            problems.push(format!("fitting factor {}", x.fitting_factor));
+        }
+        if let Some(v) = x.fitting_factor_refined.filter(|v| !overlap_ok(*v)) {
+            problems.push(format!("refined fitting factor {v}"));
+        }
+        if !(x.sigma_signal > 0.0 && x.sigma_signal.is_finite()) {
+            problems.push(format!("sigma {}", x.sigma_signal));
+        }
+        if !(x.chi_eff.abs() <= 1.0) {
+            problems.push(format!("chi_eff {}", x.chi_eff));
+        }
+        if !problems.is_empty() {
+            out.push(format!(
+                "injection {}: impossible {} (a fitting factor lies in [0, 1], sigma > 0, |chi_eff| <= 1): the results \
+                 file was damaged or edited",
+                r.injection_index,
+                problems.join(", ")
+            ));
+        }
+    }
+    out
 }
 
 /// What a report wrote.
@@ -181,7 +215,10 @@ pub struct ReportOutput {
 }
 
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
-    std::fs::write(path, bytes).map_err(|source| ReportError::Io { path: path.display().to_string(), source })
+    crate::io::output::write_atomic(path, bytes).map_err(|e| match e {
+        crate::FormatError::Io { source, .. } => ReportError::Io { path: path.display().to_string(), source },
+        other => ReportError::Io { path: path.display().to_string(), source: std::io::Error::other(other.to_string()) },
+    })
 }
 
 /// Write the report of `run` into `out_dir` (created if needed).

@@ -7,6 +7,7 @@
 //! the GW150914-/GW151226-like markers — and [`LineFigure`] — lines and markers (FF against e0,
 //! histograms as steps, cumulative fractions).
 
+use crate::io::output::{commit_temporary, temporary_path};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -77,17 +78,22 @@ pub fn render<F: Draw>(fig: &F, dir: &Path, name: &str, title: &str, caption: &s
     let png = dir.join(format!("{name}.png"));
     let svg = dir.join(format!("{name}.svg"));
     let plot_err = |message: String| ReportError::Plot { name: name.to_string(), message };
+    // drawn under temporary names and renamed when complete, as every output
+    let (png_tmp, svg_tmp) = (temporary_path(&png), temporary_path(&svg));
     {
-        let root = BitMapBackend::new(&png, (w, h)).into_drawing_area();
+        let root = BitMapBackend::new(&png_tmp, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(err).map_err(plot_err)?;
         fig.draw(&root).map_err(plot_err)?;
         root.present().map_err(err).map_err(plot_err)?;
     }
     {
-        let root = SVGBackend::new(&svg, (w, h)).into_drawing_area();
+        let root = SVGBackend::new(&svg_tmp, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(err).map_err(plot_err)?;
         fig.draw(&root).map_err(plot_err)?;
         root.present().map_err(err).map_err(plot_err)?;
+    }
+    for (tmp, path) in [(&png_tmp, &png), (&svg_tmp, &svg)] {
+        commit_temporary(tmp, path).map_err(|e| plot_err(e.to_string()))?;
     }
     Ok(Picture { name: name.into(), title: title.into(), caption: caption.into(), png, svg, width: w, height: h })
 }

@@ -7,6 +7,7 @@ use num_complex::Complex64;
 use crate::constants::MTSUN_SI;
 use crate::detector::AntennaPattern;
 use crate::error::WaveformError;
+use crate::input::{self, InputError};
 use crate::series::{taper_start, ForwardFft, Taper, TimeSeries};
 
 use super::ax::imr::{ax_waveform, AxImrOptions};
@@ -26,11 +27,30 @@ pub fn newtonian_chirp_time_s(mass1_msun: f64, mass2_msun: f64, f_hz: f64) -> f6
 /// The analysis grid for signals lasting up to `duration_s` (plus a 25 % and 2 s margin for the
 /// merger, ringdown and taper), sampled at `sample_rate_hz`: a power-of-two length N, Δf = 1/(NΔt),
 /// one-sided length N/2 + 1.
-pub fn analysis_grid(duration_s: f64, sample_rate_hz: f64) -> (f64, usize) {
+///
+/// Refused (before anything is allocated) when the duration or rate is not positive and finite, or
+/// when the grid's working set, about [`ANALYSIS_GRID_BYTES_PER_SAMPLE`] bytes per sample, exceeds
+/// the available memory (a very low f_lower or mass, or a very high sample rate).
+pub fn analysis_grid(duration_s: f64, sample_rate_hz: f64) -> Result<(f64, usize), InputError> {
+    input::positive("signal duration (s)", duration_s)?;
+    input::positive("sample_rate (Hz)", sample_rate_hz)?;
     let seconds = (1.25 * duration_s + 2.0).max(1.0);
-    let n = ((seconds * sample_rate_hz).ceil() as usize).next_power_of_two();
-    (sample_rate_hz / n as f64, n / 2 + 1)
+    let samples = (seconds * sample_rate_hz).ceil();
+    // 2^62 samples: beyond any memory, and the largest power of two a usize can hold safely
+    let n = if samples < (1u64 << 62) as f64 { (samples as usize).next_power_of_two() } else { 1usize << 62 };
+    input::check_memory(
+        &format!("an analysis grid of {n} samples for a {duration_s:.3e} s signal at {sample_rate_hz} Hz"),
+        n as u128,
+        ANALYSIS_GRID_BYTES_PER_SAMPLE,
+        "; raise f_lower or the masses, or lower the sample rate",
+    )?;
+    Ok((sample_rate_hz / n as f64, n / 2 + 1))
 }
+
+/// Working memory of one analysis grid per time sample, bytes: the PSD weights, the whitened
+/// signal, a template and its inverse-FFT buffers per worker (complex f64, about a dozen arrays of
+/// N/2 + 1 bins). An estimate for the up-front size check, not an accounting.
+pub const ANALYSIS_GRID_BYTES_PER_SAMPLE: u64 = 96;
 
 /// Taper length used on the abrupt start of time-domain signals: a Planck edge over the first
 /// 0.25 s (or a tenth of the signal when shorter). Quasi-circular signals at f_lower ≥ 10 Hz spend
@@ -87,19 +107,35 @@ pub fn strain_band(
             Ok(antenna.strain(&hp, &hc))
         }
         Approximant::TaylorT4 => {
-            let (hp, hc) = taylort4_polarizations(&taylort4_params(p, 1.0 / sample_rate))?;
+            let (hp, hc) = taylort4_polarizations(&taylort4_params(p, 1.0 / sample_rate)?)?;
             time_domain_to_band(&hp, &hc, antenna, grid)
         }
         Approximant::Ax => {
-            let w = ax_waveform(&ax_params(p, sample_rate), &AxImrOptions::default())?;
+            let w = ax_waveform(&ax_params(p, sample_rate)?, &AxImrOptions::default())?;
             time_domain_to_band(&w.hplus, &w.hcross, antenna, grid)
         }
     }
 }
 
+/// Check `p` against `approximant`'s validity range (and what the model cannot represent: spins of
+/// a non-spinning model, eccentricity of a quasi-circular one) without generating anything, so a
+/// refused parameter costs no grid or evolution.
+pub fn check_params(approximant: Approximant, p: &BinaryParams, sample_rate_hz: f64) -> Result<(), WaveformError> {
+    p.check_supported_by(approximant)?;
+    match approximant {
+        Approximant::IMRPhenomD | Approximant::IMRPhenomXAS | Approximant::TaylorF2 => {
+            super::quasicircular::validate(approximant, p)
+        }
+        Approximant::TaylorT4 => super::taylort4::validate_params(&taylort4_params(p, 1.0 / sample_rate_hz)?),
+        Approximant::Ax => super::ax::inspiral::validate_params(&ax_params(p, sample_rate_hz)?).map(|_| ()),
+    }
+}
+
 /// ax-model parameters from the shared parameter set (defaults for everything the set does not
-/// name: corrected ė, 6PN quasi-circular terms, default tolerance).
-pub fn ax_params(p: &BinaryParams, sample_rate_hz: f64) -> AxParams {
+/// name: corrected ė, 6PN quasi-circular terms, default tolerance). Spins are refused: the model
+/// is non-spinning.
+pub fn ax_params(p: &BinaryParams, sample_rate_hz: f64) -> Result<AxParams, WaveformError> {
+    p.check_supported_by(Approximant::Ax)?;
     let mut a = AxParams::new(p.mass1, p.mass2, p.eccentricity);
     a.f_ecc_hz = p.f_ecc;
     a.mean_anomaly_rad = p.mean_anomaly;
@@ -108,17 +144,19 @@ pub fn ax_params(p: &BinaryParams, sample_rate_hz: f64) -> AxParams {
     a.distance_mpc = p.distance;
     a.inclination_rad = p.inclination;
     a.coa_phase_rad = p.coa_phase;
-    a
+    Ok(a)
 }
 
-/// TaylorT4 parameters from the shared parameter set (restricted amplitude, 3.5PN phase).
-pub fn taylort4_params(p: &BinaryParams, delta_t_s: f64) -> TaylorT4Params {
+/// TaylorT4 parameters from the shared parameter set (restricted amplitude, 3.5PN phase). Spins
+/// and eccentricity are refused: the model is non-spinning and quasi-circular.
+pub fn taylort4_params(p: &BinaryParams, delta_t_s: f64) -> Result<TaylorT4Params, WaveformError> {
+    p.check_supported_by(Approximant::TaylorT4)?;
     let mut t = TaylorT4Params::new(p.mass1, p.mass2, p.f_lower, delta_t_s);
     t.distance_mpc = p.distance;
     t.inclination_rad = p.inclination;
     t.coa_phase_rad = p.coa_phase;
     t.f_ref_hz = p.f_ref;
-    t
+    Ok(t)
 }
 
 /// Rough duration in s of a signal from f_lower (Newtonian chirp time; for eccentric signals the
@@ -141,7 +179,7 @@ mod tests {
 
     #[test]
     fn analysis_grid_is_a_power_of_two() {
-        let (df, n_bins) = analysis_grid(40.0, 8192.0);
+        let (df, n_bins) = analysis_grid(40.0, 8192.0).unwrap();
         let n = 2 * (n_bins - 1);
         assert!(n.is_power_of_two() && n as f64 / 8192.0 >= 52.0);
         assert!((df * n as f64 - 8192.0).abs() < 1e-9);

@@ -45,6 +45,12 @@ impl Approximant {
         }
     }
 
+    /// Whether the model takes aligned spins (spin1z, spin2z); TaylorT4 here and the ax model are
+    /// non-spinning.
+    pub fn has_aligned_spins(self) -> bool {
+        self.is_frequency_domain()
+    }
+
     /// Whether the model produces h̃(f) directly (otherwise it produces h(t)).
     pub fn is_frequency_domain(self) -> bool {
         matches!(self, Self::IMRPhenomD | Self::IMRPhenomXAS | Self::TaylorF2)
@@ -87,6 +93,17 @@ fn default_f_lower() -> f64 {
 }
 fn default_f_ecc() -> f64 {
     DEFAULT_F_ECC_HZ
+}
+
+/// An angle in rad brought to [0, 2π) when it lies outside [−2π, 2π] (values inside keep their
+/// bits). Any finite angle is a valid phase or anomaly; reducing it first keeps a huge one from
+/// costing precision (a phase of 1e12 rad carries no digits below 1e-4 rad) or iterations.
+pub fn wrap_angle_rad(angle_rad: f64) -> f64 {
+    if angle_rad.abs() <= std::f64::consts::TAU {
+        angle_rad
+    } else {
+        angle_rad.rem_euclid(std::f64::consts::TAU)
+    }
 }
 
 /// Default starting frequency of [`BinaryParams::new`], in Hz (the band's lower edge used
@@ -160,6 +177,33 @@ impl BinaryParams {
             f_ecc: DEFAULT_F_ECC_HZ,
             mean_anomaly: 0.0,
         }
+    }
+
+    /// Refuse what `approximant` cannot represent instead of ignoring it: aligned spins for the
+    /// non-spinning models (TaylorT4 here, the ax model), and eccentricity for the quasi-circular
+    /// ones. Each failure names the parameter and the model's limit (0).
+    pub fn check_supported_by(&self, approximant: Approximant) -> Result<(), WaveformError> {
+        let model = approximant.name();
+        if !approximant.has_aligned_spins() {
+            for (name, chi) in [("spin1z", self.spin1z), ("spin2z", self.spin2z)] {
+                if chi != 0.0 {
+                    return Err(WaveformError::Invalid {
+                        model,
+                        message: format!("{name} = {chi}: the model is non-spinning, so the spins must be 0"),
+                    });
+                }
+            }
+        }
+        if approximant != Approximant::Ax && self.eccentricity != 0.0 {
+            return Err(WaveformError::Invalid {
+                model,
+                message: format!(
+                    "eccentricity = {}: the model is quasi-circular, so the eccentricity must be 0",
+                    self.eccentricity
+                ),
+            });
+        }
+        Ok(())
     }
 
     /// Builder: aligned spins.

@@ -244,7 +244,7 @@ impl Model {
             spin_2: [0.0, 0.0, p.spin2z],
             luminosity_distance: p.distance,
             inclination: p.inclination,
-            phi_ref: p.coa_phase,
+            phi_ref: crate::waveform::params::wrap_angle_rad(p.coa_phase),
             f_ref,
         };
         let backend = |e: waveformrs::Error| WaveformError::Backend { model, message: e.to_string() };
@@ -431,7 +431,7 @@ impl QuasiCircularGenerator {
         let plus_factor = (1.0 + cos_i * cos_i) / 2.0;
         for (g, r) in self.blocks_for(&active) {
             let o = &mut out[r];
-            model.face_on(g, p.coa_phase, o);
+            model.face_on(g, crate::waveform::params::wrap_angle_rad(p.coa_phase), o);
             o.iter_mut().for_each(|h| *h *= plus_factor);
         }
         self.apply_tf2_tc_residual(&mut out[keep.clone()], active.start);

@@ -556,7 +556,7 @@ pub fn taylort4_orbit(p: &TaylorT4Params) -> Result<TaylorT4Orbit, WaveformError
     let setup = validate_orbit(p)?;
     let (v, mut phi) = integrate(&setup, p.delta_t_s)?;
     let j_ref = reference_index(&v, p, total_mass_kg(p));
-    let shift = p.coa_phase_rad - phi[j_ref];
+    let shift = crate::waveform::params::wrap_angle_rad(p.coa_phase_rad) - phi[j_ref];
     phi.iter_mut().for_each(|x| *x += shift);
     let epoch_s = -(v.len() as f64) * p.delta_t_s;
     Ok(TaylorT4Orbit { v, phi_orb_rad: phi, delta_t_s: p.delta_t_s, epoch_s })
@@ -996,6 +996,12 @@ impl AmplitudeTable {
         }
         (hp, hc)
     }
+}
+
+/// Every check [`taylort4_polarizations`] makes, without integrating (the length limit included).
+pub fn validate_params(p: &TaylorT4Params) -> Result<(), WaveformError> {
+    validate_strain(p)?;
+    validate_orbit(p).map(|_| ())
 }
 
 /// Checks of the inputs that only the polarisations use; returns the highest amplitude half-order.

@@ -70,7 +70,7 @@ fn reference_filter(
     duration_s: f64,
     s: &ReferenceSettings,
 ) -> Result<(MatchedFilter, FdGrid, Vec<Complex64>), WaveformError> {
-    let (delta_f, n_bins) = analysis_grid(duration_s, s.sample_rate_hz);
+    let (delta_f, n_bins) = analysis_grid(duration_s, s.sample_rate_hz)?;
     let w = NoiseWeighting::new(psd, delta_f, n_bins, s.f_lower_hz, None)?;
     let grid = FdGrid::from_weighting(&w);
     let mut p = BinaryParams::new(m1, m2);

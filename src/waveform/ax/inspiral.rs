@@ -67,6 +67,7 @@ use super::trig::sin_cos_into;
 use crate::constants::{MPC_SI, MRSUN_SI, MTSUN_SI};
 use crate::error::{Bound, WaveformError};
 use crate::series::TimeSeries;
+use crate::waveform::params::wrap_angle_rad;
 
 /// Model name carried by every error of this module.
 pub const MODEL: &str = "ax";
@@ -680,6 +681,12 @@ fn out_of_range(parameter: &'static str, value: f64, limit: f64, bound: Bound) -
     WaveformError::OutOfRange { model: MODEL, parameter, value, limit, bound }
 }
 
+/// Every check the ax inspiral makes before evolving (masses, mass ratio, eccentricity, frequencies
+/// against the ISCO, the length limit); returns the warnings it would attach.
+pub fn validate_params(p: &AxParams) -> Result<Vec<String>, WaveformError> {
+    validate(p)
+}
+
 /// Validate the parameters; returns the warnings.
 fn validate(p: &AxParams) -> Result<Vec<String>, WaveformError> {
     let mut warnings = Vec::new();
@@ -870,7 +877,8 @@ fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, Wavefo
     // --- f_ecc → f_lower ---
     let x_ecc = x_of_frequency(m, p.f_ecc_hz);
     let x_low = x_of_frequency(m, p.f_lower_hz);
-    let (e_low, l_low, mut n_eval) = evolve_between(&rr, &eo, x_ecc, p.eccentricity, p.mean_anomaly_rad, x_low, rtol)?;
+    let (e_low, l_low, mut n_eval) =
+        evolve_between(&rr, &eo, x_ecc, p.eccentricity, wrap_angle_rad(p.mean_anomaly_rad), x_low, rtol)?;
     WaveformError::check_max(
         MODEL,
         "f_lower_hz (vs the seed's f_ISCO at the evolved e, Eq. final_gwf)",
@@ -947,7 +955,7 @@ fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, Wavefo
 
     let amplitude = eta * m * MRSUN_SI / (p.distance_mpc * MPC_SI);
     let (si, ci) = p.inclination_rad.sin_cos();
-    let chi = p.coa_phase_rad;
+    let chi = wrap_angle_rad(p.coa_phase_rad);
     let observer = Observer { amplitude, c2: 1.0 + ci * ci, s2: si * si, ci, chi };
     let n_out_cap = (n_int_max - 1) / refinement + 1;
     let mut out = Output::new(n_out_cap, opts.extra_capacity, observer);

@@ -1,0 +1,571 @@
+//! What a hostile or careless user can hand the `fitfactor` binary, class by class: each input is
+//! refused with a non-zero exit and a message that names the option or file (and line), the value
+//! and the limit, or — where the input is valid but unusual — gives the right result. No input
+//! may panic, hang, abort on memory, or lose or overwrite work.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_fitfactor");
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ff-bad-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Run with a deadline (a hang is a failure, not a stuck suite).
+fn run_in(dir: &Path, args: &[&str], limit: Duration) -> Output {
+    let mut child =
+        Command::new(BIN).args(args).current_dir(dir).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    // drain both pipes while waiting, so a long output cannot block the child
+    let drain = |mut r: Box<dyn std::io::Read + Send>| {
+        std::thread::spawn(move || {
+            let mut v = Vec::new();
+            let _ = r.read_to_end(&mut v);
+            v
+        })
+    };
+    let out_reader = drain(Box::new(child.stdout.take().unwrap()));
+    let err_reader = drain(Box::new(child.stderr.take().unwrap()));
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            panic!("fitfactor {args:?} still running after {limit:?}: a hang");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let out = Output { status, stdout: out_reader.join().unwrap(), stderr: err_reader.join().unwrap() };
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "fitfactor {args:?} panicked:\n{stderr}");
+    out
+}
+
+fn run(args: &[&str]) -> Output {
+    run_in(&std::env::temp_dir(), args, Duration::from_secs(60))
+}
+
+/// The run fails, and its error message holds every one of `needles`.
+fn refused(args: &[&str], needles: &[&str]) -> String {
+    let out = run(args);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "fitfactor {args:?} succeeded; stderr:\n{stderr}");
+    for n in needles {
+        assert!(stderr.contains(n), "fitfactor {args:?}: '{n}' missing from:\n{stderr}");
+    }
+    stderr
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = run(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "fitfactor {args:?} failed:\n{stderr}");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// A path as an argument (leaked: a test's few paths live as long as the test process).
+fn p(path: &Path) -> &'static str {
+    Box::leak(path.to_str().unwrap().to_string().into_boxed_str())
+}
+
+const WF: &[&str] = &["waveform", "--approximant", "IMRPhenomD", "--mass1", "20", "--mass2", "15", "--delta-f", "0.25"];
+
+fn with<'a>(base: &[&'a str], more: &[&'a str]) -> Vec<&'a str> {
+    base.iter().chain(more).copied().collect()
+}
+
+// --- class 1: negative numbers in the space form --------------------------------------------
+
+#[test]
+fn negative_numbers_are_taken_in_the_space_form() {
+    let spaced = ok(&with(WF, &["--spin1z", "-0.5", "--spin2z", "-0.25"]));
+    let joined = ok(&with(WF, &["--spin1z=-0.5", "--spin2z=-0.25"]));
+    assert_eq!(spaced, joined);
+    // lists too, and a negative value in a list is then refused by its range check
+    refused(
+        &["inject", "grid", "--mass1", "10", "--mass2", "5", "--eccentricity", "-0.1,0.2", "--out", "/tmp/x.ffi"],
+        &["eccentricity = -0.1", "below the minimum 0"],
+    );
+}
+
+// --- class 2: hangs -------------------------------------------------------------------------
+
+#[test]
+fn a_huge_mean_anomaly_is_a_valid_angle() {
+    let base = ["waveform", "--approximant", "ax", "--mass1", "10", "--mass2", "10", "--eccentricity", "0.2"];
+    let base: Vec<&str> = base.into_iter().chain(["--inspiral-only", "--sample-rate", "2048", "--json"]).collect();
+    // 0.5 + 2π·10⁹ and 0.5 are the same anomaly: the same signal length, and no hang
+    let big = format!("{}", 0.5 + std::f64::consts::TAU * 1e9);
+    let a = run_in(&std::env::temp_dir(), &with(&base, &["--mean-anomaly", &big]), Duration::from_secs(20));
+    let b = run_in(&std::env::temp_dir(), &with(&base, &["--mean-anomaly", "0.5"]), Duration::from_secs(20));
+    assert!(a.status.success() && b.status.success());
+    let n = |o: &Output| {
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["n_samples"].as_u64().unwrap()
+    };
+    assert_eq!(n(&a), n(&b));
+    let c = run_in(&std::env::temp_dir(), &with(&base, &["--mean-anomaly", "1e300"]), Duration::from_secs(20));
+    assert!(c.status.success());
+}
+
+#[test]
+fn window_options_that_cannot_work_are_refused_up_front() {
+    let d = tmp("window");
+    std::fs::write(d.join("bank.csv"), "mass1,mass2\n30,30\n").unwrap();
+    ok(&["--quiet", "inject", "grid", "--mass1", "10", "--mass2", "10", "--out", p(&d.join("i.ffi"))]);
+    for (w, needle) in [("0", "mchirp_window = 0"), ("-1", "mchirp_window = -1"), ("nan", "not a finite number")] {
+        let args = ["scan", "--bank", p(&d.join("bank.csv")), "--injections", p(&d.join("i.ffi"))];
+        let out = d.join(format!("run{w}"));
+        refused(&with(&args, &["--out", p(&out), "--mchirp-window", w]), &[needle]);
+    }
+}
+
+// --- class 3: panics ------------------------------------------------------------------------
+
+#[test]
+fn bad_durations_and_closed_stdout_do_not_panic() {
+    let d = tmp("durations");
+    std::fs::write(d.join("bank.csv"), "mass1,mass2\n10,10\n").unwrap();
+    ok(&["--quiet", "inject", "grid", "--mass1", "10", "--mass2", "10", "--out", p(&d.join("i.ffi"))]);
+    for t in ["-5", "inf", "1e300"] {
+        let args = ["scan", "--bank", p(&d.join("bank.csv")), "--injections", p(&d.join("i.ffi"))];
+        refused(&with(&args, &["--out", p(&d.join("r")), "--max-time", t]), &["--max-time"]);
+    }
+    // a closed stdout ends the process quietly, whatever the command
+    let cmds: Vec<Vec<&str>> = vec![
+        vec![
+            "match",
+            "--signal",
+            "approximant=IMRPhenomD,mass1=10,mass2=10",
+            "--template",
+            "approximant=IMRPhenomD,mass1=10,mass2=9",
+        ],
+        WF.to_vec(),
+        vec!["psd", "--delta-f", "0.01"],
+    ];
+    for args in cmds {
+        let mut child = Command::new(BIN).args(&args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+        drop(child.stdout.take()); // the reader goes away at once
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}
+
+// --- class 4: sizes refused with the memory they would need ---------------------------------
+
+#[test]
+fn huge_sizes_are_refused_with_the_memory_they_need() {
+    refused(&["inject", "random", "--n", "100000000000", "--out", "/tmp/never.ffi"], &["GiB", "--n"]);
+    refused(&["psd", "--delta-f", "1e-12"], &["GiB", "--delta-f"]);
+    let wf = ["waveform", "--approximant", "IMRPhenomD", "--mass1", "20", "--mass2", "15"];
+    refused(&with(&wf, &["--delta-f", "1e-12"]), &["GiB", "--delta-f"]);
+    let start = Instant::now();
+    refused(
+        &[
+            "match",
+            "--signal",
+            "approximant=IMRPhenomD,mass1=10,mass2=0.01",
+            "--template",
+            "approximant=IMRPhenomD,mass1=10,mass2=10",
+        ],
+        &["mass_ratio = 1000", "18"],
+    );
+    assert!(start.elapsed() < Duration::from_secs(20), "refused only after {:?}", start.elapsed());
+    refused(
+        &["bank", "grid", "--mass1-min", "5", "--mass1-max", "50", "--mass1-points", "9000000", "--mass2-min", "5"]
+            .into_iter()
+            .chain(["--mass2-max", "50", "--mass2-points", "9000000", "--out", "/tmp/never.ffb"])
+            .collect::<Vec<_>>(),
+        &["GiB", "fewer points"],
+    );
+}
+
+// --- class 5: threads -----------------------------------------------------------------------
+
+#[test]
+fn thread_counts_are_bounded() {
+    let args = ["bank", "stochastic", "--mass1-min", "10", "--mass1-max", "12", "--mass2-min", "10"];
+    let args: Vec<&str> = args.into_iter().chain(["--mass2-max", "12", "--out", "/tmp/never-threads.ffb"]).collect();
+    refused(&with(&args, &["--threads", "100000"]), &["threads = 100000", "four per core"]);
+    refused(&with(&args, &["--threads", "0"]), &["threads"]);
+}
+
+// --- class 6: silently ignored or accepted nonsense -----------------------------------------
+
+#[test]
+fn parameters_a_model_lacks_and_out_of_range_values_are_refused() {
+    let ax = ["waveform", "--approximant", "ax", "--mass1", "10", "--mass2", "10", "--sample-rate", "2048"];
+    refused(&with(&ax, &["--spin1z", "0.3"]), &["spin1z = 0.3", "non-spinning"]);
+    let t4 = ["waveform", "--approximant", "TaylorT4", "--mass1", "10", "--mass2", "10", "--sample-rate", "2048"];
+    refused(&with(&t4, &["--spin2z", "0.1"]), &["spin2z = 0.1", "non-spinning"]);
+    refused(&with(&t4, &["--eccentricity", "0.1"]), &["eccentricity = 0.1", "quasi-circular"]);
+    refused(&with(WF, &["--spin1z", "1.5"]), &["spin1z = 1.5", "maximum"]);
+    refused(&with(WF, &["--spin1z", "nan"]), &["--spin1z", "not a finite number"]);
+    let grid = ["inject", "grid", "--mass1", "10", "--mass2", "5", "--out", "/tmp/never.ffi"];
+    refused(&with(&grid, &["--eccentricity", "1.5"]), &["eccentricity = 1.5", "maximum 0.6"]);
+    refused(&with(&grid, &["--f-lower", "0"]), &["f_lower", "minimum 0"]);
+    refused(&with(&grid, &["--mass1", "inf"]), &["--mass1", "not a finite number"]);
+    let random = ["inject", "random", "--n", "3", "--out", "/tmp/never.ffi"];
+    refused(&with(&random, &["--mass1-min", "40", "--mass1-max", "10"]), &["mass1_min = 40", "mass1_max = 10"]);
+    refused(&with(&random, &["--eccentricity-max", "1"]), &["eccentricity_max = 1"]);
+    // --uniform-in-mtotal-q keeps the component-mass bounds
+    let d = tmp("mtotalq");
+    let f = d.join("i.csv");
+    ok(&[
+        "--quiet",
+        "inject",
+        "random",
+        "--n",
+        "40",
+        "--uniform-in-mtotal-q",
+        "--mass1-min",
+        "10",
+        "--mass1-max",
+        "20",
+    ]
+    .into_iter()
+    .chain(["--mass2-min", "10", "--mass2-max", "20", "--out", p(&f)])
+    .collect::<Vec<_>>());
+    let text = std::fs::read_to_string(&f).unwrap();
+    for line in text.lines().filter(|l| !l.starts_with('#') && !l.starts_with("mass1")) {
+        let v: Vec<f64> = line.split(',').take(2).map(|x| x.parse().unwrap()).collect();
+        assert!((10.0..=20.0).contains(&v[0]) && (10.0..=20.0).contains(&v[1]), "{line}");
+    }
+}
+
+#[test]
+fn scan_settings_that_cannot_work_are_refused_before_any_injection() {
+    let d = tmp("scansettings");
+    std::fs::write(d.join("bank.csv"), "mass1,mass2\n10,10\n").unwrap();
+    ok(&["--quiet", "inject", "grid", "--mass1", "10", "--mass2", "10", "--out", p(&d.join("i.ffi"))]);
+    let base = ["scan", "--bank", p(&d.join("bank.csv")), "--injections", p(&d.join("i.ffi"))];
+    let run = d.join("run");
+    let base: Vec<&str> = base.into_iter().chain(["--out", p(&run)]).collect();
+    refused(&with(&base, &["--f-lower", "0"]), &["f_lower", "minimum 0"]);
+    refused(&with(&base, &["--sample-rate", "1024", "--f-upper", "1000"]), &["f_upper", "Nyquist", "512"]);
+    refused(
+        &with(&base, &["--template-approximant", "TaylorT4"]),
+        &["template_approximant = TaylorT4", "frequency-domain"],
+    );
+    assert!(!run.join("results.csv").exists(), "nothing was written");
+}
+
+// --- class 7: wrong file types and bad rows -------------------------------------------------
+
+#[test]
+fn wrong_files_and_bad_rows_are_refused_with_their_line() {
+    let d = tmp("files");
+    ok(&["--quiet", "inject", "grid", "--mass1", "10", "--mass2", "10", "--out", p(&d.join("i.ffi"))]);
+    let scan = |bank: &Path| -> Vec<String> {
+        ["scan", "--bank", p(bank), "--injections", p(&d.join("i.ffi")), "--out", p(&d.join("run"))]
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    };
+    let cases = [
+        (
+            "results.csv",
+            "injection_index,mass1,mass2,eccentricity,fitting_factor\n0,10,10,0,0.9\n",
+            "not a template bank",
+        ),
+        ("nan.csv", "mass1,mass2\n10,10\nnan,10\n", "line 3"),
+        ("neg.csv", "mass1,mass2\n10,10\n10,-1\n", "line 3"),
+        ("spin.csv", "mass1,mass2,spin1z\n10,10,1.5\n", "spin1z = 1.5"),
+        ("approx.csv", "mass1,mass2,approximant\n10,10,IMRPhenomXAS\n", "contradicts"),
+        ("flow.csv", "mass1,mass2,f_lower\n10,10,20\n", "f_lower column says 20"),
+    ];
+    for (name, text, needle) in cases {
+        let f = d.join(name);
+        std::fs::write(&f, text).unwrap();
+        let mut args = scan(&f);
+        if name == "approx.csv" {
+            args.extend(["--template-approximant".into(), "IMRPhenomD".into()]);
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        refused(&args, &[needle, name]);
+    }
+    // injection CSV metadata that does not parse
+    let inj = d.join("bad-meta.csv");
+    let header = "mass1,mass2,eccentricity,mean_per_ano,coa_phase,inclination,polarization,theta_det,phi_det";
+    std::fs::write(
+        &inj,
+        format!("# fitfactor injections: approximant=ax f_lower=fifteen f_ecc=14\n{header}\n10,10,0,0,0,0,0,nan,nan\n"),
+    )
+    .unwrap();
+    std::fs::write(d.join("bank.csv"), "mass1,mass2\n10,10\n").unwrap();
+    refused(
+        &["scan", "--bank", p(&d.join("bank.csv")), "--injections", p(&inj), "--out", p(&d.join("run2"))],
+        &["bad-meta.csv", "line 1", "f_lower=fifteen"],
+    );
+}
+
+// --- class 8: inputs identified by content --------------------------------------------------
+
+#[test]
+fn a_psd_file_changed_before_a_resume_is_noticed() {
+    let d = tmp("psdhash");
+    ok(&["--quiet", "psd", "--f-lower", "10", "--f-upper", "1024", "--delta-f", "1", "--out", p(&d.join("psd.txt"))]);
+    std::fs::write(d.join("bank.csv"), "mass1,mass2\n20,20\n21,20\n").unwrap();
+    ok(&[
+        "--quiet",
+        "inject",
+        "grid",
+        "--mass1",
+        "20,22",
+        "--mass2",
+        "20",
+        "--approximant",
+        "IMRPhenomD",
+        "--out",
+        p(&d.join("i.ffi")),
+    ]);
+    let args = ["--quiet", "scan", "--bank", p(&d.join("bank.csv")), "--injections", p(&d.join("i.ffi"))];
+    let args: Vec<&str> = args
+        .into_iter()
+        .chain([
+            "--psd-file",
+            p(&d.join("psd.txt")),
+            "--sample-rate",
+            "2048",
+            "--f-lower",
+            "20",
+            "--out",
+            p(&d.join("run")),
+        ])
+        .collect();
+    let mut first = args.clone();
+    first.extend(["--max-injections", "1"]);
+    ok(&first);
+    // the same path, other content
+    let text = std::fs::read_to_string(d.join("psd.txt")).unwrap().replace("e-4", "e-3");
+    std::fs::write(d.join("psd.txt"), text).unwrap();
+    let mut resume = args.clone();
+    resume.push("--resume");
+    refused(&resume, &["different run"]);
+}
+
+// --- class 9 and acceptance 4: checkpoint damage --------------------------------------------
+
+#[test]
+fn one_damaged_checkpoint_record_costs_that_record_and_duplicates_are_dropped() {
+    let d = tmp("ckpt");
+    std::fs::write(d.join("bank.csv"), "mass1,mass2\n12,11\n13,12\n14,12\n").unwrap();
+    ok(&[
+        "--quiet",
+        "inject",
+        "grid",
+        "--mass1",
+        "12.5,13,13.5,14",
+        "--mass2",
+        "11.5,12",
+        "--approximant",
+        "IMRPhenomD",
+        "--f-lower",
+        "20",
+    ]
+    .into_iter()
+    .chain(["--out", p(&d.join("i.csv"))])
+    .collect::<Vec<_>>());
+    let base = |out: &str| -> Vec<String> {
+        ["scan", "--bank", p(&d.join("bank.csv")), "--injections", p(&d.join("i.csv")), "--f-lower", "20"]
+            .iter()
+            .map(|s| s.to_string())
+            .chain(["--sample-rate".into(), "1024".into(), "--out".into(), p(&d.join(out)).into()])
+            .collect()
+    };
+    let strs = |v: &[String]| v.iter().map(String::as_str).collect::<Vec<_>>().join("\u{1}");
+    let call = |v: Vec<String>| {
+        let joined = strs(&v);
+        let args: Vec<&str> = joined.split('\u{1}').collect();
+        run(&args)
+    };
+    assert!(call(base("clean")).status.success());
+    let clean_csv = std::fs::read(d.join("clean/results.csv")).unwrap();
+    let ck = std::fs::read(d.join("clean/checkpoint.ckpt")).unwrap();
+    let hlen = u64::from_le_bytes(ck[..8].try_into().unwrap()) as usize;
+    let body = 8 + hlen;
+    // the offsets of the 8 records
+    let mut starts = vec![body];
+    while *starts.last().unwrap() < ck.len() {
+        let s = *starts.last().unwrap();
+        starts.push(s + 8 + u32::from_le_bytes(ck[s..s + 4].try_into().unwrap()) as usize);
+    }
+    assert_eq!(starts.len(), 9, "8 records");
+    for (k, offset) in [(0usize, 0usize), (1, 3), (2, 6), (3, 20), (5, 40)] {
+        let dir = format!("damaged{k}");
+        std::fs::create_dir_all(d.join(&dir)).unwrap();
+        let mut bytes = ck.clone();
+        let at = (starts[k] + offset).min(starts[k + 1] - 1);
+        bytes[at] ^= 0xA5;
+        std::fs::write(d.join(&dir).join("checkpoint.ckpt"), &bytes).unwrap();
+        let mut args = base(&dir);
+        args.extend(["--resume".into()]);
+        let out = call(args);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("resumed: 7 injections"), "record {k}, byte {offset}: {stderr}");
+        assert_eq!(std::fs::read(d.join(&dir).join("results.csv")).unwrap(), clean_csv, "record {k}");
+    }
+    // a record written twice is counted once
+    std::fs::create_dir_all(d.join("dup")).unwrap();
+    let mut bytes = ck[..starts[4]].to_vec();
+    bytes.extend_from_slice(&ck[starts[2]..starts[3]]);
+    bytes.extend_from_slice(&ck[starts[4]..]);
+    std::fs::write(d.join("dup/checkpoint.ckpt"), &bytes).unwrap();
+    let mut args = base("dup");
+    args.push("--resume".into());
+    let out = call(args);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("1 duplicate"), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read(d.join("dup/results.csv")).unwrap(), clean_csv);
+}
+
+#[test]
+fn a_bank_build_does_not_throw_away_a_checkpoint() {
+    let d = tmp("bankck");
+    let out = d.join("b.ffb");
+    std::fs::write(d.join("b.ffb.ckpt"), b"an earlier build").unwrap();
+    refused(
+        &[
+            "bank",
+            "stochastic",
+            "--mass1-min",
+            "10",
+            "--mass1-max",
+            "12",
+            "--mass2-min",
+            "10",
+            "--mass2-max",
+            "12",
+            "--out",
+            p(&out),
+        ],
+        &["b.ffb.ckpt", "--resume"],
+    );
+    assert_eq!(std::fs::read(d.join("b.ffb.ckpt")).unwrap(), b"an earlier build");
+}
+
+// --- class 10 and acceptance 3: outputs never destroy inputs or users' files ----------------
+
+#[test]
+fn outputs_never_overwrite_inputs_or_foreign_files() {
+    let d = tmp("outputs");
+    let psd = d.join("psd.txt");
+    ok(&["--quiet", "psd", "--f-lower", "10", "--f-upper", "1024", "--delta-f", "1", "--out", p(&psd)]);
+    let before = std::fs::read(&psd).unwrap();
+    refused(
+        &["psd", "--psd-file", p(&psd), "--f-lower", "20", "--f-upper", "500", "--out", p(&psd)],
+        &["is the input"],
+    );
+    // the same file under another spelling
+    let other = format!("{}/./psd.txt", d.display());
+    refused(&["psd", "--psd-file", p(&psd), "--f-lower", "20", "--f-upper", "500", "--out", &other], &["is the input"]);
+    assert_eq!(std::fs::read(&psd).unwrap(), before);
+
+    std::fs::write(d.join("bank.csv"), "mass1,mass2\n20,20\n").unwrap();
+    ok(&[
+        "--quiet",
+        "inject",
+        "grid",
+        "--mass1",
+        "20",
+        "--mass2",
+        "20",
+        "--approximant",
+        "IMRPhenomD",
+        "--out",
+        p(&d.join("i.ffi")),
+    ]);
+    let scan = |out: &Path, extra: &[&str]| {
+        let mut v = vec!["--quiet", "scan", "--bank", p(&d.join("bank.csv")), "--injections", p(&d.join("i.ffi"))];
+        v.extend(["--f-lower", "20", "--sample-rate", "1024", "--out", p(out)]);
+        v.extend(extra);
+        v.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let call = |v: Vec<String>| run(&v.iter().map(String::as_str).collect::<Vec<_>>());
+    // a user's own files in --out
+    let mine = d.join("mine");
+    std::fs::create_dir_all(&mine).unwrap();
+    std::fs::write(mine.join("results.csv"), "my own table").unwrap();
+    std::fs::write(mine.join("notes.txt"), "my notes").unwrap();
+    let out = call(scan(&mine, &[]));
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--force"));
+    assert_eq!(std::fs::read_to_string(mine.join("results.csv")).unwrap(), "my own table");
+    // --force replaces fitfactor's outputs and keeps the rest
+    assert!(call(scan(&mine, &["--force"])).status.success());
+    assert_eq!(std::fs::read_to_string(mine.join("notes.txt")).unwrap(), "my notes");
+    // a bank inside the run directory under a name the scan writes
+    let inside = d.join("inside");
+    std::fs::create_dir_all(&inside).unwrap();
+    std::fs::copy(d.join("bank.csv"), inside.join("results.csv")).unwrap();
+    let mut v = scan(&inside, &["--force"]);
+    let i = v.iter().position(|a| a.ends_with("bank.csv")).unwrap();
+    v[i] = p(&inside.join("results.csv")).into();
+    let out = call(v);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("over its input"));
+    // merge --out equal to a part
+    let run = d.join("run");
+    assert!(call(scan(&run, &[])).status.success());
+    let out = run_in(&d, &["merge", p(&run), "--out", p(&run)], Duration::from_secs(30));
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("input"));
+    assert!(run.join("results.ffr").exists());
+    // a second run into a locked directory is refused, naming the holder
+    let locked = d.join("locked");
+    std::fs::create_dir_all(&locked).unwrap();
+    let holder = Command::new("sleep").arg("30").spawn().unwrap();
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
+    std::fs::write(locked.join("fitfactor.lock"), format!("pid={} host={}\n", holder.id(), host.trim())).unwrap();
+    let out = call(scan(&locked, &[]));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && stderr.contains(&format!("pid={}", holder.id())), "{stderr}");
+    let mut holder = holder;
+    holder.kill().unwrap();
+    holder.wait().unwrap();
+    // the holder is gone: its lock is taken over
+    assert!(call(scan(&locked, &[])).status.success());
+    assert!(!locked.join("fitfactor.lock").exists(), "the lock is released at the end");
+}
+
+// --- class 11: impossible values in a results file ------------------------------------------
+
+#[test]
+fn impossible_results_are_reported_with_a_warning() {
+    use fitfactor::campaign::results::{Outcome, ScanResults};
+    let d = tmp("impossible");
+    std::fs::write(d.join("bank.csv"), "mass1,mass2\n20,20\n").unwrap();
+    ok(&[
+        "--quiet",
+        "inject",
+        "grid",
+        "--mass1",
+        "20",
+        "--mass2",
+        "20",
+        "--approximant",
+        "IMRPhenomD",
+        "--out",
+        p(&d.join("i.ffi")),
+    ]);
+    let rundir = d.join("run");
+    ok(&["--quiet", "scan", "--bank", p(&d.join("bank.csv")), "--injections", p(&d.join("i.ffi")), "--f-lower", "20"]
+        .into_iter()
+        .chain(["--sample-rate", "1024", "--out", p(&rundir)])
+        .collect::<Vec<_>>());
+    let mut r = ScanResults::read(&rundir.join("results.ffr")).unwrap();
+    if let Outcome::Recovered(x) = &mut r.results[0].outcome {
+        x.fitting_factor = 1.7;
+    }
+    r.write(&rundir.join("results.ffr")).unwrap();
+    let out = run(&["report", p(&rundir), "--out", p(&d.join("report"))]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("warning") && stderr.contains("impossible fitting factor 1.7"), "{stderr}");
+    let md = std::fs::read_to_string(d.join("report/report.md")).unwrap();
+    assert!(md.contains("impossible fitting factor 1.7"));
+}

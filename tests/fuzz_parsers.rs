@@ -1,0 +1,298 @@
+//! A bounded fuzz harness for every file parser fitfactor has (HDF5 aside: that reader is the
+//! system libhdf5's): random bytes and mutations of valid files — flipped bytes, truncations,
+//! insertions, repeated stretches, absurd length fields, and for native files payload damage with
+//! the checksum recomputed, so the decoder itself meets garbage. Each parser must return `Ok` or
+//! an error: zero panics, zero hangs (a watchdog aborts the run if one input takes over 20 s).
+//!
+//! Time: `FITFACTOR_FUZZ_SECONDS` per parser (default 4; CI's run takes about a minute in all).
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use fitfactor::bank::{Bank, Builder, MatchSettings, Region, Template};
+use fitfactor::campaign::checkpoint::CheckpointLog;
+use fitfactor::campaign::results::{InjectionResult, Outcome, ScanResults};
+use fitfactor::campaign::scan::run_identity;
+use fitfactor::campaign::{RunIdentity, ScanSettings, Shard};
+use fitfactor::injection::InjectionSet;
+use fitfactor::io::native;
+use fitfactor::psd::PsdSpec;
+use fitfactor::waveform::Approximant;
+
+/// SplitMix64: deterministic, so a failure can be replayed from its case number.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+const TEXT_ALPHABET: &[u8] = b"0123456789.eE+-nanifNAI, \t\n#%,xyz";
+
+/// One mutation of `valid` (or plain random bytes), text-aware when `text`.
+fn mutate(valid: &[u8], rng: &mut Rng, text: bool) -> Vec<u8> {
+    let mut b = valid.to_vec();
+    let random_byte = |rng: &mut Rng| {
+        if text {
+            TEXT_ALPHABET[rng.below(TEXT_ALPHABET.len())]
+        } else {
+            rng.next() as u8
+        }
+    };
+    match rng.below(8) {
+        0 => return (0..rng.below(512)).map(|_| random_byte(rng)).collect(),
+        1 => b.truncate(rng.below(b.len() + 1)),
+        2 => {
+            for _ in 0..1 + rng.below(8) {
+                if !b.is_empty() {
+                    let i = rng.below(b.len());
+                    b[i] = random_byte(rng);
+                }
+            }
+        }
+        3 => {
+            let i = rng.below(b.len() + 1);
+            let ins: Vec<u8> = (0..1 + rng.below(32)).map(|_| random_byte(rng)).collect();
+            b.splice(i..i, ins);
+        }
+        4 if !b.is_empty() => {
+            let i = rng.below(b.len());
+            let j = (i + 1 + rng.below(64)).min(b.len());
+            let chunk = b[i..j].to_vec();
+            b.splice(j..j, chunk);
+        }
+        5 if b.len() >= 8 => {
+            let i = rng.below(b.len() - 7);
+            b[i..i + 8].copy_from_slice(&[0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x7F]);
+        }
+        6 if b.len() > 4 => {
+            let i = rng.below(b.len());
+            b.remove(i);
+        }
+        _ => {
+            if !b.is_empty() {
+                let i = rng.below(b.len());
+                b[i] ^= 1 << rng.below(8);
+            }
+        }
+    }
+    b
+}
+
+/// Native files: damage the payload and recompute the CRC, so the payload decoder is exercised.
+fn mutate_payload_keep_crc(valid: &[u8], rng: &mut Rng) -> Vec<u8> {
+    const HEADER: usize = 44;
+    let mut b = valid.to_vec();
+    if b.len() <= HEADER {
+        return b;
+    }
+    let mut payload = mutate(&b[HEADER..], rng, false);
+    if payload.is_empty() {
+        payload.push(0);
+    }
+    b.truncate(HEADER);
+    b[32..40].copy_from_slice(&(payload.len() as u64).to_le_bytes());
+    b[40..44].copy_from_slice(&native::crc32(&payload).to_le_bytes());
+    b.extend_from_slice(&payload);
+    b
+}
+
+fn budget() -> Duration {
+    let s = std::env::var("FITFACTOR_FUZZ_SECONDS").ok().and_then(|v| v.parse::<f64>().ok()).unwrap_or(4.0);
+    Duration::from_secs_f64(s.clamp(0.1, 600.0))
+}
+
+/// Feed mutations of `valid` (written to `file`) to `parse` for the time budget.
+fn fuzz(name: &str, valid: &[u8], text: bool, native_file: bool, file: &Path, parse: impl Fn(&Path)) {
+    let heartbeat = Arc::new(AtomicU64::new(0));
+    let start = Instant::now();
+    {
+        let hb = heartbeat.clone();
+        let name = name.to_string();
+        std::thread::spawn(move || {
+            let mut last = (0u64, Instant::now());
+            loop {
+                std::thread::sleep(Duration::from_millis(500));
+                let now = hb.load(Ordering::Relaxed);
+                if now == u64::MAX {
+                    return;
+                }
+                if now != last.0 {
+                    last = (now, Instant::now());
+                } else if last.1.elapsed() > Duration::from_secs(20) {
+                    eprintln!("fuzz {name}: case {now} has run for over 20 s: a hang");
+                    std::process::abort();
+                }
+            }
+        });
+    }
+    let mut rng = Rng(0x5EED_0000 ^ name.len() as u64);
+    let mut cases = 0u64;
+    let mut panics = Vec::new();
+    while start.elapsed() < budget() {
+        let bytes = if native_file && rng.below(3) == 0 {
+            mutate_payload_keep_crc(valid, &mut rng)
+        } else {
+            mutate(valid, &mut rng, text)
+        };
+        std::fs::write(file, &bytes).unwrap();
+        heartbeat.store(cases + 1, Ordering::Relaxed);
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| parse(file)));
+        if r.is_err() {
+            panics.push((cases, bytes.len()));
+        }
+        cases += 1;
+    }
+    heartbeat.store(u64::MAX, Ordering::Relaxed);
+    eprintln!("fuzz {name}: {cases} cases in {:.1} s, {} panics", start.elapsed().as_secs_f64(), panics.len());
+    assert!(cases > 10, "{name}: too few cases ran");
+    assert!(panics.is_empty(), "{name}: parser panicked on cases {panics:?} (case, input length)");
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ff-fuzz-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn templates() -> Vec<Template> {
+    vec![Template::new(10.0, 8.0, 0.1, -0.2), Template::new(12.5, 7.0, 0.0, 0.3), Template::new(30.0, 29.0, -0.5, 0.5)]
+}
+
+fn injection_set() -> InjectionSet {
+    let mut set =
+        InjectionSet::grid_and_pairs(&[10.0, 20.0], &[10.0], &[[36.0, 29.0]], &[0.0, 0.1], 15.0, 14.0).unwrap();
+    set.injections[1].theta_det = Some(0.3);
+    set.injections[1].phi_det = Some(1.1);
+    set
+}
+
+#[test]
+fn psd_and_asd_text_files() {
+    let d = scratch("psd");
+    let valid = b"# f  S_n\n10 1e-46\n20 2.5e-47\n% comment\n40 1e-47\n\n80 3e-47\n160 1e-46\n".to_vec();
+    for is_asd in [false, true] {
+        fuzz(if is_asd { "asd text" } else { "psd text" }, &valid, true, false, &d.join("psd.txt"), |p| {
+            if let Ok(spec) = PsdSpec::from_file(p, is_asd) {
+                if let Ok(m) = spec.load() {
+                    let _ = m.check_covers(15.0, 100.0);
+                }
+            }
+        });
+    }
+}
+
+#[test]
+fn time_series_text_files() {
+    let d = scratch("series");
+    let valid: String = (0..64).map(|j| format!("{} {}\n", j as f64 / 64.0, (j as f64).sin())).collect();
+    fuzz("time series text", valid.as_bytes(), true, false, &d.join("h.txt"), |p| {
+        let _ = fitfactor::io::text::read_time_series(p, 1);
+    });
+}
+
+#[test]
+fn csv_banks() {
+    let d = scratch("csvbank");
+    let valid = b"# a bank\nmass1,mass2,spin1z,spin2z,f_lower,approximant,template_hash\n10,8,0.1,-0.2,15,IMRPhenomD,123\n12.5,7,0,0.3,15,IMRPhenomD,-9\n".to_vec();
+    fuzz("csv bank", &valid, true, false, &d.join("bank.csv"), |p| {
+        let _ = fitfactor::bank::read_bank_input(p);
+    });
+}
+
+#[test]
+fn csv_injections() {
+    let d = scratch("csvinj");
+    let f = d.join("valid.csv");
+    injection_set().write_csv(&f).unwrap();
+    let valid = std::fs::read(&f).unwrap();
+    fuzz("csv injections", &valid, true, false, &d.join("inj.csv"), |p| {
+        let _ = InjectionSet::read(p);
+    });
+}
+
+#[test]
+fn native_banks() {
+    let d = scratch("nativebank");
+    let t = templates();
+    let bank = Bank::new(
+        MatchSettings::new(Approximant::IMRPhenomD, 15.0),
+        Region::bounding(&t).unwrap(),
+        Builder::new("test", vec![("a".into(), "b".into())]),
+        None,
+        None,
+        t,
+    );
+    let f = d.join("valid.ffb");
+    bank.write(&f).unwrap();
+    let valid = std::fs::read(&f).unwrap();
+    fuzz("native bank", &valid, false, true, &d.join("b.ffb"), |p| {
+        let _ = Bank::read(p);
+    });
+}
+
+#[test]
+fn native_injection_sets() {
+    let d = scratch("nativeinj");
+    let f = d.join("valid.ffi");
+    injection_set().write(&f).unwrap();
+    let valid = std::fs::read(&f).unwrap();
+    fuzz("native injections", &valid, false, true, &d.join("i.ffi"), |p| {
+        let _ = InjectionSet::read(p);
+    });
+}
+
+fn identity() -> RunIdentity {
+    run_identity(&templates(), &injection_set(), &ScanSettings::default(), Shard::WHOLE)
+}
+
+fn results() -> Vec<InjectionResult> {
+    (0..3)
+        .map(|i| InjectionResult {
+            injection_index: i,
+            mass1: 10.0 + i as f64,
+            mass2: 10.0,
+            eccentricity: 0.1,
+            mean_per_ano: 0.0,
+            outcome: Outcome::Skipped { reason: format!("reason {i}") },
+            n_overlaps: 7,
+        })
+        .collect()
+}
+
+#[test]
+fn native_results() {
+    let d = scratch("results");
+    let f = d.join("valid.ffr");
+    ScanResults { identity: identity(), results: results() }.write(&f).unwrap();
+    let valid = std::fs::read(&f).unwrap();
+    fuzz("native results", &valid, false, true, &d.join("r.ffr"), |p| {
+        let _ = ScanResults::read(p);
+    });
+}
+
+#[test]
+fn scan_checkpoints() {
+    let d = scratch("ckpt");
+    let f = d.join("valid.ckpt");
+    let id = identity();
+    let mut log = CheckpointLog::create(&f, &id).unwrap();
+    for r in results() {
+        log.append(&r).unwrap();
+    }
+    drop(log);
+    let valid = std::fs::read(&f).unwrap();
+    fuzz("scan checkpoint", &valid, false, false, &d.join("c.ckpt"), |p| {
+        let _ = CheckpointLog::open::<_, InjectionResult>(p, &id);
+    });
+}
