@@ -19,7 +19,7 @@ pub enum InputError {
     EmptyRange { min_name: String, min: f64, max_name: String, max: f64 },
     #[error(
         "{what} would need {need_gib:.1} GiB ({count} × {bytes_each} bytes), more than the {available_gib:.1} GiB \
-         of memory this machine has available{hint}"
+         of memory this machine has{hint}"
     )]
     TooLarge { what: String, count: u128, bytes_each: u64, need_gib: f64, available_gib: f64, hint: String },
     #[error("{name} = {value}: {message}")]
@@ -111,14 +111,16 @@ pub fn ordered(min_name: &str, min: f64, max_name: &str, max: f64) -> Result<(),
     }
 }
 
-/// Memory this process may plan to use, in bytes: the kernel's `MemAvailable` where it is known
-/// (Linux), else 8 GiB. A run that would need more is refused before it allocates.
+/// The memory a run may plan to use, in bytes: the machine's physical memory (`MemTotal`, Linux;
+/// else 8 GiB). A run that would need more is refused before it allocates. Total rather than
+/// currently free memory, so that the same input is refused or accepted whatever else the machine
+/// is doing at that moment (a scan checks each new analysis grid).
 pub fn available_memory_bytes() -> u64 {
     std::fs::read_to_string("/proc/meminfo")
         .ok()
         .and_then(|text| {
             text.lines().find_map(|l| {
-                let rest = l.strip_prefix("MemAvailable:")?;
+                let rest = l.strip_prefix("MemTotal:")?;
                 rest.trim().trim_end_matches("kB").trim().parse::<u64>().ok().map(|kib| kib * 1024)
             })
         })

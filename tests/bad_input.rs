@@ -74,6 +74,12 @@ fn p(path: &Path) -> &'static str {
     Box::leak(path.to_str().unwrap().to_string().into_boxed_str())
 }
 
+/// An output path in a fresh scratch directory (the inputs that name it are refused, so nothing
+/// should appear there).
+fn never(name: &str) -> &'static str {
+    p(&tmp("never").join(name))
+}
+
 const WF: &[&str] = &["waveform", "--approximant", "IMRPhenomD", "--mass1", "20", "--mass2", "15", "--delta-f", "0.25"];
 
 fn with<'a>(base: &[&'a str], more: &[&'a str]) -> Vec<&'a str> {
@@ -89,7 +95,7 @@ fn negative_numbers_are_taken_in_the_space_form() {
     assert_eq!(spaced, joined);
     // lists too, and a negative value in a list is then refused by its range check
     refused(
-        &["inject", "grid", "--mass1", "10", "--mass2", "5", "--eccentricity", "-0.1,0.2", "--out", "/tmp/x.ffi"],
+        &["inject", "grid", "--mass1", "10", "--mass2", "5", "--eccentricity", "-0.1,0.2", "--out", never("x.ffi")],
         &["eccentricity = -0.1", "below the minimum 0"],
     );
 }
@@ -154,7 +160,9 @@ fn bad_durations_and_closed_stdout_do_not_panic() {
         drop(child.stdout.take()); // the reader goes away at once
         let out = child.wait_with_output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        use std::os::unix::process::ExitStatusExt;
+        assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "{args:?} ended by SIGPIPE: {:?} {stderr}", out.status);
+        assert!(stderr.is_empty(), "{args:?}: {stderr}");
     }
 }
 
@@ -162,7 +170,7 @@ fn bad_durations_and_closed_stdout_do_not_panic() {
 
 #[test]
 fn huge_sizes_are_refused_with_the_memory_they_need() {
-    refused(&["inject", "random", "--n", "100000000000", "--out", "/tmp/never.ffi"], &["GiB", "--n"]);
+    refused(&["inject", "random", "--n", "100000000000", "--out", never("never.ffi")], &["GiB", "--n"]);
     refused(&["psd", "--delta-f", "1e-12"], &["GiB", "--delta-f"]);
     let wf = ["waveform", "--approximant", "IMRPhenomD", "--mass1", "20", "--mass2", "15"];
     refused(&with(&wf, &["--delta-f", "1e-12"]), &["GiB", "--delta-f"]);
@@ -181,7 +189,7 @@ fn huge_sizes_are_refused_with_the_memory_they_need() {
     refused(
         &["bank", "grid", "--mass1-min", "5", "--mass1-max", "50", "--mass1-points", "9000000", "--mass2-min", "5"]
             .into_iter()
-            .chain(["--mass2-max", "50", "--mass2-points", "9000000", "--out", "/tmp/never.ffb"])
+            .chain(["--mass2-max", "50", "--mass2-points", "9000000", "--out", never("never.ffb")])
             .collect::<Vec<_>>(),
         &["GiB", "fewer points"],
     );
@@ -192,7 +200,7 @@ fn huge_sizes_are_refused_with_the_memory_they_need() {
 #[test]
 fn thread_counts_are_bounded() {
     let args = ["bank", "stochastic", "--mass1-min", "10", "--mass1-max", "12", "--mass2-min", "10"];
-    let args: Vec<&str> = args.into_iter().chain(["--mass2-max", "12", "--out", "/tmp/never-threads.ffb"]).collect();
+    let args: Vec<&str> = args.into_iter().chain(["--mass2-max", "12", "--out", never("never-threads.ffb")]).collect();
     refused(&with(&args, &["--threads", "100000"]), &["threads = 100000", "four per core"]);
     refused(&with(&args, &["--threads", "0"]), &["threads"]);
 }
@@ -208,13 +216,13 @@ fn parameters_a_model_lacks_and_out_of_range_values_are_refused() {
     refused(&with(&t4, &["--eccentricity", "0.1"]), &["eccentricity = 0.1", "quasi-circular"]);
     refused(&with(WF, &["--spin1z", "1.5"]), &["spin1z = 1.5", "maximum"]);
     refused(&with(WF, &["--spin1z", "nan"]), &["--spin1z", "not a finite number"]);
-    let grid = ["inject", "grid", "--mass1", "10", "--mass2", "5", "--out", "/tmp/never.ffi"];
+    let grid = ["inject", "grid", "--mass1", "10", "--mass2", "5", "--out", never("never.ffi")];
     refused(&with(&grid, &["--eccentricity", "1.5"]), &["eccentricity = 1.5", "maximum 0.6"]);
     refused(&with(&grid, &["--f-lower", "0"]), &["f_lower", "minimum 0"]);
     refused(&with(&grid, &["--mass1", "inf"]), &["--mass1", "not a finite number"]);
-    let random = ["inject", "random", "--n", "3", "--out", "/tmp/never.ffi"];
+    let random = ["inject", "random", "--n", "3", "--out", never("never.ffi")];
     refused(&with(&random, &["--mass1-min", "40", "--mass1-max", "10"]), &["mass1_min = 40", "mass1_max = 10"]);
-    refused(&with(&random, &["--eccentricity-max", "1"]), &["eccentricity_max = 1"]);
+    refused(&with(&random, &["--eccentricity-max", "1"]), &["--eccentricity-max", "= 1", "maximum 0.6"]);
     // --uniform-in-mtotal-q keeps the component-mass bounds
     let d = tmp("mtotalq");
     let f = d.join("i.csv");
@@ -513,24 +521,34 @@ fn outputs_never_overwrite_inputs_or_foreign_files() {
     // merge --out equal to a part
     let run = d.join("run");
     assert!(call(scan(&run, &[])).status.success());
+    // resuming a finished run (a resubmitted job array does) rewrites the same results
+    let first = std::fs::read(run.join("results.csv")).unwrap();
+    assert!(call(scan(&run, &["--resume"])).status.success());
+    assert_eq!(std::fs::read(run.join("results.csv")).unwrap(), first);
+    // a fresh run there without --force would discard it: refused
+    let out = call(scan(&run, &[]));
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("--resume"));
     let out = run_in(&d, &["merge", p(&run), "--out", p(&run)], Duration::from_secs(30));
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("input"));
     assert!(run.join("results.ffr").exists());
     // a second run into a locked directory is refused, naming the holder
     let locked = d.join("locked");
     std::fs::create_dir_all(&locked).unwrap();
-    let holder = Command::new("sleep").arg("30").spawn().unwrap();
-    let host = std::fs::read_to_string("/proc/sys/kernel/hostname").unwrap_or_default();
-    std::fs::write(locked.join("fitfactor.lock"), format!("pid={} host={}\n", holder.id(), host.trim())).unwrap();
-    let out = call(scan(&locked, &[]));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && stderr.contains(&format!("pid={}", holder.id())), "{stderr}");
-    let mut holder = holder;
-    holder.kill().unwrap();
-    holder.wait().unwrap();
-    // the holder is gone: its lock is taken over
+    {
+        // this test process holds the lock, as a running scan would
+        use std::io::Write;
+        use std::os::unix::io::AsRawFd;
+        let mut f = std::fs::File::create(locked.join("fitfactor.lock")).unwrap();
+        write!(f, "pid={} host=this-test", std::process::id()).unwrap();
+        assert_eq!(unsafe { libc::flock(f.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) }, 0);
+        let out = call(scan(&locked, &[]));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && stderr.contains(&format!("pid={}", std::process::id())), "{stderr}");
+        assert!(!locked.join("results.csv").exists());
+    }
+    // the holder is gone (its descriptor closed, as when a process dies): the next run proceeds
     assert!(call(scan(&locked, &[])).status.success());
-    assert!(!locked.join("fitfactor.lock").exists(), "the lock is released at the end");
+    assert!(locked.join("results.csv").exists());
 }
 
 // --- class 11: impossible values in a results file ------------------------------------------

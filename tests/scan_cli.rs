@@ -124,3 +124,34 @@ fn a_corrupted_checkpoint_tail_is_detected_and_only_that_record_redone() {
     assert_eq!(done["finished"], true);
     assert_eq!(std::fs::read(dir.join("run/results.csv")).unwrap(), want);
 }
+
+/// A scheduler's SIGTERM: the scan stops within seconds, with every finished injection
+/// checkpointed, and `--resume` completes it to the same bytes.
+#[test]
+fn sigterm_stops_within_seconds_and_resumes_to_identical_bytes() {
+    let dir = tmp("sigterm");
+    setup(&dir);
+    assert!(scan(&dir, "whole", false).status().unwrap().success());
+    let want = std::fs::read(dir.join("whole/results.csv")).unwrap();
+    let ckpt = dir.join("run/checkpoint.ckpt");
+    let mut child = scan(&dir, "run", false).spawn().unwrap();
+    let t0 = Instant::now();
+    while checkpoint_len(&ckpt) == 0 && child.try_wait().unwrap().is_none() && t0.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // SAFETY: a signal to our own, not yet reaped, child
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
+    let sent = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(sent.elapsed() < Duration::from_secs(10), "no exit 10 s after SIGTERM");
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    assert!(status.code().is_some(), "exited, not killed by the signal: {status:?}");
+    if !dir.join("run/results.csv").exists() {
+        assert!(scan(&dir, "run", true).status().unwrap().success());
+    }
+    assert_eq!(std::fs::read(dir.join("run/results.csv")).unwrap(), want);
+}

@@ -100,11 +100,16 @@ impl ScanSettings {
     pub fn validate(&self) -> Result<(), InputError> {
         input::positive("f_lower (Hz)", self.f_lower_hz)?;
         let nyquist = input::positive("sample_rate (Hz)", self.sample_rate_hz)? / 2.0;
-        let f_upper = match self.f_upper_hz {
-            Some(f) => input::at_most("f_upper (Hz), vs Nyquist = sample_rate/2", f, nyquist)?,
-            None => nyquist,
-        };
-        input::below("f_lower (Hz), vs f_upper", self.f_lower_hz, f_upper)?;
+        match self.f_upper_hz {
+            Some(f) => {
+                input::positive("f_upper (Hz)", f)?;
+                input::at_most("f_upper (Hz), vs Nyquist = sample_rate/2", f, nyquist)?;
+                input::below("f_lower (Hz), vs f_upper", self.f_lower_hz, f)?;
+            }
+            None => {
+                input::below("f_lower (Hz), vs Nyquist = sample_rate/2", self.f_lower_hz, nyquist)?;
+            }
+        }
         if !self.template_approximant.is_frequency_domain() {
             return Err(InputError::invalid(
                 "template_approximant",

@@ -424,16 +424,18 @@ impl LateProgress {
 fn run_stochastic(c: StochasticCmd, out: Output) -> Result<i32> {
     let config = c.config()?;
     let checkpoint = (!c.no_checkpoint).then(|| c.checkpoint.clone().unwrap_or_else(|| with_suffix(&c.out, ".ckpt")));
-    if let Some(ck) = checkpoint.as_deref().filter(|ck| ck.exists() && !c.resume && c.extend.is_none()) {
+    if let Some(ck) = checkpoint.as_deref().filter(|ck| ck.exists() && !c.resume) {
         bail!(
             "{} holds an earlier build's checkpoint: pass --resume to continue it, or remove it (or choose another \
              --out) to start afresh",
             ck.display()
         );
     }
+    // (--out may be the bank being extended: it is read whole before the build and replaced
+    // atomically at its end)
     let mut inputs: Vec<&Path> = c.matching.psd.psd_file.iter().map(PathBuf::as_path).collect();
-    inputs.extend(c.extend.as_deref());
     fitfactor::io::output::refuse_overwriting_inputs(&c.out, &[], &inputs)?;
+    inputs.extend(c.extend.as_deref());
     if let Some(ck) = &checkpoint {
         if ck == &c.out {
             bail!("--checkpoint {} is the output bank: give them different names", ck.display());

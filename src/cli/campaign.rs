@@ -160,6 +160,13 @@ pub fn run_inject(c: InjectCmd, out: Output) -> Result<()> {
                 random_mean_anomaly,
                 random_orientation,
             };
+            if common.approximant == "ax" || common.approximant == "Ax" {
+                fitfactor::input::at_most(
+                    "--eccentricity-max (the ax model's limit)",
+                    eccentricity_max,
+                    fitfactor::waveform::ax::inspiral::MAX_ECCENTRICITY,
+                )?;
+            }
             let set = InjectionSet::random(&spec, seed, common.f_lower, common.f_ecc).map_err(anyhow::Error::msg)?;
             write_set(set, &common, out)
         }

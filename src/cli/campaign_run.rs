@@ -124,6 +124,9 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<()> {
         let mut a = vec!["bank".to_string()];
         a.extend(cfg.bank.args.iter().cloned());
         a.extend(["--out".into(), p(&bank)]);
+        if cfg.bank.args.first().is_some_and(|s| s == "stochastic") {
+            a.push("--resume".into()); // continue an interrupted build (starts afresh without a checkpoint)
+        }
         run_stage(&exe, "bank", &a, out.quiet, &interrupt)?;
     }
     if !inj.exists() {

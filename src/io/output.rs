@@ -44,27 +44,43 @@ pub fn commit_temporary(tmp: &Path, path: &Path) -> Result<(), FormatError> {
 }
 
 /// An output file being written: bytes go to [`temporary_path`]; [`AtomicFile::commit`] fsyncs
-/// and renames it into place. Dropped without a commit, the temporary file is removed.
+/// and renames it into place. Dropped without a commit, the temporary file is removed. A symbolic
+/// link is followed (its target is replaced, the link kept); a destination that exists and is not
+/// a regular file (`/dev/stdout`, a FIFO) is written directly, as nothing there can be half-replaced.
 pub struct AtomicFile {
     path: PathBuf,
-    tmp: PathBuf,
+    /// `None`: writing straight to `path` (not a regular file).
+    tmp: Option<PathBuf>,
     file: Option<BufWriter<File>>,
 }
 
 impl AtomicFile {
     pub fn create(path: &Path) -> Result<Self, FormatError> {
-        let tmp = temporary_path(path);
+        let target = match std::fs::symlink_metadata(path) {
+            Ok(m) if m.file_type().is_symlink() => path.canonicalize().unwrap_or_else(|_| path.to_path_buf()),
+            _ => path.to_path_buf(),
+        };
+        if std::fs::metadata(&target).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+            let file = std::fs::OpenOptions::new().write(true).open(&target).map_err(io_error(path))?;
+            return Ok(Self { path: target, tmp: None, file: Some(BufWriter::new(file)) });
+        }
+        let tmp = temporary_path(&target);
         let file = File::create(&tmp).map_err(io_error(path))?;
-        Ok(Self { path: path.to_path_buf(), tmp, file: Some(BufWriter::new(file)) })
+        Ok(Self { path: target, tmp: Some(tmp), file: Some(BufWriter::new(file)) })
     }
 
     /// Flush, fsync and rename into place.
     pub fn commit(mut self) -> Result<(), FormatError> {
         let file = self.file.take().expect("an uncommitted file");
         let file = file.into_inner().map_err(|e| io_error(&self.path)(e.into_error()))?;
-        file.sync_all().map_err(io_error(&self.path))?;
-        drop(file);
-        commit_temporary(&self.tmp, &self.path)
+        match self.tmp.take() {
+            Some(tmp) => {
+                file.sync_all().map_err(io_error(&self.path))?;
+                drop(file);
+                commit_temporary(&tmp, &self.path)
+            }
+            None => Ok(()),
+        }
     }
 
     pub fn path(&self) -> &Path {
@@ -83,8 +99,8 @@ impl Write for AtomicFile {
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if self.file.take().is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
+        if let (Some(_), Some(tmp)) = (self.file.take(), &self.tmp) {
+            let _ = std::fs::remove_file(tmp);
         }
     }
 }
@@ -140,21 +156,6 @@ pub fn refuse_overwriting_inputs(output: &Path, written_names: &[&str], inputs: 
 /// The lock file of a run directory.
 pub const LOCK_FILE: &str = "fitfactor.lock";
 
-/// Whether process `pid` is alive on this host.
-fn process_alive(pid: u32) -> bool {
-    #[cfg(unix)]
-    {
-        // SAFETY: kill with signal 0 sends nothing; it only checks that the process exists.
-        let r = unsafe { libc::kill(pid as libc::pid_t, 0) };
-        r == 0 || std::io::Error::last_os_error().raw_os_error() != Some(libc::ESRCH)
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = pid;
-        true
-    }
-}
-
 fn host_name() -> String {
     std::fs::read_to_string("/proc/sys/kernel/hostname")
         .map(|h| h.trim().to_string())
@@ -162,11 +163,38 @@ fn host_name() -> String {
         .unwrap_or_else(|_| "unknown-host".into())
 }
 
-/// A run directory owned by this process: the lock is released when this is dropped.
+/// Take an exclusive advisory lock on `file` without waiting (`flock`; the kernel releases it when
+/// the process ends, however it ends). `Ok(false)`: another process holds it.
+fn try_lock(file: &File) -> std::io::Result<bool> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::io::AsRawFd;
+        // SAFETY: flock on a descriptor we own; no memory is passed.
+        let r = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) };
+        if r == 0 {
+            return Ok(true);
+        }
+        let e = std::io::Error::last_os_error();
+        if e.raw_os_error() == Some(libc::EWOULDBLOCK) {
+            Ok(false)
+        } else {
+            Err(e)
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = file;
+        Ok(true)
+    }
+}
+
+/// A run directory owned by this process: the lock (an `flock` on [`LOCK_FILE`], which names the
+/// holder's PID and host for the message a second run gets) is released when this is dropped, or
+/// by the kernel when the process dies, SIGKILL included. The lock file itself stays.
 #[derive(Debug)]
 pub struct RunDirectory {
     dir: PathBuf,
-    lock: PathBuf,
+    _lock: File,
 }
 
 /// How a run means to use its directory.
@@ -183,9 +211,10 @@ impl RunDirectory {
     /// - another live process holding the lock is refused, naming its PID and host (a lock left by
     ///   a process that no longer exists on this host is taken over);
     /// - files the run does not write are refused unless `force`, naming them;
-    /// - `own_names` present from an earlier run are refused unless `resume` (for the
-    ///   `resumable` ones, i.e. the checkpoint) or `force`; the stale ones are then removed before
-    ///   the run starts, the resumable ones kept when resuming.
+    /// - without `resume`, `own_names` present from an earlier run are refused unless `force`, and
+    ///   then removed before the run starts (so no stale result outlives the new run's start);
+    ///   when resuming nothing is removed: the checkpoint (one of `resumable`) is continued and the
+    ///   other outputs are rewritten, atomically, when the run finishes.
     pub fn claim(
         dir: &Path,
         own_names: &[&str],
@@ -196,45 +225,30 @@ impl RunDirectory {
             return Err(refused(dir, "exists and is not a directory: choose a directory for --out".into()));
         }
         std::fs::create_dir_all(dir).map_err(io_error(dir))?;
-        let lock = dir.join(LOCK_FILE);
-        let me = format!("pid={} host={}\n", std::process::id(), host_name());
-        let mut taken_over = false;
-        loop {
-            match std::fs::OpenOptions::new().write(true).create_new(true).open(&lock) {
-                Ok(mut f) => {
-                    f.write_all(me.as_bytes()).map_err(io_error(&lock))?;
-                    f.sync_all().map_err(io_error(&lock))?;
-                    break;
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && !taken_over => {
-                    let holder = std::fs::read_to_string(&lock).unwrap_or_default();
-                    let field =
-                        |k: &str| holder.split_whitespace().find_map(|kv| kv.strip_prefix(k).map(str::to_string));
-                    let pid = field("pid=").and_then(|p| p.parse::<u32>().ok());
-                    let host = field("host=").unwrap_or_default();
-                    match pid {
-                        Some(pid) if host == host_name() && !process_alive(pid) => {
-                            // left by a process that was killed: take it over
-                            let _ = std::fs::remove_file(&lock);
-                            taken_over = true;
-                        }
-                        _ => {
-                            return Err(refused(
-                                dir,
-                                format!(
-                                "in use by another run ({}; lock file {}): wait for it to finish, or remove the lock \
-                                     file if that process is gone",
-                                holder.trim(),
-                                lock.display()
-                            ),
-                            ))
-                        }
-                    }
-                }
-                Err(e) => return Err(io_error(&lock)(e)),
-            }
+        let lock_path = dir.join(LOCK_FILE);
+        let mut lock = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&lock_path)
+            .map_err(io_error(&lock_path))?;
+        if !try_lock(&lock).map_err(io_error(&lock_path))? {
+            let holder = std::fs::read_to_string(&lock_path).unwrap_or_default();
+            let holder =
+                if holder.trim().is_empty() { "another process".to_string() } else { holder.trim().to_string() };
+            return Err(refused(
+                dir,
+                format!(
+                    "in use by another run ({holder}; lock file {}): wait for it to finish or stop it",
+                    lock_path.display()
+                ),
+            ));
         }
-        let claimed = Self { dir: dir.to_path_buf(), lock };
+        lock.set_len(0).map_err(io_error(&lock_path))?;
+        lock.write_all(format!("pid={} host={}\n", std::process::id(), host_name()).as_bytes())
+            .map_err(io_error(&lock_path))?;
+        let claimed = Self { dir: dir.to_path_buf(), _lock: lock };
         let mut foreign = Vec::new();
         let mut stale = Vec::new();
         for entry in std::fs::read_dir(dir).map_err(io_error(dir))? {
@@ -244,7 +258,7 @@ impl RunDirectory {
             }
             if !own_names.contains(&name.as_str()) {
                 foreign.push(name);
-            } else if !(options.resume && resumable.contains(&name.as_str())) {
+            } else if !options.resume {
                 stale.push(name);
             }
         }
@@ -278,12 +292,6 @@ impl RunDirectory {
 
     pub fn path(&self) -> &Path {
         &self.dir
-    }
-}
-
-impl Drop for RunDirectory {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.lock);
     }
 }
 
@@ -333,18 +341,22 @@ mod tests {
         let e = RunDirectory::claim(&d, &own, &["checkpoint.ckpt"], opts).unwrap_err().to_string();
         assert!(e.contains(&format!("pid={}", std::process::id())), "{e}");
         drop(held);
-        assert!(!d.join(LOCK_FILE).exists());
-        // a lock left by a dead process is taken over
-        std::fs::write(d.join(LOCK_FILE), format!("pid={} host={}\n", u32::MAX - 7, host_name())).unwrap();
+        // released: the next run takes it (a lock file left behind holds no lock)
         drop(RunDirectory::claim(&d, &own, &[], opts).unwrap());
         std::fs::write(d.join("notes.txt"), "mine").unwrap();
         let e = RunDirectory::claim(&d, &own, &[], opts).unwrap_err().to_string();
         assert!(e.contains("notes.txt") && e.contains("--force"), "{e}");
         std::fs::write(d.join("results.csv"), "stale").unwrap();
         std::fs::write(d.join("checkpoint.ckpt"), "ck").unwrap();
-        let forced = ClaimOptions { resume: true, force: true };
-        drop(RunDirectory::claim(&d, &own, &["checkpoint.ckpt"], forced).unwrap());
-        assert!(!d.join("results.csv").exists(), "stale output removed");
-        assert!(d.join("checkpoint.ckpt").exists() && d.join("notes.txt").exists());
+        let e = RunDirectory::claim(&d, &own, &[], ClaimOptions { resume: false, force: true });
+        drop(e.unwrap());
+        assert!(!d.join("results.csv").exists() && !d.join("checkpoint.ckpt").exists(), "stale outputs removed");
+        assert!(d.join("notes.txt").exists(), "other files kept");
+        // resuming removes nothing and refuses nothing of its own
+        std::fs::write(d.join("results.csv"), "earlier").unwrap();
+        std::fs::write(d.join("checkpoint.ckpt"), "ck").unwrap();
+        let resume = ClaimOptions { resume: true, force: true };
+        drop(RunDirectory::claim(&d, &own, &["checkpoint.ckpt"], resume).unwrap());
+        assert!(d.join("results.csv").exists() && d.join("checkpoint.ckpt").exists());
     }
 }

@@ -73,7 +73,7 @@ pub const MID_HIGH_TABLE_P1200087: &str = include_str!("../../data/LIGO-P1200087
 pub const MID_LOW_TABLE_P1200087: &str = include_str!("../../data/LIGO-P1200087-v18-aLIGO_MID_LOW.txt");
 
 /// Which PSD to use, as named on the command line and recorded in run metadata.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub enum PsdSpec {
     /// LAL's analytic ZDHP model (`aLIGOZeroDetHighPower`).
     AligoZeroDetHighPower,
@@ -90,6 +90,22 @@ pub enum PsdSpec {
     /// bytes, so a file changed between a run and its resume, or between shards, gives a
     /// different run identity and is refused ([`Self::from_file`], [`Self::load`]).
     HashedFile { path: PathBuf, is_asd: bool, content_hash: String },
+}
+
+/// Two specs are the same noise curve when they name the same model, or hold files of the same
+/// content (a [`PsdSpec::HashedFile`]'s path is where it was read, not what it is: a run resumed
+/// from another directory, or a shard whose copy of the file lies elsewhere, is the same run).
+impl PartialEq for PsdSpec {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (
+                Self::HashedFile { is_asd: a, content_hash: h, .. },
+                Self::HashedFile { is_asd: b, content_hash: k, .. },
+            ) => a == b && h == k,
+            (Self::File { path: p, is_asd: a }, Self::File { path: q, is_asd: b }) => p == q && a == b,
+            _ => std::mem::discriminant(self) == std::mem::discriminant(other),
+        }
+    }
 }
 
 /// Names accepted by [`PsdSpec::from_name`].
