@@ -1,4 +1,4 @@
-//! ax waveform generation (issue 4's speed targets): the IMR waveform and the inspiral alone at
+//! ax waveform generation: the IMR waveform and the inspiral alone at
 //! (5, 5) M☉, e₀ = 0 and 0.4 at 14 Hz, from 15 Hz at 8192 Hz (about 41 s and 23 s of signal), with
 //! fresh output buffers every call and with freed buffers kept for reuse (as the CLI runs). The
 //! quasi-circular TaylorT4 3.5PN time-domain generator (h₊, h×) at the same settings is the

@@ -19,7 +19,7 @@ and F = (32/5) eta^2 x^5 Fb(x); the add-ons are the x^4 ... x^6 coefficients of 
    src/waveform/ax/radiation.rs transcribes (its unit test checks the spot values printed here).
 
 Usage (sympy; /opt/lalenv/bin/python has it):
-    python benches/ax_6pn_coefficients.py [--reference ../shared/reference/ax-model-equations.md] \
+    python benches/ax_6pn_coefficients.py [--reference PATH-TO-EQUATION-NOTES.md] \
         [--out results/ax_6pn_coefficients.txt]
 """
 import argparse
@@ -106,7 +106,8 @@ def seed_coefficients(path):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--reference", default="../shared/reference/ax-model-equations.md")
+    ap.add_argument("--reference", required=True,
+                    help="the equation notes whose table of the seed's a_k coefficients is parsed")
     ap.add_argument("--out", default="results/ax_6pn_coefficients.txt")
     args = ap.parse_args()
     lines = []

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""How far can the seed's ax inspiral go with a perfect merger? (issue 4, acceptance 4)
+"""How far can the seed's ax inspiral go with a perfect merger?
 
 The e0 = 0 ax IMR model overlaps IMRPhenomD at a mean of 0.78 (results/ax_vs_phenomd.csv), far
 from the seed's ~0.95 against SEOBNRv2. Two parts could be to blame: the inspiral (the seed's 6PN

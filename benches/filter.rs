@@ -1,6 +1,6 @@
 //! Overlap of one signal against one template (band-limited inverse FFT + product + peak search +
 //! parabolic refinement) beside a bare rustfft inverse FFT of the same length, N = 2^16 … 2^19.
-//! Target (issue "Foundation", item 5): overlap ≤ 1.3 × bare inverse FFT.
+//! Target: overlap ≤ 1.3 × bare inverse FFT.
 //!
 //! The grid is the campaign's: 8192 Hz sampling, f_lower 15 Hz, f_upper 4096 Hz, so a one-sided
 //! series has N + 1 bins and the inverse FFT over [0, f_upper) has length N.

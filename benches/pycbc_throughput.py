@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Fitting-factor throughput: a plain PyCBC loop against `fitfactor scan`, same run, same pairs.
 
-Issue 6, acceptance 4: the same bank, injections and PSD go through
+The same bank, injections and PSD go through
 
   PyCBC      for each injection: its signal (get_fd_waveform) once; for each template of the bank:
              get_fd_waveform, then pycbc.filter.match(template, signal, psd, f_lower) -- the plain

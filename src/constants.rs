@@ -1,6 +1,6 @@
 //! Physical constants, bit-for-bit the values of the lal 8.0.1.1 build (PyPI `lalsuite` 8.0.2).
 //!
-//! Source: `../shared/reference/quasicircular-models.md` §1.1, which quotes `LALConstants.h`.
+//! Source: LAL's `LALConstants.h` (LALSuite; CODATA 2018 and IAU 2015 values).
 //! Every constant carries its unit in its doc comment. Models work in geometric units (G = c = 1,
 //! total mass M = 1); these constants convert at the edges.
 

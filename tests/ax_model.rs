@@ -1,8 +1,7 @@
-//! The ax model against its checks (issue: the eccentric ax model, acceptance 3 and 5):
-//! the e0 = 0 inspiral with the 3.5PN add-on against TaylorT4, and the eccentric behaviour the
+//! The ax model against its checks: the e0 = 0 inspiral with the 3.5PN add-on against TaylorT4, and the eccentric behaviour the
 //! seed reports (overlaps with the quasi-circular twin, residual eccentricity near merger).
 //!
-//! The IMR comparison over m1, m2 ∈ [5, 50] (acceptance 4) is `fitfactor ax-validate`, quoted
+//! The IMR comparison over m1, m2 ∈ [5, 50] is `fitfactor ax-validate`, quoted
 //! from `results/ax_vs_phenomd.csv`; here one cheap point guards the merger's normalisation.
 
 use fitfactor::detector::AntennaPattern;

@@ -86,7 +86,7 @@ fn with<'a>(base: &[&'a str], more: &[&'a str]) -> Vec<&'a str> {
     base.iter().chain(more).copied().collect()
 }
 
-// --- class 1: negative numbers in the space form --------------------------------------------
+// --- negative numbers in the space form --------------------------------------------
 
 #[test]
 fn negative_numbers_are_taken_in_the_space_form() {
@@ -100,7 +100,7 @@ fn negative_numbers_are_taken_in_the_space_form() {
     );
 }
 
-// --- class 2: hangs -------------------------------------------------------------------------
+// --- hangs -------------------------------------------------------------------------
 
 #[test]
 fn a_huge_mean_anomaly_is_a_valid_angle() {
@@ -132,7 +132,7 @@ fn window_options_that_cannot_work_are_refused_up_front() {
     }
 }
 
-// --- class 3: panics ------------------------------------------------------------------------
+// --- panics ------------------------------------------------------------------------
 
 #[test]
 fn bad_durations_and_closed_stdout_do_not_panic() {
@@ -166,7 +166,7 @@ fn bad_durations_and_closed_stdout_do_not_panic() {
     }
 }
 
-// --- class 4: sizes refused with the memory they would need ---------------------------------
+// --- sizes refused with the memory they would need ---------------------------------
 
 #[test]
 fn huge_sizes_are_refused_with_the_memory_they_need() {
@@ -195,7 +195,7 @@ fn huge_sizes_are_refused_with_the_memory_they_need() {
     );
 }
 
-// --- class 5: threads -----------------------------------------------------------------------
+// --- threads -----------------------------------------------------------------------
 
 #[test]
 fn thread_counts_are_bounded() {
@@ -205,7 +205,7 @@ fn thread_counts_are_bounded() {
     refused(&with(&args, &["--threads", "0"]), &["threads"]);
 }
 
-// --- class 6: silently ignored or accepted nonsense -----------------------------------------
+// --- silently ignored or accepted nonsense -----------------------------------------
 
 #[test]
 fn parameters_a_model_lacks_and_out_of_range_values_are_refused() {
@@ -265,7 +265,7 @@ fn scan_settings_that_cannot_work_are_refused_before_any_injection() {
     assert!(!run.join("results.csv").exists(), "nothing was written");
 }
 
-// --- class 7: wrong file types and bad rows -------------------------------------------------
+// --- wrong file types and bad rows -------------------------------------------------
 
 #[test]
 fn wrong_files_and_bad_rows_are_refused_with_their_line() {
@@ -314,7 +314,7 @@ fn wrong_files_and_bad_rows_are_refused_with_their_line() {
     );
 }
 
-// --- class 8: inputs identified by content --------------------------------------------------
+// --- inputs identified by content --------------------------------------------------
 
 #[test]
 fn a_psd_file_changed_before_a_resume_is_noticed() {
@@ -359,7 +359,7 @@ fn a_psd_file_changed_before_a_resume_is_noticed() {
     refused(&resume, &["different run"]);
 }
 
-// --- class 9 and acceptance 4: checkpoint damage --------------------------------------------
+// --- checkpoint damage costs exactly the damaged record ----------------------------
 
 #[test]
 fn one_damaged_checkpoint_record_costs_that_record_and_duplicates_are_dropped() {
@@ -459,7 +459,7 @@ fn a_bank_build_does_not_throw_away_a_checkpoint() {
     assert_eq!(std::fs::read(d.join("b.ffb.ckpt")).unwrap(), b"an earlier build");
 }
 
-// --- class 10 and acceptance 3: outputs never destroy inputs or users' files ----------------
+// --- outputs never destroy inputs or users' files, run directories are locked -----
 
 #[test]
 fn outputs_never_overwrite_inputs_or_foreign_files() {
@@ -551,7 +551,7 @@ fn outputs_never_overwrite_inputs_or_foreign_files() {
     assert!(locked.join("results.csv").exists());
 }
 
-// --- class 11: impossible values in a results file ------------------------------------------
+// --- impossible values in a results file ------------------------------------------
 
 #[test]
 fn impossible_results_are_reported_with_a_warning() {
@@ -586,4 +586,94 @@ fn impossible_results_are_reported_with_a_warning() {
     assert!(stderr.contains("warning") && stderr.contains("impossible fitting factor 1.7"), "{stderr}");
     let md = std::fs::read_to_string(d.join("report/report.md")).unwrap();
     assert!(md.contains("impossible fitting factor 1.7"));
+}
+
+// --- a campaign checks every stage before it runs the first ---------------------------------
+
+#[test]
+fn a_campaign_with_an_error_in_a_late_stage_is_refused_before_it_starts() {
+    let d = tmp("campaign");
+    let stages = r#"
+[bank]
+args = ["grid", "--mass1-min", "10", "--mass1-max", "12", "--mass1-points", "2", "--mass2-min", "10", "--mass2-max", "12", "--mass2-points", "2"]
+[injections]
+args = ["grid", "--mass1", "11", "--mass2", "10"]
+"#;
+    let cases = [
+        ("scan", "[scan]\nargs = [\"--mchirp-window\", \"-1\"]\n", "mchirp_window = -1"),
+        ("scan", "[scan]\nargs = [\"--f-lower\", \"15\", \"--template-approximant\", \"TaylorT4\"]\n", "TaylorT4"),
+        ("report", "[scan]\nargs = []\n[report]\nargs = [\"--colormap\", \"nosuch\"]\n", "nosuch"),
+        ("injections", "", "eccentricity = 0.9"),
+    ];
+    for (i, (stage, tail, needle)) in cases.iter().enumerate() {
+        let mut text = format!("name = \"c{i}\"\ndescription = \"bad\"\n{stages}{tail}");
+        if *stage == "injections" {
+            text = text.replace("\"--mass2\", \"10\"]", "\"--mass2\", \"10\", \"--eccentricity\", \"0.9\"]");
+            text.push_str("[scan]\nargs = []\n");
+        }
+        let cfg = d.join(format!("c{i}.toml"));
+        std::fs::write(&cfg, text).unwrap();
+        let out_dir = d.join(format!("out{i}"));
+        refused(&["campaign", p(&cfg), "--out", p(&out_dir)], &[stage, needle]);
+        assert!(!out_dir.exists(), "case {i}: nothing was built before the refusal");
+    }
+}
+
+/// SIGTERM to a campaign (it runs its stages in-process): it stops within seconds with the scan
+/// checkpointed, exits non-zero, and a rerun finishes with the same results as an uninterrupted one.
+#[test]
+fn sigterm_to_a_campaign_checkpoints_and_a_rerun_completes_it() {
+    let d = tmp("campaign-term");
+    let cfg = d.join("c.toml");
+    std::fs::write(
+        &cfg,
+        r#"name = "term"
+description = "a small campaign"
+[bank]
+args = ["grid", "--mass1-min", "12", "--mass1-max", "17", "--mass1-points", "6", "--mass2-min", "11", "--mass2-max", "13", "--mass2-points", "3", "--f-lower", "20", "--sample-rate", "1024"]
+[injections]
+args = ["grid", "--mass1", "12.5,13,13.5,14,14.5,15,15.5,16,16.5,17", "--mass2", "11.5,12,12.5,11", "--approximant", "IMRPhenomD", "--f-lower", "20"]
+[scan]
+args = ["--f-lower", "20", "--sample-rate", "1024", "--refine"]
+"#,
+    )
+    .unwrap();
+    let campaign = |out: &Path| {
+        let mut c = Command::new(BIN);
+        c.args(["--quiet", "campaign", p(&cfg), "--out", p(out)]);
+        c
+    };
+    assert!(campaign(&d.join("whole")).status().unwrap().success());
+    let want = std::fs::read(d.join("whole/run/results.csv")).unwrap();
+    let out = d.join("term");
+    let mut child = campaign(&out).spawn().unwrap();
+    let ckpt = out.join("run/checkpoint.ckpt");
+    let t0 = Instant::now();
+    let len = || std::fs::metadata(&ckpt).map_or(0, |m| m.len());
+    let mut first = 0;
+    // wait for the checkpoint's header, then for its first record
+    while (first == 0 || len() <= first)
+        && child.try_wait().unwrap().is_none()
+        && t0.elapsed() < Duration::from_secs(60)
+    {
+        if first == 0 {
+            first = len();
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    // SAFETY: a signal to our own, not yet reaped, child
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
+    let sent = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(sent.elapsed() < Duration::from_secs(15), "no exit 15 s after SIGTERM");
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    assert!(!out.join("report/index.html").exists(), "the campaign was interrupted before its end");
+    assert_eq!(status.code(), Some(130), "an interrupted campaign says so");
+    assert!(campaign(&out).status().unwrap().success(), "the rerun completes it");
+    assert_eq!(std::fs::read(out.join("run/results.csv")).unwrap(), want);
+    assert!(out.join("report/index.html").exists());
 }

@@ -1,4 +1,4 @@
-//! Template banks (issue "Template banks"): the grid builder's counts and constraints, the
+//! Template banks: the grid builder's counts and constraints, the
 //! stochastic builder's coverage (verified fitting factors), determinism across thread counts and
 //! batch sizes, interrupted builds resumed to the identical bank (SIGKILL and SIGINT through the real
 //! binary), the bank file's refusals, CSV and (feature `hdf5`) HDF5 import/export.

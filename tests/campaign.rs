@@ -1,4 +1,4 @@
-//! The scan engine (issue "Campaigns"): fitting factors, pre-filter vs exhaustive, resume after an
+//! The scan engine: fitting factors, pre-filter vs exhaustive, resume after an
 //! interruption bit for bit, damaged checkpoints, shards and merges. Quasi-circular injections keep
 //! these tests fast; the eccentric ones run through the same code.
 

@@ -1,4 +1,4 @@
-//! PSDs against LALSimulation (issue "Foundation", item 3). The numbers come from
+//! PSDs against LALSimulation. The numbers come from
 //! `tests/fixtures/make_fixtures.py` (lalsuite 8.0.2: lal 8.0.1.1, lalsimulation 7.0.1.1), committed
 //! as `tests/fixtures/psd_lal.json`; this test needs no Python.
 

@@ -1,4 +1,4 @@
-//! Fitting factors against PyCBC (issue "Campaigns", acceptance 1): for every (signal, template)
+//! Fitting factors against PyCBC: for every (signal, template)
 //! pair of `tests/fixtures/pycbc_match.json` (written by `tests/fixtures/make_pycbc_fixtures.py`
 //! with PyCBC's `optimized_match`, aLIGOZeroDetHighPower, f_lower 15 Hz), the overlap computed by
 //! the library — and the FF `run_scan` reports for a one-template bank — equals PyCBC's to 1e-4.

@@ -1,4 +1,4 @@
-//! The report (issue "Report"): generation on the committed example run `results/examples/`
+//! The report: generation on the committed example run `results/examples/`
 //! (hand-made, plausible values over an (m1, m2) grid at e0 = 0, 0.1, 0.2 — see its README), with
 //! every checked number recomputed here from the result records; scattered injections; the CLI.
 //!

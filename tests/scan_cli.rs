@@ -1,4 +1,4 @@
-//! Kill tests through the real binary (issue "Campaigns", item 2): SIGKILL a scan at several
+//! Kill tests through the real binary: SIGKILL a scan at several
 //! points, resume, and compare with an uninterrupted run — identical bytes in the results table.
 
 use std::path::{Path, PathBuf};

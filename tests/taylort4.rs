@@ -1,4 +1,4 @@
-//! Our TaylorT4 against LALSimulation's (issue "Quasi-circular templates", item 2): the orbit v(t)
+//! Our TaylorT4 against LALSimulation's: the orbit v(t)
 //! and φ(t) from `XLALSimInspiralTaylorT4PNEvolveOrbit`, and the strain from
 //! `XLALSimInspiralChooseTDWaveform`, written by `tests/fixtures/make_fixtures.py`.
 

@@ -230,49 +230,7 @@ fn axis(name: &str, range: Interval, points: Option<usize>, step: Option<f64>) -
 }
 
 fn run_grid(c: GridCmd, out: Output) -> Result<()> {
-    let region = c.region.region()?;
-    let settings = c.matching.settings()?;
-    let ext = region.extents(settings.f_lower_hz);
-    let masses = match c.mass_coords {
-        MassCoords::M1m2 => MassAxes::ComponentMasses {
-            mass1: axis("mass1", region.mass1, c.mass1_points, c.mass1_step)?,
-            mass2: axis("mass2", region.mass2, c.mass2_points, c.mass2_step)?,
-        },
-        MassCoords::McEta => MassAxes::ChirpMassEta {
-            mchirp: axis(
-                "mchirp",
-                Interval::new(region.mchirp.min.unwrap_or(ext.mchirp.min), region.mchirp.max.unwrap_or(ext.mchirp.max)),
-                c.mchirp_points,
-                c.mchirp_step,
-            )?,
-            eta: axis(
-                "eta",
-                Interval::new(c.eta_min.unwrap_or(ext.eta.min), c.eta_max.unwrap_or(ext.eta.max)),
-                c.eta_points,
-                c.eta_step,
-            )?,
-        },
-        MassCoords::Tau0Tau3 => MassAxes::ChirpTimes {
-            tau0: axis(
-                "tau0",
-                Interval::new(c.tau0_min.unwrap_or(ext.tau0.min), c.tau0_max.unwrap_or(ext.tau0.max)),
-                c.tau0_points,
-                c.tau0_step,
-            )?,
-            tau3: axis(
-                "tau3",
-                Interval::new(c.tau3_min.unwrap_or(ext.tau3.min), c.tau3_max.unwrap_or(ext.tau3.max)),
-                c.tau3_points,
-                c.tau3_step,
-            )?,
-        },
-    };
-    let spec = GridSpec {
-        spin1z: axis("spin1z", region.spin1z, c.spin1z_points, c.spin1z_step)?,
-        spin2z: axis("spin2z", region.spin2z, c.spin2z_points, c.spin2z_step)?,
-        region,
-        masses,
-    };
+    let (spec, settings) = c.spec()?;
     let bank = spec.build(&settings)?;
     bank.write(&c.out).with_context(|| format!("writing {}", c.out.display()))?;
     if out.json {
@@ -281,6 +239,62 @@ fn run_grid(c: GridCmd, out: Output) -> Result<()> {
         println!("grid bank: {} templates -> {}", bank.len(), c.out.display());
     }
     Ok(())
+}
+
+impl GridCmd {
+    /// The grid's definition and match settings, validated (no template is made).
+    pub fn spec(&self) -> Result<(GridSpec, MatchSettings)> {
+        let c = self;
+        let region = c.region.region()?;
+        let settings = c.matching.settings()?;
+        let ext = region.extents(settings.f_lower_hz);
+        let masses = match c.mass_coords {
+            MassCoords::M1m2 => MassAxes::ComponentMasses {
+                mass1: axis("mass1", region.mass1, c.mass1_points, c.mass1_step)?,
+                mass2: axis("mass2", region.mass2, c.mass2_points, c.mass2_step)?,
+            },
+            MassCoords::McEta => MassAxes::ChirpMassEta {
+                mchirp: axis(
+                    "mchirp",
+                    Interval::new(
+                        region.mchirp.min.unwrap_or(ext.mchirp.min),
+                        region.mchirp.max.unwrap_or(ext.mchirp.max),
+                    ),
+                    c.mchirp_points,
+                    c.mchirp_step,
+                )?,
+                eta: axis(
+                    "eta",
+                    Interval::new(c.eta_min.unwrap_or(ext.eta.min), c.eta_max.unwrap_or(ext.eta.max)),
+                    c.eta_points,
+                    c.eta_step,
+                )?,
+            },
+            MassCoords::Tau0Tau3 => MassAxes::ChirpTimes {
+                tau0: axis(
+                    "tau0",
+                    Interval::new(c.tau0_min.unwrap_or(ext.tau0.min), c.tau0_max.unwrap_or(ext.tau0.max)),
+                    c.tau0_points,
+                    c.tau0_step,
+                )?,
+                tau3: axis(
+                    "tau3",
+                    Interval::new(c.tau3_min.unwrap_or(ext.tau3.min), c.tau3_max.unwrap_or(ext.tau3.max)),
+                    c.tau3_points,
+                    c.tau3_step,
+                )?,
+            },
+        };
+        let spec = GridSpec {
+            spin1z: axis("spin1z", region.spin1z, c.spin1z_points, c.spin1z_step)?,
+            spin2z: axis("spin2z", region.spin2z, c.spin2z_points, c.spin2z_step)?,
+            region,
+            masses,
+        };
+        spec.region.validate()?;
+        settings.validate()?;
+        Ok((spec, settings))
+    }
 }
 
 #[derive(Args, Debug)]
@@ -443,7 +457,7 @@ fn run_stochastic(c: StochasticCmd, out: Output) -> Result<i32> {
         fitfactor::io::output::refuse_overwriting_inputs(ck, &[], &inputs)?;
     }
     // First signal: checkpoint at the next batch boundary and return; a second one exits at once.
-    let interrupt = super::interrupt_flag("stopping: checkpointing the bank build...");
+    let interrupt = super::interrupt_flag();
     let threshold = config.convergence.sbank_threshold;
     let bar = ProgressBar::new_spinner();
     bar.set_style(ProgressStyle::with_template("{spinner} {elapsed_precise} {msg}").expect("valid template"));
@@ -877,6 +891,19 @@ fn run_import(c: ImportCmd, out: Output) -> Result<()> {
         println!("imported {} templates -> {}", bank.len(), c.out.display());
     }
     Ok(())
+}
+
+impl BankCmd {
+    /// Build and validate this command's typed configuration without doing its work (a campaign
+    /// checks every stage before running the first). `bank_approximant`: the template family a grid or
+    /// stochastic build would give its bank.
+    pub fn check(&self) -> Result<Option<Approximant>> {
+        Ok(match &self.what {
+            BankWhat::Grid(c) => Some(c.spec()?.1.approximant),
+            BankWhat::Stochastic(c) => Some(c.config()?.settings.approximant),
+            _ => None,
+        })
+    }
 }
 
 /// `fitfactor bank …`; `Ok` holds the exit code (130 after an interrupted stochastic build).

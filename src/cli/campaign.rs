@@ -100,9 +100,7 @@ fn parse_mass_pair(text: &str) -> Result<[f64; 2], String> {
     Ok([mass(a)?, mass(b)?])
 }
 
-fn write_set(mut set: InjectionSet, common: &InjectCommon, out: Output) -> Result<()> {
-    set.meta.approximant = common.approximant.clone();
-    set.validate()?;
+fn write_set(set: &InjectionSet, common: &InjectCommon, out: Output) -> Result<()> {
     if common.out.extension().is_some_and(|e| e == "csv") {
         set.write_csv(&common.out)?;
     } else if fitfactor::injection::is_hdf5_name(&common.out) {
@@ -118,59 +116,83 @@ fn write_set(mut set: InjectionSet, common: &InjectCommon, out: Output) -> Resul
     Ok(())
 }
 
-pub fn run_inject(c: InjectCmd, out: Output) -> Result<()> {
-    match c.how {
-        InjectHow::Grid { mass1, mass2, pairs, eccentricity, common } => {
-            let set = InjectionSet::grid_and_pairs(&mass1, &mass2, &pairs, &eccentricity, common.f_lower, common.f_ecc)
-                .map_err(anyhow::Error::msg)?;
-            if set.is_empty() {
-                bail!("the grid is empty: every mass2 exceeds every mass1");
+impl InjectCmd {
+    /// The injection set this command writes, validated (a campaign builds it before any stage
+    /// runs, to check it).
+    pub fn build_set(&self) -> Result<InjectionSet> {
+        let (mut set, common) = match &self.how {
+            InjectHow::Grid { mass1, mass2, pairs, eccentricity, common } => {
+                let set = InjectionSet::grid_and_pairs(mass1, mass2, pairs, eccentricity, common.f_lower, common.f_ecc)
+                    .map_err(anyhow::Error::msg)?;
+                if set.is_empty() {
+                    bail!("the grid is empty: every mass2 exceeds every mass1");
+                }
+                (set, common)
             }
-            write_set(set, &common, out)
-        }
-        InjectHow::Random {
-            n,
-            mass1_min,
-            mass1_max,
-            mass2_min,
-            mass2_max,
-            mtotal_min,
-            mtotal_max,
-            mratio_max,
-            uniform_in_mtotal_q,
-            eccentricity_min,
-            eccentricity_max,
-            random_mean_anomaly,
-            random_orientation,
-            seed,
-            common,
-        } => {
-            let spec = RandomSpec {
+            InjectHow::Random {
                 n,
                 mass1_min,
                 mass1_max,
                 mass2_min,
                 mass2_max,
-                uniform_in_mtotal_q,
                 mtotal_min,
-                mtotal_max: if uniform_in_mtotal_q && mtotal_max >= 1e9 { mass1_max + mass2_max } else { mtotal_max },
-                q_max: if uniform_in_mtotal_q && mratio_max >= 1e9 { mass1_max / mass2_min } else { mratio_max },
+                mtotal_max,
+                mratio_max,
+                uniform_in_mtotal_q,
                 eccentricity_min,
                 eccentricity_max,
                 random_mean_anomaly,
                 random_orientation,
-            };
-            if common.approximant == "ax" || common.approximant == "Ax" {
-                fitfactor::input::at_most(
-                    "--eccentricity-max (the ax model's limit)",
-                    eccentricity_max,
-                    fitfactor::waveform::ax::inspiral::MAX_ECCENTRICITY,
-                )?;
+                seed,
+                common,
+            } => {
+                let uniform_in_mtotal_q = *uniform_in_mtotal_q;
+                let spec = RandomSpec {
+                    n: *n,
+                    mass1_min: *mass1_min,
+                    mass1_max: *mass1_max,
+                    mass2_min: *mass2_min,
+                    mass2_max: *mass2_max,
+                    uniform_in_mtotal_q,
+                    mtotal_min: *mtotal_min,
+                    mtotal_max: if uniform_in_mtotal_q && *mtotal_max >= 1e9 {
+                        mass1_max + mass2_max
+                    } else {
+                        *mtotal_max
+                    },
+                    q_max: if uniform_in_mtotal_q && *mratio_max >= 1e9 { mass1_max / mass2_min } else { *mratio_max },
+                    eccentricity_min: *eccentricity_min,
+                    eccentricity_max: *eccentricity_max,
+                    random_mean_anomaly: *random_mean_anomaly,
+                    random_orientation: *random_orientation,
+                };
+                if common.approximant == "ax" || common.approximant == "Ax" {
+                    fitfactor::input::at_most(
+                        "--eccentricity-max (the ax model's limit)",
+                        *eccentricity_max,
+                        fitfactor::waveform::ax::inspiral::MAX_ECCENTRICITY,
+                    )?;
+                }
+                let set =
+                    InjectionSet::random(&spec, *seed, common.f_lower, common.f_ecc).map_err(anyhow::Error::msg)?;
+                (set, common)
             }
-            let set = InjectionSet::random(&spec, seed, common.f_lower, common.f_ecc).map_err(anyhow::Error::msg)?;
-            write_set(set, &common, out)
+        };
+        set.meta.approximant = common.approximant.clone();
+        set.validate()?;
+        Ok(set)
+    }
+
+    fn common(&self) -> &InjectCommon {
+        match &self.how {
+            InjectHow::Grid { common, .. } | InjectHow::Random { common, .. } => common,
         }
     }
+}
+
+pub fn run_inject(c: InjectCmd, out: Output) -> Result<()> {
+    let set = c.build_set()?;
+    write_set(&set, c.common(), out)
 }
 
 #[derive(Args, Debug)]
@@ -235,6 +257,47 @@ pub struct ScanCmd {
     pub max_injections: Option<usize>,
 }
 
+impl ScanCmd {
+    /// The run-wide settings, the shard and the time limit, validated, for templates of
+    /// `template_approximant`.
+    pub fn settings(
+        &self,
+        template_approximant: Approximant,
+    ) -> Result<(ScanSettings, Shard, Option<std::time::Duration>)> {
+        let c = self;
+        let max_time = match c.max_time {
+            Some(t) if !(0.0..=1e9).contains(&t) => bail!("--max-time {t}: give a number of seconds in 0 … 1e9"),
+            t => t.map(std::time::Duration::from_secs_f64),
+        };
+        let settings = ScanSettings {
+            psd: c.psd.spec()?,
+            f_lower_hz: c.f_lower,
+            f_upper_hz: c.f_upper,
+            sample_rate_hz: c.sample_rate,
+            template_approximant,
+            mchirp_window: c.mchirp_window,
+            exhaustive: c.exhaustive,
+            exact_top: c.exact_top,
+            refine: c.refine,
+        };
+        settings.validate()?;
+        let shard = Shard::parse(&c.shard).map_err(anyhow::Error::msg)?;
+        Ok((settings, shard, max_time))
+    }
+
+    /// Check the settings before the bank exists (a campaign's stages), for a bank of
+    /// `bank_approximant` templates when the bank stage says which.
+    pub fn check(&self, bank_approximant: Option<Approximant>) -> Result<()> {
+        let given: Option<Approximant> = self.template_approximant.as_deref().map(str::parse).transpose()?;
+        if let (Some(g), Some(b)) = (given, bank_approximant) {
+            if g != b {
+                bail!("--template-approximant {g} contradicts the bank stage, whose templates are {b}");
+            }
+        }
+        self.settings(given.or(bank_approximant).unwrap_or(Approximant::IMRPhenomD)).map(|_| ())
+    }
+}
+
 pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
     let bank = fitfactor::bank::read_bank_input(&c.bank)?;
     let injections = InjectionSet::read(&c.injections)?;
@@ -248,27 +311,12 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
             );
         }
     }
-    let max_time = match c.max_time {
-        Some(t) if !(0.0..=1e9).contains(&t) => bail!("--max-time {t}: give a number of seconds in 0 … 1e9"),
-        t => t.map(std::time::Duration::from_secs_f64),
-    };
+    let (settings, shard, max_time) = c.settings(template_approximant)?;
     let templates = bank.templates;
-    let settings = ScanSettings {
-        psd: c.psd.spec()?,
-        f_lower_hz: c.f_lower,
-        f_upper_hz: c.f_upper,
-        sample_rate_hz: c.sample_rate,
-        template_approximant,
-        mchirp_window: c.mchirp_window,
-        exhaustive: c.exhaustive,
-        exact_top: c.exact_top,
-        refine: c.refine,
-    };
-    let shard = Shard::parse(&c.shard).map_err(anyhow::Error::msg)?;
     let control = ScanControl {
         resume: c.resume,
         max_time,
-        stop: super::interrupt_flag("stopping: the injections in progress are checkpointed..."),
+        stop: super::interrupt_flag(),
         max_injections: c.max_injections,
         progress: !out.quiet && !out.json,
         force: c.force,

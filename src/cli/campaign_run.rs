@@ -1,14 +1,14 @@
 //! `fitfactor campaign CONFIG.toml | --preset NAME`: bank → injections → scan → report in one
-//! command. Each stage runs this same executable's subcommand with the arguments the
-//! configuration gives, and is skipped when its output already exists, so an interrupted
-//! campaign resumes at the stage it was in (and the scan resumes from its checkpoint).
+//! command. Every stage's arguments (the configuration gives them as for `fitfactor <stage> …`) are
+//! parsed and turned into the stage's typed, validated settings before the first stage runs, so an
+//! error anywhere in the configuration costs nothing; the stages then run in this process. A stage
+//! whose output already exists is skipped, so an interrupted campaign resumes at the stage it was
+//! in (and the scan from its checkpoint).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{bail, Context, Result};
-use clap::Args;
+use clap::{Args, FromArgMatches};
 use serde::Deserialize;
 
 use super::Output;
@@ -57,45 +57,101 @@ fn empty_stage() -> Stage {
     Stage { args: Vec::new() }
 }
 
-/// Run one stage and wait for it. A SIGINT/SIGTERM that reaches the campaign (a scheduler may
-/// signal only the process it started) is passed on to the stage, which checkpoints and exits;
-/// the campaign then stops too.
-fn run_stage(exe: &Path, name: &str, args: &[String], quiet: bool, interrupt: &AtomicBool) -> Result<()> {
-    if !quiet {
-        eprintln!("== {name}: fitfactor {}", args.join(" "));
-    }
-    let mut cmd = Command::new(exe);
-    if quiet {
-        cmd.arg("--quiet");
-    }
-    let mut child = cmd.args(args).spawn().with_context(|| format!("starting the {name} stage"))?;
-    let mut forwarded = false;
-    let status = loop {
-        if let Some(status) = child.try_wait().with_context(|| format!("waiting for the {name} stage"))? {
-            break status;
-        }
-        if interrupt.load(Ordering::SeqCst) && !forwarded {
-            forwarded = true;
-            #[cfg(unix)]
-            // SAFETY: a signal to our own child process, which has not been reaped yet.
-            unsafe {
-                libc::kill(child.id() as libc::pid_t, libc::SIGTERM);
-            }
-            #[cfg(not(unix))]
-            let _ = child.kill();
-        }
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    };
-    if forwarded {
-        bail!("interrupted in the {name} stage (its work is checkpointed); rerun the campaign to resume");
-    }
-    if !status.success() {
-        bail!("the {name} stage failed ({status}); rerun the campaign to resume");
-    }
-    Ok(())
+/// One stage's command line, parsed as `fitfactor <stage> <args…>` would be.
+fn parse_stage(stage: &str, subcommand: &str, args: &[String], quiet: bool) -> Result<super::Cli> {
+    let argv = std::iter::once("fitfactor".to_string())
+        .chain(quiet.then(|| "--quiet".to_string()))
+        .chain(std::iter::once(subcommand.to_string()))
+        .chain(args.iter().cloned());
+    let matches = super::command()
+        .try_get_matches_from(argv)
+        .map_err(|e| anyhow::anyhow!("the {stage} stage's arguments: {}", e.render().to_string().trim_end()))?;
+    super::Cli::from_arg_matches(&matches).map_err(|e| anyhow::anyhow!("the {stage} stage: {e}"))
 }
 
-pub fn run(c: CampaignCmd, out: Output) -> Result<()> {
+/// The four stages, parsed and checked.
+struct Plan {
+    bank: super::Cli,
+    injections: super::Cli,
+    scan: super::Cli,
+    report: super::Cli,
+}
+
+fn plan(cfg: &Config, dir: &Path, quiet: bool) -> Result<Plan> {
+    let p = |x: &Path| x.display().to_string();
+    let with = |args: &[String], more: &[String]| args.iter().chain(more).cloned().collect::<Vec<_>>();
+    let (bank, inj, run, report) =
+        (dir.join("bank.ffb"), dir.join("injections.ffi"), dir.join("run"), dir.join("report"));
+    let mut bank_args = with(&cfg.bank.args, &["--out".into(), p(&bank)]);
+    if cfg.bank.args.first().is_some_and(|s| s == "stochastic") {
+        bank_args.push("--resume".into()); // continue an interrupted build (starts afresh without a checkpoint)
+    }
+    let plan = Plan {
+        bank: parse_stage("bank", "bank", &bank_args, quiet)?,
+        injections: parse_stage(
+            "injections",
+            "inject",
+            &with(&cfg.injections.args, &["--out".into(), p(&inj)]),
+            quiet,
+        )?,
+        scan: parse_stage(
+            "scan",
+            "scan",
+            &with(
+                &[
+                    "--bank".into(),
+                    p(&bank),
+                    "--injections".into(),
+                    p(&inj),
+                    "--out".into(),
+                    p(&run),
+                    "--resume".into(),
+                ],
+                &cfg.scan.args,
+            ),
+            quiet,
+        )?,
+        report: parse_stage(
+            "report",
+            "report",
+            &with(&[p(&run), "--out".into(), p(&report)], &cfg.report.args),
+            quiet,
+        )?,
+    };
+    let bank_approximant = match &plan.bank.command {
+        super::Command::Bank(b) => b.check().context("the bank stage")?,
+        _ => bail!("the bank stage must be a bank builder (grid or stochastic)"),
+    };
+    match &plan.injections.command {
+        super::Command::Inject(i) => i.build_set().map(|_| ()).context("the injections stage")?,
+        _ => unreachable!("parsed as inject"),
+    }
+    match &plan.scan.command {
+        super::Command::Scan(s) => s.check(bank_approximant).context("the scan stage")?,
+        _ => unreachable!("parsed as scan"),
+    }
+    Ok(plan)
+}
+
+/// Run one parsed stage in this process; an interrupted stage (its work checkpointed) ends the
+/// campaign with that stage's exit code.
+fn run_stage(name: &str, cli: super::Cli, quiet: bool) -> Result<Option<i32>> {
+    if !quiet {
+        eprintln!("== {name}");
+    }
+    let code = super::run(cli).with_context(|| format!("the {name} stage failed; rerun the campaign to resume"))?;
+    let interrupted = super::interrupt_flag().load(std::sync::atomic::Ordering::SeqCst);
+    if code != 0 || interrupted {
+        let code = if code != 0 { code } else { 130 };
+        if !quiet {
+            eprintln!("interrupted in the {name} stage (its work is checkpointed): rerun the campaign to resume");
+        }
+        return Ok(Some(code));
+    }
+    Ok(None)
+}
+
+pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
     let text = match (&c.config, &c.preset) {
         (Some(p), _) => std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
         (None, Some(name)) => {
@@ -110,43 +166,27 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<()> {
     };
     let cfg: Config = toml::from_str(&text).context("parsing the campaign configuration")?;
     let dir = c.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&cfg.name));
+    let quiet = out.quiet || out.json;
+    let plan = plan(&cfg, &dir, quiet)?;
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-    let exe = std::env::current_exe()?;
-    let interrupt = super::interrupt_flag("stopping: the stage in progress checkpoints its work...");
     let start = std::time::Instant::now();
     let (bank, inj, run, report) =
         (dir.join("bank.ffb"), dir.join("injections.ffi"), dir.join("run"), dir.join("report"));
-    let p = |x: &Path| x.display().to_string();
     if !out.quiet && !cfg.description.is_empty() {
         eprintln!("campaign {}: {}", cfg.name, cfg.description);
     }
-    if !bank.exists() {
-        let mut a = vec!["bank".to_string()];
-        a.extend(cfg.bank.args.iter().cloned());
-        a.extend(["--out".into(), p(&bank)]);
-        if cfg.bank.args.first().is_some_and(|s| s == "stochastic") {
-            a.push("--resume".into()); // continue an interrupted build (starts afresh without a checkpoint)
+    let stages = [
+        ("bank", plan.bank, !bank.exists()),
+        ("injections", plan.injections, !inj.exists()),
+        ("scan", plan.scan, !run.join(fitfactor::campaign::scan::RESULTS_FILE).exists()),
+        ("report", plan.report, !report.join("index.html").exists()),
+    ];
+    for (name, cli, needed) in stages {
+        if needed {
+            if let Some(code) = run_stage(name, cli, quiet)? {
+                return Ok(code);
+            }
         }
-        run_stage(&exe, "bank", &a, out.quiet, &interrupt)?;
-    }
-    if !inj.exists() {
-        let mut a = vec!["inject".to_string()];
-        a.extend(cfg.injections.args.iter().cloned());
-        a.extend(["--out".into(), p(&inj)]);
-        run_stage(&exe, "injections", &a, out.quiet, &interrupt)?;
-    }
-    if !run.join(fitfactor::campaign::scan::RESULTS_FILE).exists() {
-        let mut a: Vec<String> = ["scan", "--bank", &p(&bank), "--injections", &p(&inj), "--out", &p(&run), "--resume"]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-        a.extend(cfg.scan.args.iter().cloned());
-        run_stage(&exe, "scan", &a, out.quiet, &interrupt)?;
-    }
-    if !report.join("index.html").exists() {
-        let mut a = vec!["report".to_string(), p(&run), "--out".into(), p(&report)];
-        a.extend(cfg.report.args.iter().cloned());
-        run_stage(&exe, "report", &a, out.quiet, &interrupt)?;
     }
     let wall = start.elapsed().as_secs_f64();
     if out.json {
@@ -157,7 +197,7 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<()> {
     } else if !out.quiet {
         println!("campaign {} done in {wall:.0} s: report at {}", cfg.name, report.join("index.html").display());
     }
-    Ok(())
+    Ok(0)
 }
 
 #[cfg(test)]

@@ -114,20 +114,26 @@ pub struct Output {
     pub json: bool,
 }
 
-/// The flag a SIGINT/SIGTERM sets: long runs poll it, checkpoint what is done and return. The first
-/// signal prints `message`; a second one ends the process at once (exit 130), losing only the work
-/// in progress since the last checkpoint.
-pub fn interrupt_flag(message: &'static str) -> std::sync::Arc<std::sync::atomic::AtomicBool> {
-    use std::sync::atomic::Ordering;
-    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    let f = flag.clone();
-    let _ = ctrlc::set_handler(move || {
-        if f.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
-        }
-        eprintln!("{message}");
-    });
-    flag
+/// The flag a SIGINT/SIGTERM sets: long runs poll it, checkpoint what is done and return. The
+/// handler is installed once per process (a campaign's stages share it); the first signal prints a
+/// notice, a second one ends the process at once (exit 130), losing only the work in progress since
+/// the last checkpoint.
+pub fn interrupt_flag() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::{Arc, OnceLock};
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        let f = flag.clone();
+        let _ = ctrlc::set_handler(move || {
+            if f.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+            eprintln!("stopping: checkpointing the work in progress (a second signal exits at once)...");
+        });
+        flag
+    })
+    .clone()
 }
 
 /// The command tree with the settings every option shares, applied once here instead of on each
@@ -200,7 +206,7 @@ pub fn run(cli: Cli) -> Result<i32> {
         Command::AxValidate(c) => done(ax::run_validate(c, out)),
         Command::EccMap(c) => done(model_maps::run_ecc_map(c, out)),
         Command::Cycles(c) => done(model_maps::run_cycles(c, out)),
-        Command::Campaign(c) => done(campaign_run::run(c, out)),
+        Command::Campaign(c) => campaign_run::run(c, out),
         Command::Bench(c) => done(bench::run(c, out)),
     }
 }

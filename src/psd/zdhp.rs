@@ -2,8 +2,8 @@
 //! `XLALSimNoisePSDaLIGOZeroDetHighPower(f)` = quantum (`XLALSimNoisePSDQuantum` with the ZDHP
 //! parameters) + thermal (`XLALSimNoisePSDSuspTherm` + `XLALSimNoisePSDMirrorTherm`).
 //!
-//! Transcribed from `../shared/reference/quasicircular-models.md` §6.1, which follows
-//! `lalsimulation/lib/LALSimNoisePSD.c`: Buonanno & Chen, PRD 64, 042006 (2001), Eqs. 2.11–2.14 and
+//! Transcribed from LALSimulation's `LALSimNoisePSD.c` (LALSuite), which implements
+//! Buonanno & Chen, PRD 64, 042006 (2001), Eqs. 2.11–2.14 and
 //! 5.8–5.13, with Kirk McKenzie's loss update (GWINC `shotrad.m`). It is a physical model, not a
 //! fit, with no seismic wall: valid above about 9 Hz.
 

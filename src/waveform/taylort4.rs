@@ -2,10 +2,12 @@
 //! `TaylorT4` approximant (`XLALSimInspiralTaylorT4PNEvolveOrbit`,
 //! `XLALSimInspiralTaylorT4PNGenerator`, `XLALSimInspiralPNPolarizationWaveforms`).
 //!
-//! Source: `../shared/reference/quasicircular-models.md` §5 (5.1 evolution equations, 5.2
-//! integration, termination, timing and reference phase, 5.3 polarisations), checked against its
-//! spot values §9.3. This is the e → 0 reference of the ax model: the seed paper
-//! (`huerta2017-ax-model.tex`) reduces to it through Eqs. `dxdtT4`, `def_35pn` and `mphidot`.
+//! Source: LALSimulation's `LALSimInspiralTaylorT4.c` and `LALSimInspiralPNCoefficients.c`
+//! (evolution equations, integration, termination, timing and reference phase) and
+//! `XLALSimInspiralPNPolarizationWaveforms` (polarisations; Blanchet, Living Rev. Relativ. 17, 2
+//! (2014), arXiv:1310.1528), checked against LAL's own numbers (`tests/taylort4.rs`). This is the
+//! e → 0 reference of the ax model: Huerta et al. 2017 (arXiv:1609.05933) reduces to it through
+//! Eqs. `dxdtT4`, `def_35pn` and `mphidot`.
 //!
 //! Units: inputs are in M☉, Mpc, Hz, s and rad (the unit is in each field name). Inside, the
 //! evolution works in SI seconds with the geometric mass M_s = (M/M☉)·MTSUN_SI, exactly as LAL

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A real Slurm test (issue "Campaigns", item 3): start a single-node Slurm cluster on localhost
+# A real Slurm test: start a single-node Slurm cluster on localhost
 # (Debian's slurm-wlm and munge; root), run a 4-shard `fitfactor submit --slurm` job array plus its
 # dependent merge, and check the merged results equal a single-process scan byte for byte.
 # Usage: tests/slurm/run.sh path/to/fitfactor   (installs nothing; .ci/run installs the packages)

@@ -1,6 +1,6 @@
 //! Attachment of the gIRS merger–ringdown ([`super::merger`]) to the eccentric inspiral.
 //!
-//! Source: the seed (`../shared/reference/huerta2017-ax-model.tex`), the bullet list after Eq.
+//! Source: Huerta et al. 2017 (arXiv:1609.05933), the bullet list after Eq.
 //! `int_phase` and Eq. `full_waveform`: the merger is evaluated at t → t + Δt with
 //! Φ_gIRS → Φ_gIRS + Φ₀; "we construct a polynomial using the last three data samples of the
 //! inspiral waveform prior to the merger attachment, and require that at the attachment time t*:

@@ -1,10 +1,10 @@
 //! The gIRS ("generic implicit rotating source") merger–ringdown of the ax model.
 //!
-//! Source: the seed, `../shared/reference/huerta2017-ax-model.tex`, subsection "Merger and
-//! ringdown evolution" (label `liv`), Eqs. `ome`, `omqnm`, `amp`, `fhat`, `fdot`, `fin_s`,
-//! `for_b`, `for_c`, `for_kappa`, `alpha`, `q_eche`, `m_model`, `int_phase`; transcribed in
-//! `../shared/reference/ax-model-equations.md` §4.3. The attachment to the inspiral lives in
-//! [`super::attach`].
+//! Source: Huerta et al. 2017 (arXiv:1609.05933, PRD 95, 024038), Sec. II E "Merger and
+//! ringdown evolution", Eqs. `ome`, `omqnm`, `amp`, `fhat`, `fdot`, `fin_s`, `for_b`, `for_c`,
+//! `for_kappa`, `alpha`, `q_eche`, `m_model`, `int_phase` (the LaTeX labels of the arXiv source),
+//! with the IRS model of Baker et al. 2008 (arXiv:0805.1428) behind them. The attachment to the
+//! inspiral lives in [`super::attach`].
 //!
 //! # Units and conventions (decided here, read before use)
 //!

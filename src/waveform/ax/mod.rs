@@ -1,7 +1,11 @@
-//! The eccentric IMR "ax" model of Huerta et al. 2017 (arXiv:1609.05933, PRD 95, 024038; "the
-//! seed", `../shared/reference/huerta2017-ax-model.tex`), with the equations the seed only cites
-//! taken from `../shared/reference/ax-model-equations.md` ("the reference"), which is the
-//! authority where it records a typo of the seed (its §8).
+//! The eccentric IMR "ax" model of Huerta et al. 2017 (arXiv:1609.05933, PRD 95, 024038), with
+//! the equations the paper only cites taken from their published sources ("the reference" in these
+//! docs): the 3PN quasi-Keplerian orbit of Memmesheimer, Gopakumar & Schäfer 2004
+//! (gr-qc/0407049) and Königsdörffer & Gopakumar 2006 (gr-qc/0603056); ẋ and ė with hereditary
+//! terms at 3PN of Arun, Blanchet, Iyer & Sinha 2009 (PRD 80, 124018, arXiv:0908.3854) and Hinder
+//! et al. 2010 (PRD 82, 024033, arXiv:0806.1037); the e → 0 checks against TaylorF2Ecc (Moore, Favata, Arun & Mishra 2016,
+//! arXiv:1605.00304). Where the paper's printed equations disagree with those sources (typos), the
+//! sources win, and the code says so at the formula.
 //!
 //! Inspiral (this module's files):
 //! - [`orbit`]: the conservative 3PN quasi-Keplerian orbit in MH coordinates — Mn(x, e), the 3PN
