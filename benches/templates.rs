@@ -9,7 +9,7 @@ use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criteri
 use fitfactor::constants::MTSUN_SI;
 use fitfactor::filter::NoiseWeighting;
 use fitfactor::psd::ZdhpPsd;
-use fitfactor::waveform::quasicircular::{FdGrid, QuasiCircularGenerator};
+use fitfactor::waveform::quasicircular::QuasiCircularGenerator;
 use fitfactor::waveform::{Approximant, BinaryParams};
 use num_complex::Complex64;
 
@@ -39,7 +39,7 @@ fn bench_templates(c: &mut Criterion) {
     group.sample_size(20).measurement_time(std::time::Duration::from_secs(3));
     for (m1, m2) in [(10.0, 10.0), (36.0, 29.0), (8.75, 1.25)] {
         let w = weighting_for(m1, m2);
-        let grid = FdGrid::from_weighting(&w);
+        let grid = w.fd_grid();
         let p = BinaryParams::new(m1, m2).with_f_lower(F_LOWER_HZ);
         let zero = Complex64::new(0.0, 0.0);
         let (mut hp, mut hc) = (vec![zero; grid.band.len()], vec![zero; grid.band.len()]);

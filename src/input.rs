@@ -13,9 +13,9 @@ use crate::error::Bound;
 pub enum InputError {
     #[error("{name} = {value} is not a finite number")]
     NonFinite { name: String, value: f64 },
-    #[error("{name} = {value} is {bound} {limit}")]
+    #[error("{name} = {} is {bound} {}", number(*value), number(*limit))]
     OutOfRange { name: String, value: f64, limit: f64, bound: Bound },
-    #[error("{min_name} = {min} is above {max_name} = {max}: the range is empty")]
+    #[error("{min_name} = {} is above {max_name} = {}: the range is empty", number(*min), number(*max))]
     EmptyRange { min_name: String, min: f64, max_name: String, max: f64 },
     #[error(
         "{what} would need {need_gib:.1} GiB ({count} × {bytes_each} bytes), more than the {available_gib:.1} GiB \
@@ -56,7 +56,18 @@ pub fn positive(name: &str, value: f64) -> Result<f64, InputError> {
     if value > 0.0 {
         Ok(value)
     } else {
-        Err(InputError::OutOfRange { name: name.into(), value, limit: 0.0, bound: Bound::Below })
+        Err(InputError::Invalid { name: name.into(), value: number(value), message: "must be positive".into() })
+    }
+}
+
+/// A number as a message shows it: plain for ordinary magnitudes, in exponent form for very large
+/// or very small ones (1e300, not 301 digits).
+pub fn number(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || (1e-4..1e9).contains(&a) || !x.is_finite() {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }
 
@@ -80,16 +91,16 @@ pub fn at_most(name: &str, value: f64, limit: f64) -> Result<f64, InputError> {
     }
 }
 
-/// `value` is finite and < `limit` (strictly).
-pub fn below(name: &str, value: f64, limit: f64) -> Result<f64, InputError> {
+/// `value` is finite and < `limit` (strictly); `limit_name` says what the limit is.
+pub fn below(name: &str, value: f64, limit_name: &str, limit: f64) -> Result<f64, InputError> {
     finite(name, value)?;
     if value < limit {
         Ok(value)
     } else {
         Err(InputError::Invalid {
             name: name.into(),
-            value: value.to_string(),
-            message: format!("must be below {limit}"),
+            value: number(value),
+            message: format!("must be below {limit_name} = {}", number(limit)),
         })
     }
 }
@@ -186,10 +197,13 @@ mod tests {
     fn ranges_name_the_value_and_the_limit() {
         assert_eq!(positive("f_lower", 15.0), Ok(15.0));
         let e = positive("f_lower", -1.0).unwrap_err().to_string();
-        assert!(e.contains("f_lower = -1") && e.contains("below the minimum 0"), "{e}");
+        assert!(e.contains("f_lower = -1") && e.contains("must be positive"), "{e}");
         assert!(finite("x", f64::NAN).unwrap_err().to_string().contains("not a finite"));
         assert!(at_most("e", 1.5, 1.0).unwrap_err().to_string().contains("above the maximum 1"));
-        assert!(below("e", 1.0, 1.0).is_err() && below("e", 0.99, 1.0).is_ok());
+        assert!(below("e", 1.0, "one", 1.0).is_err() && below("e", 0.99, "one", 1.0).is_ok());
+        assert!(positive("delta_f", 0.0).unwrap_err().to_string().contains("must be positive"));
+        assert_eq!(number(1e300), "1e300");
+        assert_eq!(number(0.25), "0.25");
         let e = ordered("mass1_min", 10.0, "mass1_max", 5.0).unwrap_err().to_string();
         assert!(e.contains("mass1_min = 10") && e.contains("mass1_max = 5"), "{e}");
         assert!(ordered("a", 1.0, "b", f64::INFINITY).is_err());

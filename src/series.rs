@@ -214,6 +214,55 @@ pub fn taper_end(data: &mut [f64], n: usize, taper: Taper) {
     }
 }
 
+/// Bin indices [k_lower, k_upper) of a frequency band on a grid with spacing Δf.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Band {
+    pub k_lower: usize,
+    pub k_upper: usize,
+}
+
+impl Band {
+    pub fn len(&self) -> usize {
+        self.k_upper - self.k_lower
+    }
+    pub fn is_empty(&self) -> bool {
+        self.k_upper <= self.k_lower
+    }
+    pub fn range(&self) -> std::ops::Range<usize> {
+        self.k_lower..self.k_upper
+    }
+}
+
+/// The one-sided frequency grid of a matched filter: bins f_k = kΔf, k = 0 … n_bins − 1, and the band
+/// of bins it integrates over.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FdGrid {
+    /// Bin spacing Δf in Hz.
+    pub delta_f_hz: f64,
+    /// One-sided length: bins k Δf for k = 0 … n_bins − 1.
+    pub n_bins: usize,
+    /// The band bins [k_lower, k_upper) that templates fill.
+    pub band: Band,
+}
+
+impl FdGrid {
+    /// A grid, checked: Δf > 0 and finite, a non-empty band inside the series.
+    pub fn new(delta_f_hz: f64, n_bins: usize, band: Band) -> Result<Self, FilterError> {
+        if !(delta_f_hz.is_finite() && delta_f_hz > 0.0) {
+            return Err(FilterError::BadDeltaF { delta_f_hz });
+        }
+        if band.is_empty() || band.k_upper > n_bins {
+            return Err(FilterError::LengthMismatch { a: band.k_upper, b: n_bins });
+        }
+        Ok(Self { delta_f_hz, n_bins, band })
+    }
+
+    /// Frequency of bin `k` in Hz.
+    pub fn frequency_hz(&self, k: usize) -> f64 {
+        k as f64 * self.delta_f_hz
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -20,7 +20,7 @@ use num_complex::Complex64;
 fn filter_for(duration_s: f64) -> (MatchedFilter, FdGrid) {
     let (delta_f, n_bins) = analysis_grid(duration_s, 8192.0).unwrap();
     let w = NoiseWeighting::new(&ZdhpPsd, delta_f, n_bins, 15.0, None).unwrap();
-    let grid = FdGrid::from_weighting(&w);
+    let grid = w.fd_grid();
     (MatchedFilter::new(w), grid)
 }
 

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
 const BIN: &str = env!("CARGO_BIN_EXE_fitfactor");
 
 fn tmp(name: &str) -> PathBuf {
@@ -78,6 +79,12 @@ fn p(path: &Path) -> &'static str {
 /// should appear there).
 fn never(name: &str) -> &'static str {
     p(&tmp("never").join(name))
+}
+
+/// One optimally oriented IMRPhenomD 20+20 M☉ injection in `dir/i.ffi`.
+fn inject_one(dir: &Path) {
+    let args = ["--quiet", "inject", "grid", "--mass1", "20", "--mass2", "20", "--approximant", "IMRPhenomD"];
+    ok(&with(&args, &["--out", p(&dir.join("i.ffi"))]));
 }
 
 const WF: &[&str] = &["waveform", "--approximant", "IMRPhenomD", "--mass1", "20", "--mass2", "15", "--delta-f", "0.25"];
@@ -218,7 +225,7 @@ fn parameters_a_model_lacks_and_out_of_range_values_are_refused() {
     refused(&with(WF, &["--spin1z", "nan"]), &["--spin1z", "not a finite number"]);
     let grid = ["inject", "grid", "--mass1", "10", "--mass2", "5", "--out", never("never.ffi")];
     refused(&with(&grid, &["--eccentricity", "1.5"]), &["eccentricity = 1.5", "maximum 0.6"]);
-    refused(&with(&grid, &["--f-lower", "0"]), &["f_lower", "minimum 0"]);
+    refused(&with(&grid, &["--f-lower", "0"]), &["f_lower", "must be positive"]);
     refused(&with(&grid, &["--mass1", "inf"]), &["--mass1", "not a finite number"]);
     let random = ["inject", "random", "--n", "3", "--out", never("never.ffi")];
     refused(&with(&random, &["--mass1-min", "40", "--mass1-max", "10"]), &["mass1_min = 40", "mass1_max = 10"]);
@@ -256,7 +263,7 @@ fn scan_settings_that_cannot_work_are_refused_before_any_injection() {
     let base = ["scan", "--bank", p(&d.join("bank.csv")), "--injections", p(&d.join("i.ffi"))];
     let run = d.join("run");
     let base: Vec<&str> = base.into_iter().chain(["--out", p(&run)]).collect();
-    refused(&with(&base, &["--f-lower", "0"]), &["f_lower", "minimum 0"]);
+    refused(&with(&base, &["--f-lower", "0"]), &["f_lower", "must be positive"]);
     refused(&with(&base, &["--sample-rate", "1024", "--f-upper", "1000"]), &["f_upper", "Nyquist", "512"]);
     refused(
         &with(&base, &["--template-approximant", "TaylorT4"]),
@@ -477,19 +484,7 @@ fn outputs_never_overwrite_inputs_or_foreign_files() {
     assert_eq!(std::fs::read(&psd).unwrap(), before);
 
     std::fs::write(d.join("bank.csv"), "mass1,mass2\n20,20\n").unwrap();
-    ok(&[
-        "--quiet",
-        "inject",
-        "grid",
-        "--mass1",
-        "20",
-        "--mass2",
-        "20",
-        "--approximant",
-        "IMRPhenomD",
-        "--out",
-        p(&d.join("i.ffi")),
-    ]);
+    inject_one(&d);
     let scan = |out: &Path, extra: &[&str]| {
         let mut v = vec!["--quiet", "scan", "--bank", p(&d.join("bank.csv")), "--injections", p(&d.join("i.ffi"))];
         v.extend(["--f-lower", "20", "--sample-rate", "1024", "--out", p(out)]);
@@ -558,19 +553,7 @@ fn impossible_results_are_reported_with_a_warning() {
     use fitfactor::campaign::results::{Outcome, ScanResults};
     let d = tmp("impossible");
     std::fs::write(d.join("bank.csv"), "mass1,mass2\n20,20\n").unwrap();
-    ok(&[
-        "--quiet",
-        "inject",
-        "grid",
-        "--mass1",
-        "20",
-        "--mass2",
-        "20",
-        "--approximant",
-        "IMRPhenomD",
-        "--out",
-        p(&d.join("i.ffi")),
-    ]);
+    inject_one(&d);
     let rundir = d.join("run");
     ok(&["--quiet", "scan", "--bank", p(&d.join("bank.csv")), "--injections", p(&d.join("i.ffi")), "--f-lower", "20"]
         .into_iter()
@@ -661,19 +644,84 @@ args = ["--f-lower", "20", "--sample-rate", "1024", "--refine"]
         }
         std::thread::sleep(Duration::from_millis(2));
     }
-    // SAFETY: a signal to our own, not yet reaped, child
-    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
-    let sent = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(sent.elapsed() < Duration::from_secs(15), "no exit 15 s after SIGTERM");
-        std::thread::sleep(Duration::from_millis(5));
-    };
+    let status = common::sigterm_and_wait(&mut child, Duration::from_secs(15));
     assert!(!out.join("report/index.html").exists(), "the campaign was interrupted before its end");
     assert_eq!(status.code(), Some(130), "an interrupted campaign says so");
     assert!(campaign(&out).status().unwrap().success(), "the rerun completes it");
     assert_eq!(std::fs::read(out.join("run/results.csv")).unwrap(), want);
     assert!(out.join("report/index.html").exists());
+}
+
+// --- more sizes, devices and existing outputs ------------------------------------------------
+
+#[test]
+fn batch_sizes_devices_and_existing_outputs_are_refused() {
+    let d = tmp("more");
+    let st =
+        ["bank", "stochastic", "--mass1-min", "8", "--mass1-max", "12", "--f-lower", "20", "--sample-rate", "1024"];
+    let st: Vec<&str> = st.into_iter().chain(["--max-proposals", "50", "--out", p(&d.join("bs.bank"))]).collect();
+    for b in ["18446744073709551615", "4294967296", "0"] {
+        refused(&with(&st, &["--batch-size", b]), &["--batch-size", b]);
+    }
+    refused(&with(&st, &["--cache-mb", "18446744073709551615"]), &["--cache-mb", "GiB"]);
+    refused(&with(&st, &["--checkpoint-seconds", "-1"]), &["--checkpoint-seconds"]);
+    refused(&with(&st, &["--mratio-min", "0.5"]), &["mratio", "below 1"]);
+    // an endless device is not read forever
+    let start = Instant::now();
+    refused(&["bank", "info", "/dev/zero"], &["/dev/zero", "not a regular file"]);
+    refused(&["psd", "--psd-file", "/dev/zero"], &["/dev/zero"]);
+    assert!(start.elapsed() < Duration::from_secs(30));
+    refused(&["bank", "info", p(&d)], &["is a directory"]);
+    // an output that exists is replaced only with --force; an input never
+    let mine = d.join("mine.txt");
+    std::fs::write(&mine, "precious").unwrap();
+    refused(&["psd", "--out", p(&mine)], &["mine.txt exists", "--force"]);
+    refused(&["inject", "grid", "--mass1", "10", "--mass2", "10", "--out", p(&mine)], &["exists", "--force"]);
+    assert_eq!(std::fs::read_to_string(&mine).unwrap(), "precious");
+    ok(&["--quiet", "--force", "psd", "--out", p(&mine)]);
+    let bank = d.join("a.bank");
+    std::fs::copy(concat!(env!("CARGO_MANIFEST_DIR"), "/banks/examples/bbh-8-12-nonspinning.bank"), &bank).unwrap();
+    let before = std::fs::read(&bank).unwrap();
+    refused(&["--force", "bank", "export", p(&bank), "--out", p(&bank)], &["is the input"]);
+    std::os::unix::fs::symlink(&bank, d.join("link.csv")).unwrap();
+    refused(&["--force", "bank", "export", p(&bank), "--out", p(&d.join("link.csv"))], &["is the input"]);
+    assert_eq!(std::fs::read(&bank).unwrap(), before);
+    // checkpoint exit codes are exit statuses
+    std::fs::write(d.join("b.csv"), "mass1,mass2\n20,20\n").unwrap();
+    inject_one(&d);
+    let scan = ["scan", "--bank", p(&d.join("b.csv")), "--injections", p(&d.join("i.ffi")), "--out", p(&d.join("r"))];
+    for code in ["256", "-1", "101"] {
+        refused(&with(&scan, &["--checkpoint-exit-code", code]), &["--checkpoint-exit-code"]);
+    }
+    refused(&with(&scan, &["--sample-rate", "1e308"]), &["sample_rate", "maximum"]);
+}
+
+#[test]
+fn bank_rows_and_injections_outside_their_models_are_refused() {
+    let d = tmp("models");
+    inject_one(&d);
+    let scan = |bank: &Path| {
+        let args = ["scan", "--bank", p(bank), "--injections", p(&d.join("i.ffi")), "--out", p(&d.join("r"))];
+        args.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let call = |v: Vec<String>| run(&v.iter().map(String::as_str).collect::<Vec<_>>());
+    for (name, text, needle) in [
+        ("flow.csv", "mass1,mass2,f_lower\n20,20,-1\n", "line 2"),
+        ("spin.csv", "mass1,mass2,spin1z\n20,20,0.995\n", "spin1z = 0.995"),
+        ("huge.csv", "mass1,mass2\n1e308,1e308\n", "template 0"),
+    ] {
+        std::fs::write(d.join(name), text).unwrap();
+        let out = call(scan(&d.join(name)));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && stderr.contains(needle), "{name}: {stderr}");
+    }
+    let grid = ["inject", "grid", "--approximant", "IMRPhenomD", "--out", never("x.ffi")];
+    refused(&with(&grid, &["--mass1", "1e308", "--mass2", "1e308"]), &["injection 0"]);
+    let ax = ["inject", "grid", "--mass1", "10", "--mass2", "10", "--out", never("y.ffi")];
+    refused(&with(&ax, &["--f-ecc", "1e300", "--eccentricity", "0.1"]), &["injection 0", "f_ecc"]);
+    refused(
+        &["waveform", "--approximant", "ax", "--mass1", "10", "--mass2", "10", "--distance", "1e-200"],
+        &["distance_mpc"],
+    );
+    refused(&["waveform", "--approximant", "ax", "--mass1", "10", "--mass2", "10", "--f-ecc", "1e-300"], &["f_ecc_hz"]);
 }

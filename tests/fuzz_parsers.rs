@@ -4,7 +4,7 @@
 //! the checksum recomputed, so the decoder itself meets garbage. Each parser must return `Ok` or
 //! an error: zero panics, zero hangs (a watchdog aborts the run if one input takes over 20 s).
 //!
-//! Time: `FITFACTOR_FUZZ_SECONDS` per parser (default 4; CI's run takes about a minute in all).
+//! Time: `FITFACTOR_FUZZ_SECONDS` per parser (default 6; about half a minute in all on 2 cores).
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -107,7 +107,7 @@ fn mutate_payload_keep_crc(valid: &[u8], rng: &mut Rng) -> Vec<u8> {
 }
 
 fn budget() -> Duration {
-    let s = std::env::var("FITFACTOR_FUZZ_SECONDS").ok().and_then(|v| v.parse::<f64>().ok()).unwrap_or(4.0);
+    let s = std::env::var("FITFACTOR_FUZZ_SECONDS").ok().and_then(|v| v.parse::<f64>().ok()).unwrap_or(6.0);
     Duration::from_secs_f64(s.clamp(0.1, 600.0))
 }
 
@@ -169,6 +169,13 @@ fn templates() -> Vec<Template> {
     vec![Template::new(10.0, 8.0, 0.1, -0.2), Template::new(12.5, 7.0, 0.0, 0.3), Template::new(30.0, 29.0, -0.5, 0.5)]
 }
 
+fn bank() -> Bank {
+    let t = templates();
+    let settings = MatchSettings::new(Approximant::IMRPhenomD, 15.0);
+    let builder = Builder::new("test", vec![("a".into(), "b".into())]);
+    Bank::new(settings, Region::bounding(&t).unwrap(), builder, None, None, t)
+}
+
 fn injection_set() -> InjectionSet {
     let mut set =
         InjectionSet::grid_and_pairs(&[10.0, 20.0], &[10.0], &[[36.0, 29.0]], &[0.0, 0.1], 15.0, 14.0).unwrap();
@@ -224,15 +231,7 @@ fn csv_injections() {
 #[test]
 fn native_banks() {
     let d = scratch("nativebank");
-    let t = templates();
-    let bank = Bank::new(
-        MatchSettings::new(Approximant::IMRPhenomD, 15.0),
-        Region::bounding(&t).unwrap(),
-        Builder::new("test", vec![("a".into(), "b".into())]),
-        None,
-        None,
-        t,
-    );
+    let bank = bank();
     let f = d.join("valid.ffb");
     bank.write(&f).unwrap();
     let valid = std::fs::read(&f).unwrap();
@@ -294,5 +293,26 @@ fn scan_checkpoints() {
     let valid = std::fs::read(&f).unwrap();
     fuzz("scan checkpoint", &valid, false, false, &d.join("c.ckpt"), |p| {
         let _ = CheckpointLog::open::<_, InjectionResult>(p, &id);
+    });
+}
+
+/// HDF5 banks and injection files (with `--features hdf5`): mutations of files fitfactor wrote in
+/// PyCBC's layout, read through the system libhdf5.
+#[cfg(feature = "hdf5")]
+#[test]
+fn hdf5_banks_and_injections() {
+    let d = scratch("hdf5");
+    let bank = bank();
+    let f = d.join("valid-bank.hdf");
+    fitfactor::bank::hdf5::write_pycbc(&bank, &f).unwrap();
+    let valid = std::fs::read(&f).unwrap();
+    fuzz("hdf5 bank", &valid, false, false, &d.join("b.hdf"), |p| {
+        let _ = fitfactor::bank::hdf5::read(p);
+    });
+    let f = d.join("valid-inj.hdf");
+    injection_set().write_hdf5(&f).unwrap();
+    let valid = std::fs::read(&f).unwrap();
+    fuzz("hdf5 injections", &valid, false, false, &d.join("i.hdf"), |p| {
+        let _ = InjectionSet::read(p);
     });
 }

@@ -13,7 +13,7 @@ use fitfactor::filter::{MatchedFilter, NoiseWeighting, PeakRefinement};
 use fitfactor::injection::{Injection, InjectionSet};
 use fitfactor::psd::ZdhpPsd;
 use fitfactor::waveform::conditioning::{analysis_grid, duration_estimate_s, newtonian_chirp_time_s, strain_band};
-use fitfactor::waveform::quasicircular::{FdGrid, QuasiCircularGenerator};
+use fitfactor::waveform::quasicircular::QuasiCircularGenerator;
 use fitfactor::waveform::{Approximant, BinaryParams};
 use num_complex::Complex64;
 use serde_json::Value;
@@ -98,7 +98,7 @@ fn overlaps_equal_pycbc_optimized_match() {
 
         // the library, directly
         let w = NoiseWeighting::new(&ZdhpPsd, p.delta_f, p.n_bins, f_lower, None).unwrap();
-        let grid = FdGrid::from_weighting(&w);
+        let grid = w.fd_grid();
         let mf = MatchedFilter::new(w);
         let signal = strain_band(p.signal_approximant, &params, &grid, AntennaPattern::OPTIMAL).unwrap();
         let mut sf = mf.with_signal_band(&signal).unwrap();

@@ -58,7 +58,7 @@ fn compare(case: &FdCase) -> Agreement {
     let k_top = case.k_end() - 1;
     let w = NoiseWeighting::new(&ZdhpPsd, df, k_top + 2, 15.0, Some((k_top + 1) as f64 * df)).unwrap();
     assert_eq!(w.band().k_upper, k_top + 1);
-    let grid = FdGrid::from_weighting(&w);
+    let grid = w.fd_grid();
     let gen = QuasiCircularGenerator::new(case.approximant, &grid).unwrap().with_f_max(case.f_max).unwrap();
     let band = w.band();
     let zero = Complex64::new(0.0, 0.0);
@@ -332,7 +332,7 @@ fn kv_parser_feeds_the_generator() {
     let (a, p) = BinaryParams::parse_kv("approximant=IMRPhenomXAS,mass1=36,mass2=29,spin1z=0.3,f_lower=20").unwrap();
     assert_eq!(a, Approximant::IMRPhenomXAS);
     let w = NoiseWeighting::new(&ZdhpPsd, 0.25, 8193, 20.0, Some(1024.0)).unwrap();
-    let gen = QuasiCircularGenerator::new(a, &FdGrid::from_weighting(&w)).unwrap();
+    let gen = QuasiCircularGenerator::new(a, &w.fd_grid()).unwrap();
     let (hp, _) = gen.generate_full(&p).unwrap();
     assert!(w.sigma(&hp.data).unwrap() > 0.0);
 }

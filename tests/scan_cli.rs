@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
+mod common;
 const BIN: &str = env!("CARGO_BIN_EXE_fitfactor");
 
 fn tmp(name: &str) -> PathBuf {
@@ -139,16 +140,7 @@ fn sigterm_stops_within_seconds_and_resumes_to_identical_bytes() {
     while checkpoint_len(&ckpt) == 0 && child.try_wait().unwrap().is_none() && t0.elapsed() < Duration::from_secs(30) {
         std::thread::sleep(Duration::from_millis(5));
     }
-    // SAFETY: a signal to our own, not yet reaped, child
-    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
-    let sent = Instant::now();
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        assert!(sent.elapsed() < Duration::from_secs(10), "no exit 10 s after SIGTERM");
-        std::thread::sleep(Duration::from_millis(5));
-    };
+    let status = common::sigterm_and_wait(&mut child, Duration::from_secs(10));
     assert!(status.code().is_some(), "exited, not killed by the signal: {status:?}");
     if !dir.join("run/results.csv").exists() {
         assert!(scan(&dir, "run", true).status().unwrap().success());

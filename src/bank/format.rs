@@ -133,7 +133,9 @@ pub fn parse_csv(text: &str, path: &str) -> Result<ImportedTable, BankError> {
     let cols: Vec<&str> = header.split(',').map(|c| c.trim()).collect();
     let col = |name: &str| cols.iter().position(|c| *c == name);
     let (Some(i_m1), Some(i_m2)) = (col("mass1"), col("mass2")) else {
-        return Err(bad(hline + 1, format!("the header must name columns mass1 and mass2 (got '{header}')")));
+        let shown: String = header.chars().take(200).collect();
+        let more = if header.chars().count() > 200 { "…" } else { "" };
+        return Err(bad(hline + 1, format!("the header must name columns mass1 and mass2 (got '{shown}{more}')")));
     };
     let (i_s1, i_s2, i_fl, i_ap) = (col("spin1z"), col("spin2z"), col("f_lower"), col("approximant"));
     let i_hash = col("template_hash");
@@ -170,7 +172,11 @@ pub fn parse_csv(text: &str, path: &str) -> Result<ImportedTable, BankError> {
         t.validate().map_err(|e| bad(i + 1, e.to_string()))?;
         templates.push(t);
         if i_fl.is_some() {
-            f_lowers.push(num(i_fl, "f_lower")?);
+            let f = num(i_fl, "f_lower")?;
+            if !(f > 0.0) {
+                return Err(bad(i + 1, format!("f_lower = {f}: must be positive (Hz)")));
+            }
+            f_lowers.push(f);
         }
         if let Some(j) = i_ap {
             approximants.push(parse_approximant(fields[j], path)?);
@@ -194,10 +200,8 @@ pub fn parse_csv(text: &str, path: &str) -> Result<ImportedTable, BankError> {
 
 /// Read a CSV bank table.
 pub fn read_csv(path: &Path) -> Result<ImportedTable, BankError> {
-    let p = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| BankError::Format(crate::error::FormatError::Io { path: p.clone(), source: e }))?;
-    parse_csv(&text, &p)
+    let text = crate::io::read_input_text(path)?;
+    parse_csv(&text, &path.display().to_string())
 }
 
 #[cfg(test)]

@@ -36,12 +36,11 @@ fn vlen(s: &str, path: &Path) -> Result<VarLenUnicode, BankError> {
 
 /// Write a bank in PyCBC's HDF5 layout (replacing the file; written beside it and renamed).
 pub fn write_pycbc(bank: &Bank, path: &Path) -> Result<(), BankError> {
-    let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{file_name}.tmp{}", std::process::id()));
+    let tmp = crate::io::output::temporary_path(path);
     write_to(bank, &tmp).inspect_err(|_| {
         let _ = std::fs::remove_file(&tmp);
     })?;
-    std::fs::rename(&tmp, path).map_err(|e| err(path, e))?;
+    crate::io::output::commit_temporary(&tmp, path)?;
     Ok(())
 }
 

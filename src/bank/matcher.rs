@@ -110,7 +110,7 @@ impl MatchEngine {
         let f_upper_arg = (f_upper < nyquist).then_some(f_upper);
         let psd = settings.psd.load()?;
         let weighting = NoiseWeighting::new(psd.as_ref(), delta_f, n_bins, f_lower, f_upper_arg)?;
-        let grid = FdGrid::from_weighting(&weighting);
+        let grid = weighting.fd_grid();
         let generator = QuasiCircularGenerator::new(settings.approximant, &grid)?;
         let filter = MatchedFilter::new(weighting);
         Ok(Self { settings: settings.clone(), grid, generator, filter, f_upper_hz: f_upper, longest_s })

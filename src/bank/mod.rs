@@ -101,7 +101,7 @@ const NOT_BANK_COLUMNS: &[&str] = &["fitting_factor", "injection_index", "eccent
 pub fn read_bank_input(path: &Path) -> Result<BankInput, BankError> {
     let p = path.display().to_string();
     if path.extension().is_some_and(|e| e == "csv") {
-        let text = std::fs::read_to_string(path).map_err(|source| FormatError::Io { path: p.clone(), source })?;
+        let text = crate::io::read_input_text(path)?;
         if let Some(header) = text.lines().find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#')) {
             if let Some(c) = header.split(',').map(str::trim).find(|c| NOT_BANK_COLUMNS.contains(c)) {
                 return Err(BankError::Import {
@@ -328,6 +328,9 @@ impl Region {
             for v in [l.min, l.max].into_iter().flatten() {
                 if !(v > 0.0 && v.is_finite()) {
                     return bad(format!("{name} limit {v} must be positive and finite"));
+                }
+                if name == "mratio" && v < 1.0 {
+                    return bad(format!("mratio limit {v} is below 1: the mass ratio is m1/m2 ≥ 1"));
                 }
             }
         }

@@ -66,6 +66,9 @@ impl CheckpointLog {
         T: DeserializeOwned,
     {
         let p = path.display().to_string();
+        if !std::fs::metadata(path).map_err(io_err(path))?.is_file() {
+            return Err(FormatError::Invalid { path: p, message: "a checkpoint must be a regular file".into() });
+        }
         let mut f = OpenOptions::new().read(true).write(true).open(path).map_err(io_err(path))?;
         let mut all = Vec::new();
         f.read_to_end(&mut all).map_err(io_err(path))?;

@@ -89,6 +89,9 @@ impl Default for ScanSettings {
     }
 }
 
+/// Highest analysis sample rate, Hz (2¹⁸: sixteen times LIGO's 16 384 Hz data).
+pub const MAX_SAMPLE_RATE_HZ: f64 = 262_144.0;
+
 /// Most candidates re-evaluated exactly per injection (`exact_top`).
 pub const MAX_EXACT_TOP: usize = 10_000;
 
@@ -100,14 +103,21 @@ impl ScanSettings {
     pub fn validate(&self) -> Result<(), InputError> {
         input::positive("f_lower (Hz)", self.f_lower_hz)?;
         let nyquist = input::positive("sample_rate (Hz)", self.sample_rate_hz)? / 2.0;
+        input::at_most("sample_rate (Hz)", self.sample_rate_hz, MAX_SAMPLE_RATE_HZ)?;
         match self.f_upper_hz {
             Some(f) => {
                 input::positive("f_upper (Hz)", f)?;
-                input::at_most("f_upper (Hz), vs Nyquist = sample_rate/2", f, nyquist)?;
-                input::below("f_lower (Hz), vs f_upper", self.f_lower_hz, f)?;
+                if f > nyquist {
+                    return Err(InputError::invalid(
+                        "f_upper (Hz)",
+                        input::number(f),
+                        format!("must be at most Nyquist = sample_rate/2 = {}", input::number(nyquist)),
+                    ));
+                }
+                input::below("f_lower (Hz)", self.f_lower_hz, "f_upper", f)?;
             }
             None => {
-                input::below("f_lower (Hz), vs Nyquist = sample_rate/2", self.f_lower_hz, nyquist)?;
+                input::below("f_lower (Hz)", self.f_lower_hz, "Nyquist = sample_rate/2", nyquist)?;
             }
         }
         if !self.template_approximant.is_frequency_domain() {

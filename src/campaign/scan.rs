@@ -147,7 +147,7 @@ impl<'a> Engine<'a> {
         let w =
             NoiseWeighting::new(self.psd.as_ref(), delta_f, n_bins, self.settings.f_lower_hz, self.settings.f_upper_hz)
                 .map_err(|e| e.to_string())?;
-        let grid = FdGrid::from_weighting(&w);
+        let grid = w.fd_grid();
         let generator =
             QuasiCircularGenerator::new(self.settings.template_approximant, &grid).map_err(|e| e.to_string())?;
         let tools = Arc::new(GridTools { filter: MatchedFilter::new(w), generator, grid });
@@ -219,7 +219,13 @@ impl<'a> Engine<'a> {
         let params = inj.binary_params(&set.meta);
         let (in_window, window, widened) = self.window_candidates(chirp_mass(inj.mass1, inj.mass2));
         if in_window.is_empty() {
-            return skip(result, "the bank is empty".into());
+            return skip(
+                result,
+                format!(
+                    "no template within a chirp-mass window of ±{window} (relative) of the signal's {:.4} M☉",
+                    chirp_mass(inj.mass1, inj.mass2)
+                ),
+            );
         }
         // the grid is set by the window's candidates in both modes (see `window_candidates`)
         let longest_template = in_window
@@ -348,6 +354,14 @@ pub fn run_scan(
     let start = Instant::now();
     settings.validate()?;
     injections.validate().map_err(|e| ScanError::Setup(format!("the injection set: {e}")))?;
+    if templates.is_empty() {
+        return Err(ScanError::Setup("the bank has no templates".into()));
+    }
+    for (i, t) in templates.iter().enumerate() {
+        let p = BinaryParams::new(t.mass1, t.mass2).with_spins(t.spin1z, t.spin2z).with_f_lower(settings.f_lower_hz);
+        crate::waveform::quasicircular::validate(settings.template_approximant, &p)
+            .map_err(|e| ScanError::Setup(format!("bank template {i} cannot be generated: {e}")))?;
+    }
     let signal_approximant: Approximant =
         injections.meta.approximant.parse().map_err(|e: crate::WaveformError| ScanError::Setup(e.to_string()))?;
     let claim = ClaimOptions { resume: control.resume, force: control.force };

@@ -230,6 +230,8 @@ fn axis(name: &str, range: Interval, points: Option<usize>, step: Option<f64>) -
 }
 
 fn run_grid(c: GridCmd, out: Output) -> Result<()> {
+    let inputs: Vec<&Path> = c.matching.psd.psd_file.iter().map(PathBuf::as_path).collect();
+    super::check_output_file(&c.out, &inputs, out)?;
     let (spec, settings) = c.spec()?;
     let bank = spec.build(&settings)?;
     bank.write(&c.out).with_context(|| format!("writing {}", c.out.display()))?;
@@ -405,6 +407,23 @@ fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
     PathBuf::from(s)
 }
 
+/// `--cache-mb` in bytes, at most the machine's memory.
+fn cache_bytes(mib: usize) -> Result<usize> {
+    fitfactor::input::check_memory("--cache-mb (the template cache)", mib as u128, 1 << 20, "; lower --cache-mb")?;
+    Ok(mib << 20)
+}
+
+/// Most proposals one parallel batch may screen.
+const MAX_BATCH_SIZE: usize = 1 << 20;
+
+/// `--batch-size`: 1 … [`MAX_BATCH_SIZE`].
+fn batch_size(b: Option<usize>) -> Result<Option<usize>> {
+    match b {
+        Some(n) if n == 0 || n > MAX_BATCH_SIZE => bail!("--batch-size {n}: give 1 … {MAX_BATCH_SIZE} proposals"),
+        b => Ok(b),
+    }
+}
+
 fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
@@ -448,7 +467,11 @@ fn run_stochastic(c: StochasticCmd, out: Output) -> Result<i32> {
     // (--out may be the bank being extended: it is read whole before the build and replaced
     // atomically at its end)
     let mut inputs: Vec<&Path> = c.matching.psd.psd_file.iter().map(PathBuf::as_path).collect();
-    fitfactor::io::output::refuse_overwriting_inputs(&c.out, &[], &inputs)?;
+    if c.extend.as_ref().is_some_and(|e| fitfactor::io::output::same_file(e, &c.out)) {
+        fitfactor::io::output::refuse_overwriting_inputs(&c.out, &[], &inputs)?;
+    } else {
+        super::check_output_file(&c.out, &inputs, out)?;
+    }
     inputs.extend(c.extend.as_deref());
     if let Some(ck) = &checkpoint {
         if ck == &c.out {
@@ -476,10 +499,10 @@ fn run_stochastic(c: StochasticCmd, out: Output) -> Result<i32> {
     let options = BuildOptions {
         checkpoint: checkpoint.clone(),
         checkpoint_every_templates: c.checkpoint_every,
-        checkpoint_every_s: c.checkpoint_seconds,
+        checkpoint_every_s: fitfactor::input::at_least("--checkpoint-seconds", c.checkpoint_seconds, 0.0)?,
         resume: c.resume,
-        cache_budget_bytes: c.cache_mb << 20,
-        batch_size: c.batch_size,
+        cache_budget_bytes: cache_bytes(c.cache_mb)?,
+        batch_size: batch_size(c.batch_size)?,
         interrupt: Some(interrupt),
         progress: Some(&report),
     };
@@ -612,7 +635,7 @@ fn run_verify(c: VerifyCmd, out: Output) -> Result<()> {
             Distribution::Tau0Tau3 => PointDistribution::ChirpTimes,
             Distribution::M1m2 => PointDistribution::ComponentMasses,
         },
-        cache_budget_bytes: c.cache_mb << 20,
+        cache_budget_bytes: cache_bytes(c.cache_mb)?,
     };
     let bar = ProgressBar::new(c.n as u64);
     bar.set_style(
@@ -800,6 +823,7 @@ fn no_hdf5() -> anyhow::Error {
 }
 
 fn run_export(c: ExportCmd, out: Output) -> Result<()> {
+    super::check_output_file(&c.out, &[c.bank.as_path()], out)?;
     let bank = Bank::read(&c.bank)?;
     let format = c.format.unwrap_or(if is_hdf5_name(&c.out) { ExportFormat::Hdf5 } else { ExportFormat::Csv });
     match format {
@@ -834,10 +858,10 @@ pub struct ImportCmd {
     /// Output bank file.
     #[arg(long)]
     pub out: PathBuf,
-    /// Approximant when the file has none (with --force: always).
+    /// Approximant when the file has none (with --override-metadata: always).
     #[arg(long)]
     pub approximant: Option<String>,
-    /// f_lower (Hz) when the file has none (with --force: always).
+    /// f_lower (Hz) when the file has none (with --override-metadata: always).
     #[arg(long)]
     pub f_lower: Option<f64>,
     /// Sample rate of the analysis grid for later matches, Hz.
@@ -850,10 +874,13 @@ pub struct ImportCmd {
     /// Use the command-line approximant, f_lower and PSD even where the file has its own (or carries
     /// fitfactor metadata).
     #[arg(long)]
-    pub force: bool,
+    pub override_metadata: bool,
 }
 
 fn run_import(c: ImportCmd, out: Output) -> Result<()> {
+    let mut inputs = vec![c.file.as_path()];
+    inputs.extend(c.psd.psd_file.as_deref());
+    super::check_output_file(&c.out, &inputs, out)?;
     let hdf5 = match c.format {
         ImportFormat::Auto => is_hdf5_name(&c.file),
         ImportFormat::Csv => false,
@@ -876,14 +903,14 @@ fn run_import(c: ImportCmd, out: Output) -> Result<()> {
     settings.sample_rate_hz = c.sample_rate;
     settings.f_upper_hz = c.f_upper;
     settings.psd = c.psd.spec()?;
-    if !c.force && table.metadata.is_none() && table.approximant.is_none() && c.approximant.is_none() {
+    if !c.override_metadata && table.metadata.is_none() && table.approximant.is_none() && c.approximant.is_none() {
         bail!("{} has no approximant column: give --approximant", c.file.display());
     }
-    if !c.force && table.f_lower_hz.is_none() && c.f_lower.is_none() && table.metadata.is_none() {
+    if !c.override_metadata && table.f_lower_hz.is_none() && c.f_lower.is_none() && table.metadata.is_none() {
         bail!("{} has no f_lower column: give --f-lower", c.file.display());
     }
     let name = c.file.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let bank = bank_from_table(table, &ImportOptions { settings, force: c.force }, &name)?;
+    let bank = bank_from_table(table, &ImportOptions { settings, force: c.override_metadata }, &name)?;
     bank.write(&c.out).with_context(|| format!("writing {}", c.out.display()))?;
     if out.json {
         println!("{}", serde_json::json!({"templates": bank.len(), "out": c.out}));

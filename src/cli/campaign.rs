@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use fitfactor::campaign::scan::{merge_runs, run_scan, ScanControl, ScanEnd, RESULTS_FILE, RUN_FILES};
 use fitfactor::campaign::{ScanSettings, Shard};
@@ -180,6 +180,12 @@ impl InjectCmd {
         };
         set.meta.approximant = common.approximant.clone();
         set.validate()?;
+        let approximant: Approximant = common.approximant.parse()?;
+        for (i, inj) in set.injections.iter().enumerate() {
+            // the model's physical range (the sample rate is the scan's: 1 Hz skips the length check)
+            fitfactor::waveform::conditioning::check_params(approximant, &inj.binary_params(&set.meta), 1.0)
+                .with_context(|| format!("injection {i} (mass1 {}, mass2 {})", inj.mass1, inj.mass2))?;
+        }
         Ok(set)
     }
 
@@ -191,6 +197,7 @@ impl InjectCmd {
 }
 
 pub fn run_inject(c: InjectCmd, out: Output) -> Result<()> {
+    super::check_output_file(&c.common().out, &[], out)?;
     let set = c.build_set()?;
     write_set(&set, c.common(), out)
 }
@@ -206,13 +213,11 @@ pub struct ScanCmd {
     /// Run directory (results.csv, results.ffr, summary.json, checkpoint.ckpt).
     #[arg(long)]
     pub out: PathBuf,
-    /// Continue an interrupted run from its checkpoint.
+    /// Continue an interrupted run from its checkpoint. (`--force`: start even though --out holds
+    /// other files or an earlier run's outputs; without --resume those outputs, the checkpoint
+    /// included, are removed first; other files are kept.)
     #[arg(long)]
     pub resume: bool,
-    /// Start even though --out holds other files or an earlier run's outputs: fitfactor's own
-    /// outputs there (and, without --resume, the checkpoint) are removed first; other files are kept.
-    #[arg(long)]
-    pub force: bool,
     /// Filter the whole bank (no chirp-mass pre-filter), on the grid the pre-filter would use: the
     /// FF equals the pre-filtered one unless a template outside the window does better.
     #[arg(long)]
@@ -312,6 +317,9 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
         }
     }
     let (settings, shard, max_time) = c.settings(template_approximant)?;
+    if !(0..=255).contains(&c.checkpoint_exit_code) || c.checkpoint_exit_code == 101 {
+        bail!("--checkpoint-exit-code {}: give 0 … 255 (an exit status), not 101 (a panic's)", c.checkpoint_exit_code);
+    }
     let templates = bank.templates;
     let control = ScanControl {
         resume: c.resume,
@@ -319,7 +327,7 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
         stop: super::interrupt_flag(),
         max_injections: c.max_injections,
         progress: !out.quiet && !out.json,
-        force: c.force,
+        force: out.force,
     };
     let mut inputs = vec![c.bank.as_path(), c.injections.as_path()];
     inputs.extend(c.psd.psd_file.as_deref());
@@ -390,15 +398,12 @@ pub struct MergeCmd {
     /// Directory for the merged results.
     #[arg(long)]
     pub out: PathBuf,
-    /// Write into --out even though it holds other files or earlier outputs (replaced; other files kept).
-    #[arg(long)]
-    pub force: bool,
 }
 
 pub fn run_merge(c: MergeCmd, out: Output) -> Result<()> {
     let files: Vec<PathBuf> =
         c.parts.iter().map(|p| if p.is_dir() { p.join(RESULTS_FILE) } else { p.clone() }).collect();
-    let merged = merge_runs(&files, &c.out, c.force)?;
+    let merged = merge_runs(&files, &c.out, out.force)?;
     if out.json {
         println!("{}", serde_json::json!({"n_injections": merged.results.len(), "out": c.out}));
     } else if !out.quiet {

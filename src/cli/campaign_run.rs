@@ -58,9 +58,10 @@ fn empty_stage() -> Stage {
 }
 
 /// One stage's command line, parsed as `fitfactor <stage> <args…>` would be.
-fn parse_stage(stage: &str, subcommand: &str, args: &[String], quiet: bool) -> Result<super::Cli> {
+fn parse_stage(stage: &str, subcommand: &str, args: &[String], out: Output) -> Result<super::Cli> {
     let argv = std::iter::once("fitfactor".to_string())
-        .chain(quiet.then(|| "--quiet".to_string()))
+        .chain((out.quiet || out.json).then(|| "--quiet".to_string()))
+        .chain(out.force.then(|| "--force".to_string()))
         .chain(std::iter::once(subcommand.to_string()))
         .chain(args.iter().cloned());
     let matches = super::command()
@@ -77,7 +78,7 @@ struct Plan {
     report: super::Cli,
 }
 
-fn plan(cfg: &Config, dir: &Path, quiet: bool) -> Result<Plan> {
+fn plan(cfg: &Config, dir: &Path, out: Output) -> Result<Plan> {
     let p = |x: &Path| x.display().to_string();
     let with = |args: &[String], more: &[String]| args.iter().chain(more).cloned().collect::<Vec<_>>();
     let (bank, inj, run, report) =
@@ -87,13 +88,8 @@ fn plan(cfg: &Config, dir: &Path, quiet: bool) -> Result<Plan> {
         bank_args.push("--resume".into()); // continue an interrupted build (starts afresh without a checkpoint)
     }
     let plan = Plan {
-        bank: parse_stage("bank", "bank", &bank_args, quiet)?,
-        injections: parse_stage(
-            "injections",
-            "inject",
-            &with(&cfg.injections.args, &["--out".into(), p(&inj)]),
-            quiet,
-        )?,
+        bank: parse_stage("bank", "bank", &bank_args, out)?,
+        injections: parse_stage("injections", "inject", &with(&cfg.injections.args, &["--out".into(), p(&inj)]), out)?,
         scan: parse_stage(
             "scan",
             "scan",
@@ -109,14 +105,9 @@ fn plan(cfg: &Config, dir: &Path, quiet: bool) -> Result<Plan> {
                 ],
                 &cfg.scan.args,
             ),
-            quiet,
+            out,
         )?,
-        report: parse_stage(
-            "report",
-            "report",
-            &with(&[p(&run), "--out".into(), p(&report)], &cfg.report.args),
-            quiet,
-        )?,
+        report: parse_stage("report", "report", &with(&[p(&run), "--out".into(), p(&report)], &cfg.report.args), out)?,
     };
     let bank_approximant = match &plan.bank.command {
         super::Command::Bank(b) => b.check().context("the bank stage")?,
@@ -153,7 +144,7 @@ fn run_stage(name: &str, cli: super::Cli, quiet: bool) -> Result<Option<i32>> {
 
 pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
     let text = match (&c.config, &c.preset) {
-        (Some(p), _) => std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+        (Some(p), _) => fitfactor::io::read_input_text(p)?,
         (None, Some(name)) => {
             PRESETS.iter().find(|(n, _)| n == name).map(|(_, t)| t.to_string()).with_context(|| {
                 format!(
@@ -167,7 +158,7 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
     let cfg: Config = toml::from_str(&text).context("parsing the campaign configuration")?;
     let dir = c.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&cfg.name));
     let quiet = out.quiet || out.json;
-    let plan = plan(&cfg, &dir, quiet)?;
+    let plan = plan(&cfg, &dir, out)?;
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let start = std::time::Instant::now();
     let (bank, inj, run, report) =

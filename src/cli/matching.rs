@@ -3,7 +3,6 @@ use clap::Args;
 use fitfactor::detector::AntennaPattern;
 use fitfactor::filter::{MatchedFilter, NoiseWeighting, PeakRefinement};
 use fitfactor::waveform::conditioning::{analysis_grid, check_params, duration_estimate_s, strain_band};
-use fitfactor::waveform::quasicircular::FdGrid;
 use fitfactor::waveform::BinaryParams;
 
 use super::{Output, PsdArgs};
@@ -51,7 +50,7 @@ pub fn run(c: MatchCmd, out: Output) -> Result<()> {
     let (delta_f, n_bins) = analysis_grid(duration, c.sample_rate)?;
     let (_, model) = c.psd.load()?;
     let weighting = NoiseWeighting::new(model.as_ref(), delta_f, n_bins, c.f_lower, c.f_upper)?;
-    let grid = FdGrid::from_weighting(&weighting);
+    let grid = weighting.fd_grid();
     let signal = strain_band(sa, &sp, &grid, AntennaPattern::OPTIMAL).context("generating the signal")?;
     let template = strain_band(ta, &tp, &grid, AntennaPattern::OPTIMAL).context("generating the template")?;
     let mf = MatchedFilter::new(weighting);

@@ -32,6 +32,10 @@ pub struct Cli {
     /// Print one JSON object instead of human-readable text.
     #[arg(long, global = true)]
     pub json: bool,
+    /// Replace outputs that already exist (an output file, or an earlier run's outputs in a run
+    /// directory; other files there are left alone). Inputs are never overwritten, with or without it.
+    #[arg(long, global = true)]
+    pub force: bool,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -112,6 +116,22 @@ impl PsdArgs {
 pub struct Output {
     pub quiet: bool,
     pub json: bool,
+    /// `--force`: replace existing outputs.
+    pub force: bool,
+}
+
+/// Check an output file before any work: it is none of `inputs` (the same file under any spelling
+/// or link), not a directory, and does not exist yet unless `--force` (as `pycbc_create_injections`).
+/// Devices and pipes (`/dev/stdout`) are always allowed.
+pub fn check_output_file(out_path: &std::path::Path, inputs: &[&std::path::Path], out: Output) -> Result<()> {
+    fitfactor::io::output::refuse_overwriting_inputs(out_path, &[], inputs)?;
+    if out_path.is_dir() {
+        anyhow::bail!("{} is a directory: --out names a file here", out_path.display());
+    }
+    if out_path.is_file() && !out.force {
+        anyhow::bail!("{} exists: pass --force to replace it, or choose another --out", out_path.display());
+    }
+    Ok(())
 }
 
 /// The flag a SIGINT/SIGTERM sets: long runs poll it, checkpoint what is done and return. The
@@ -189,7 +209,7 @@ pub fn restore_default_sigpipe() {
 /// Run one command; `Ok` holds the process exit code (0, or a scan's `--checkpoint-exit-code`
 /// after a timed or signalled stop, or 130 after an interrupted bank build).
 pub fn run(cli: Cli) -> Result<i32> {
-    let out = Output { quiet: cli.quiet, json: cli.json };
+    let out = Output { quiet: cli.quiet, json: cli.json, force: cli.force };
     let done = |r: Result<()>| r.map(|()| 0);
     match cli.command {
         Command::Psd(c) => done(psd::run(c, out)),

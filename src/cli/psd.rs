@@ -38,8 +38,9 @@ pub fn run(c: PsdCmd, out: Output) -> Result<()> {
         96,
         "; raise --delta-f or narrow [--f-lower, --f-upper]",
     )?;
-    if let (Some(o), Some(i)) = (&c.out, &c.psd.psd_file) {
-        fitfactor::io::output::refuse_overwriting_inputs(o, &[], &[i.as_path()])?;
+    if let Some(o) = &c.out {
+        let inputs: Vec<&std::path::Path> = c.psd.psd_file.iter().map(PathBuf::as_path).collect();
+        super::check_output_file(o, &inputs, out)?;
     }
     let (spec, model) = c.psd.load()?;
     model.check_covers(c.f_lower, c.f_upper)?;

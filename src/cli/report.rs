@@ -60,6 +60,7 @@ pub fn run(c: ReportCmd, out: Output) -> Result<()> {
         },
         mass_bins: c.mass_bins,
         compare: c.compare,
+        force: out.force,
     };
     let rep = generate_from_run(&c.run, c.out.as_deref(), &opts)
         .with_context(|| format!("writing the report of {}", c.run.display()))?;

@@ -109,6 +109,9 @@ pub struct WaveformCmd {
 }
 
 pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
+    if let Some(o) = &c.out {
+        super::check_output_file(o, &[], out)?;
+    }
     let (approximant, p) = c.source.params()?;
     if !approximant.is_frequency_domain() {
         fitfactor::input::positive("--sample-rate (Hz)", c.sample_rate)?;

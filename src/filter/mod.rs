@@ -22,26 +22,8 @@ use rustfft::{Fft, FftPlanner};
 
 use crate::error::FilterError;
 use crate::psd::{psd_on_bins, PsdModel};
-use crate::series::fast_fft_length;
-
-/// Bin indices [k_lower, k_upper) of a frequency band on a grid with spacing Δf.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct Band {
-    pub k_lower: usize,
-    pub k_upper: usize,
-}
-
-impl Band {
-    pub fn len(&self) -> usize {
-        self.k_upper - self.k_lower
-    }
-    pub fn is_empty(&self) -> bool {
-        self.k_upper <= self.k_lower
-    }
-    pub fn range(&self) -> std::ops::Range<usize> {
-        self.k_lower..self.k_upper
-    }
-}
+pub use crate::series::Band;
+use crate::series::{fast_fft_length, FdGrid};
 
 /// PyCBC's `get_cutoff_indices`: k_lower = ⌊f_lower/Δf⌋, k_upper = ⌊f_upper/Δf⌋ (exclusive), for a
 /// one-sided series of `n_bins` bins (time length 2(n_bins − 1)). `f_upper = None` means "up to,
@@ -123,6 +105,11 @@ impl NoiseWeighting {
     }
     pub fn band(&self) -> Band {
         self.band
+    }
+    /// The grid and band this weighting (hence a [`MatchedFilter`]) integrates over: the grid
+    /// templates are generated on.
+    pub fn fd_grid(&self) -> FdGrid {
+        FdGrid { delta_f_hz: self.delta_f_hz, n_bins: self.n_bins, band: self.band }
     }
     pub fn f_lower_hz(&self) -> f64 {
         self.f_lower_hz

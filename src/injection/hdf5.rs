@@ -47,12 +47,11 @@ fn vlen(s: &str, path: &Path) -> Result<VarLenUnicode, FormatError> {
 
 /// Write `set` in PyCBC's injection layout (replacing the file: written beside it and renamed).
 pub fn write(set: &InjectionSet, path: &Path) -> Result<(), FormatError> {
-    let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{file_name}.tmp{}", std::process::id()));
+    let tmp = crate::io::output::temporary_path(path);
     write_to(set, &tmp).inspect_err(|_| {
         let _ = std::fs::remove_file(&tmp);
     })?;
-    std::fs::rename(&tmp, path).map_err(|source| FormatError::Io { path: path.display().to_string(), source })
+    crate::io::output::commit_temporary(&tmp, path)
 }
 
 fn write_to(set: &InjectionSet, path: &Path) -> Result<(), FormatError> {

@@ -233,7 +233,7 @@ impl RandomSpec {
         input::positive("mass2_min", self.mass2_min)?;
         input::at_least("mratio_max", self.q_max, 1.0)?;
         input::at_least("eccentricity_min", self.eccentricity_min, 0.0)?;
-        input::below("eccentricity_max", self.eccentricity_max, 1.0)?;
+        input::below("eccentricity_max", self.eccentricity_max, "a bound orbit's limit", 1.0)?;
         input::ordered("eccentricity_min", self.eccentricity_min, "eccentricity_max", self.eccentricity_max)
     }
 }
@@ -466,7 +466,7 @@ impl InjectionSet {
     /// Read the CSV layout of [`Self::write_csv`] (the header must match).
     pub fn read_csv(path: &Path) -> Result<Self, FormatError> {
         let p = path.display().to_string();
-        let textual = std::fs::read_to_string(path).map_err(|source| FormatError::Io { path: p.clone(), source })?;
+        let textual = crate::io::read_input_text(path)?;
         let mut meta = InjectionMeta {
             approximant: "ax".into(),
             f_lower_hz: crate::waveform::params::DEFAULT_F_LOWER_HZ,

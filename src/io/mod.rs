@@ -12,6 +12,53 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     h
 }
 
+/// Most bytes read from an input that is not a regular file (a device or a pipe has no size to
+/// check beforehand): 1 GiB.
+pub const MAX_STREAM_INPUT_BYTES: u64 = 1 << 30;
+
+/// Read a whole input file, the one way every reader does: a directory is refused, a regular file
+/// larger than the machine's memory is refused before it is read, and a device or pipe is read up
+/// to [`MAX_STREAM_INPUT_BYTES`] (`/dev/zero` is refused, not read forever).
+pub fn read_input(path: &std::path::Path) -> Result<Vec<u8>, crate::FormatError> {
+    use std::io::Read;
+    let p = path.display().to_string();
+    let io = |source| crate::FormatError::Io { path: p.clone(), source };
+    let invalid = |message: String| crate::FormatError::Invalid { path: p.clone(), message };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if meta.is_dir() {
+        return Err(invalid("is a directory, not a file".into()));
+    }
+    let limit = if meta.is_file() {
+        crate::input::check_memory("reading the file", meta.len() as u128, 1, "")
+            .map_err(|e| invalid(e.to_string()))?;
+        meta.len()
+    } else {
+        MAX_STREAM_INPUT_BYTES
+    };
+    let mut bytes = Vec::new();
+    std::fs::File::open(path).map_err(io)?.take(limit.saturating_add(1)).read_to_end(&mut bytes).map_err(io)?;
+    if !meta.is_file() && bytes.len() as u64 > limit {
+        return Err(invalid(format!("not a regular file, and longer than {limit} bytes: not read further")));
+    }
+    Ok(bytes)
+}
+
+/// [`read_input`] as UTF-8 text (a leading byte-order mark is dropped); invalid UTF-8 is refused
+/// with its line.
+pub fn read_input_text(path: &std::path::Path) -> Result<String, crate::FormatError> {
+    let bytes = read_input(path)?;
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").map(<[u8]>::to_vec).unwrap_or(bytes);
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        crate::FormatError::Malformed {
+            path: path.display().to_string(),
+            line,
+            message: format!("not UTF-8 text (byte {at})"),
+        }
+    })
+}
+
 #[cfg(feature = "hdf5")]
 pub(crate) mod hdf5;
 pub mod native;

@@ -55,10 +55,15 @@ pub fn encode_payload<T: Serialize>(value: &T) -> Result<Vec<u8>, String> {
     bincode::serde::encode_to_vec(value, bincode::config::standard()).map_err(|e| e.to_string())
 }
 
+/// Most bytes the decoder may claim for containers (strings, vectors) of one payload, 4 GiB: a
+/// damaged (or crafted) length field is refused before anything is allocated for it. The limit
+/// only guards decoding; the encoding is bincode 2's standard configuration either way.
+pub const DECODE_LIMIT_BYTES: usize = 1 << 32;
+
 /// Decode a payload written by [`encode_payload`]; trailing bytes are an error.
 pub fn decode_payload<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, String> {
-    let (v, used): (T, usize) =
-        bincode::serde::decode_from_slice(bytes, bincode::config::standard()).map_err(|e| e.to_string())?;
+    let config = bincode::config::standard().with_limit::<DECODE_LIMIT_BYTES>();
+    let (v, used): (T, usize) = bincode::serde::decode_from_slice(bytes, config).map_err(|e| e.to_string())?;
     if used != bytes.len() {
         return Err(format!("{} trailing bytes after the payload", bytes.len() - used));
     }
@@ -171,7 +176,7 @@ pub fn read<T: DeserializeOwned>(path: &Path, kind: &str, schema_version: u32) -
 /// [`from_bytes_of_versions`]).
 pub fn read_of_versions<T: DeserializeOwned>(path: &Path, kind: &str, accepted: &[u32]) -> Result<T, FormatError> {
     let p = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| FormatError::Io { path: p.clone(), source })?;
+    let bytes = super::read_input(path)?;
     from_bytes_of_versions(&bytes, kind, accepted, &p)
 }
 

@@ -221,11 +221,22 @@ impl RunDirectory {
         resumable: &[&str],
         options: ClaimOptions,
     ) -> Result<Self, FormatError> {
+        Self::claim_with(dir, &|n| own_names.contains(&n), &|n| resumable.contains(&n), options)
+    }
+
+    /// [`Self::claim`] with the run's own and resumable files given by predicates on the name.
+    pub fn claim_with(
+        dir: &Path,
+        is_own: &dyn Fn(&str) -> bool,
+        is_resumable: &dyn Fn(&str) -> bool,
+        options: ClaimOptions,
+    ) -> Result<Self, FormatError> {
         if dir.exists() && !dir.is_dir() {
             return Err(refused(dir, "exists and is not a directory: choose a directory for --out".into()));
         }
         std::fs::create_dir_all(dir).map_err(io_error(dir))?;
         let lock_path = dir.join(LOCK_FILE);
+        let lock_existed = lock_path.exists();
         let mut lock = std::fs::OpenOptions::new()
             .read(true)
             .write(true)
@@ -249,6 +260,13 @@ impl RunDirectory {
         lock.write_all(format!("pid={} host={}\n", std::process::id(), host_name()).as_bytes())
             .map_err(io_error(&lock_path))?;
         let claimed = Self { dir: dir.to_path_buf(), _lock: lock };
+        // a refused claim leaves no lock file behind in a directory that had none
+        let refuse = |e: FormatError| {
+            if !lock_existed {
+                let _ = std::fs::remove_file(&lock_path);
+            }
+            Err(e)
+        };
         let mut foreign = Vec::new();
         let mut stale = Vec::new();
         for entry in std::fs::read_dir(dir).map_err(io_error(dir))? {
@@ -256,7 +274,7 @@ impl RunDirectory {
             if name == LOCK_FILE || (name.starts_with('.') && name.contains(".tmp")) {
                 continue; // ours, or a temporary file of a killed run
             }
-            if !own_names.contains(&name.as_str()) {
+            if !is_own(&name) {
                 foreign.push(name);
             } else if !options.resume {
                 stale.push(name);
@@ -265,7 +283,7 @@ impl RunDirectory {
         foreign.sort();
         stale.sort();
         if !options.force && !foreign.is_empty() {
-            return Err(refused(
+            return refuse(refused(
                 dir,
                 format!(
                     "holds files this run does not write ({}): choose an empty or new directory, or pass --force \
@@ -275,12 +293,12 @@ impl RunDirectory {
             ));
         }
         if !options.force && !stale.is_empty() {
-            let hint = if stale.iter().any(|s| resumable.contains(&s.as_str())) {
+            let hint = if stale.iter().any(|s| is_resumable(s)) {
                 "pass --resume to continue that run, --force to start afresh, or choose another directory"
             } else {
                 "pass --force to replace them, or choose another directory"
             };
-            return Err(refused(dir, format!("holds the outputs of an earlier run ({}): {hint}", stale.join(", "))));
+            return refuse(refused(dir, format!("holds the outputs of an earlier run ({}): {hint}", stale.join(", "))));
         }
         for name in &stale {
             let p = dir.join(name);

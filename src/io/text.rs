@@ -10,7 +10,7 @@ use crate::series::TimeSeries;
 /// other line must hold at least `min_columns` numbers.
 pub fn read_columns(path: &Path, min_columns: usize) -> Result<Vec<Vec<f64>>, FormatError> {
     let p = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| FormatError::Io { path: p.clone(), source })?;
+    let text = super::read_input_text(path)?;
     let mut rows = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let line = raw.trim();

@@ -195,7 +195,7 @@ impl PsdSpec {
 }
 
 fn read_psd_file(path: &std::path::Path) -> Result<Vec<u8>, PsdError> {
-    std::fs::read(path).map_err(|e| PsdError::Io { path: path.display().to_string(), message: e.to_string() })
+    crate::io::read_input(path).map_err(|e| PsdError::Io { path: path.display().to_string(), message: e.to_string() })
 }
 
 /// S_n at bins k Δf for k in `bins` (a range of bin indices), checking that the model covers them.

@@ -98,7 +98,7 @@ impl TabulatedPsd {
 
     /// Read a two-column file from disk.
     pub fn from_file(path: &std::path::Path, is_asd: bool, interpolation: Interpolation) -> Result<Self, PsdError> {
-        let text = std::fs::read_to_string(path)
+        let text = crate::io::read_input_text(path)
             .map_err(|e| PsdError::Io { path: path.display().to_string(), message: e.to_string() })?;
         Self::parse(&text, &path.display().to_string(), is_asd, interpolation)
     }

@@ -76,6 +76,9 @@ pub struct ReportOptions {
     /// Another run of the same injections to compare with, injection by injection (e.g. the
     /// non-spinning bank's run beside an aligned-spin one).
     pub compare: Option<PathBuf>,
+    /// Write into an output directory that holds files a report does not write (they are left
+    /// alone); without it such a directory is refused.
+    pub force: bool,
 }
 
 impl Default for ReportOptions {
@@ -87,8 +90,14 @@ impl Default for ReportOptions {
             chi_eff: ChiEffKind::Seed,
             mass_bins: tables::DEFAULT_MASS_BINS.to_vec(),
             compare: None,
+            force: false,
         }
     }
+}
+
+/// Whether `name` is a file a report writes: its pages and tables, and its pictures (PNG + SVG).
+fn is_report_file(name: &str) -> bool {
+    [INDEX_HTML, REPORT_MD, TABLES_JSON].contains(&name) || name.ends_with(".png") || name.ends_with(".svg")
 }
 
 impl ReportOptions {
@@ -142,7 +151,7 @@ impl RunData {
         let results = ScanResults::read(&results_path)?;
         let mut run = RunData { dir: dir.clone(), results, wall_time_s: None, pairs_per_s: None, warnings: Vec::new() };
         let summary_path = dir.join(SUMMARY_JSON);
-        match std::fs::read_to_string(&summary_path) {
+        match crate::io::read_input_text(&summary_path) {
             Err(_) => run.warnings.push(format!("{SUMMARY_JSON} not found: wall time and pairs/s are not known")),
             Ok(text) => match serde_json::from_str::<serde_json::Value>(&text) {
                 Err(e) => run.warnings.push(format!("{SUMMARY_JSON} is not valid JSON ({e}): ignored")),
@@ -170,14 +179,31 @@ impl RunData {
     }
 }
 
-/// One warning per recovered injection whose recorded numbers cannot come from a scan: a fitting
-/// factor outside [0, 1] (an overlap of normalised signals; 1e-9 allowed for rounding) or not
-/// finite, a non-finite or non-positive σ, |χ_eff| > 1. The report still shows them, flagged.
+/// One warning per injection whose recorded numbers cannot come from a scan: an eccentricity
+/// outside [0, 1) or a non-positive mass; for a recovered one also a fitting factor or runner-up
+/// overlap outside [0, 1] (overlaps of normalised signals; 1e-9 allowed for rounding) or not
+/// finite, a non-finite or non-positive σ, non-finite t_c or φ_c, a template with a non-positive
+/// mass or |χ| > 1, |χ_eff| > 1. The report still shows them, flagged.
 pub fn impossible_values(results: &ScanResults) -> Vec<String> {
     let mut out = Vec::new();
     for r in &results.results {
-        let Some(x) = r.recovery() else { continue };
         let mut problems = Vec::new();
+        if !(0.0..1.0).contains(&r.eccentricity) {
+            problems.push(format!("eccentricity {}", r.eccentricity));
+        }
+        if !(r.mass1 > 0.0 && r.mass2 > 0.0 && r.mass1.is_finite() && r.mass2.is_finite()) {
+            problems.push(format!("masses {}, {}", r.mass1, r.mass2));
+        }
+        let Some(x) = r.recovery() else {
+            if !problems.is_empty() {
+                out.push(format!(
+                    "injection {}: impossible {}: the results file was damaged or edited",
+                    r.injection_index,
+                    problems.join(", ")
+                ));
+            }
+            continue;
+        };
         let overlap_ok = |v: f64| (0.0..=1.0 + 1e-9).contains(&v);
         if !overlap_ok(x.fitting_factor) {
             problems.push(format!("fitting factor {}", x.fitting_factor));
@@ -190,6 +216,20 @@ pub fn impossible_values(results: &ScanResults) -> Vec<String> {
         }
         if !(x.chi_eff.abs() <= 1.0) {
             problems.push(format!("chi_eff {}", x.chi_eff));
+        }
+        if !overlap_ok(x.runner_up_overlap) {
+            problems.push(format!("runner-up overlap {}", x.runner_up_overlap));
+        }
+        if !(x.t_c_s.is_finite() && x.phi_c_rad.is_finite()) {
+            problems.push(format!("t_c {} s, phi_c {} rad", x.t_c_s, x.phi_c_rad));
+        }
+        for t in [Some(x.template), x.template_refined].into_iter().flatten() {
+            if t.validate().is_err() {
+                problems.push(format!(
+                    "template (mass1 {}, mass2 {}, spin1z {}, spin2z {})",
+                    t.mass1, t.mass2, t.spin1z, t.spin2z
+                ));
+            }
         }
         if !problems.is_empty() {
             out.push(format!(
@@ -230,8 +270,10 @@ pub fn generate(run: &RunData, out_dir: &Path, opts: &ReportOptions) -> Result<R
             message: "the run has no results".into(),
         });
     }
-    std::fs::create_dir_all(out_dir)
-        .map_err(|source| ReportError::Io { path: out_dir.display().to_string(), source })?;
+    // locked while the report is written; a report's own files are replaced, other files refused
+    // unless forced (a run directory in use by a scan is refused by its lock)
+    let claim = crate::io::output::ClaimOptions { resume: true, force: opts.force };
+    let _dir = crate::io::output::RunDirectory::claim_with(out_dir, &is_report_file, &|_| false, claim)?;
     let other = opts.compare.as_deref().map(RunData::load).transpose()?;
     let mut tables = tables::build(run, &opts.mass_bins, other.as_ref());
     if let Some(o) = &other {

@@ -52,7 +52,7 @@ use waveformrs::{Binary, FrequencyDomainModel};
 
 use crate::constants::{MSUN_SI, MTSUN_SI};
 use crate::error::{FilterError, WaveformError};
-use crate::filter::{Band, NoiseWeighting};
+pub use crate::series::FdGrid;
 use crate::series::FrequencySeries;
 use crate::waveform::params::{chi_eff_mass_weighted, mass_ratio, Approximant, BinaryParams};
 
@@ -78,41 +78,6 @@ pub const XAS_MF_CUT_HIGH_SPIN: f64 = 0.33;
 pub const XAS_MAX_MASS_RATIO: f64 = 1000.0;
 /// IMRPhenomXAS and TaylorF2: |χ_i| ≤ 1 (the Kerr bound; LAL refuses beyond it for XAS).
 pub const KERR_MAX_ABS_SPIN: f64 = 1.0;
-
-/// The one-sided frequency grid of a matched filter: bins f_k = kΔf, k = 0 … n_bins − 1, and the band
-/// of bins it integrates over.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct FdGrid {
-    /// Bin spacing Δf in Hz.
-    pub delta_f_hz: f64,
-    /// One-sided length: bins k Δf for k = 0 … n_bins − 1.
-    pub n_bins: usize,
-    /// The band bins [k_lower, k_upper) that templates fill.
-    pub band: Band,
-}
-
-impl FdGrid {
-    /// A grid, checked: Δf > 0 and finite, a non-empty band inside the series.
-    pub fn new(delta_f_hz: f64, n_bins: usize, band: Band) -> Result<Self, WaveformError> {
-        if !(delta_f_hz.is_finite() && delta_f_hz > 0.0) {
-            return Err(FilterError::BadDeltaF { delta_f_hz }.into());
-        }
-        if band.is_empty() || band.k_upper > n_bins {
-            return Err(FilterError::LengthMismatch { a: band.k_upper, b: n_bins }.into());
-        }
-        Ok(Self { delta_f_hz, n_bins, band })
-    }
-
-    /// The grid and band a [`NoiseWeighting`] (hence a `MatchedFilter`) integrates over.
-    pub fn from_weighting(w: &NoiseWeighting) -> Self {
-        Self { delta_f_hz: w.delta_f_hz(), n_bins: w.n_bins(), band: w.band() }
-    }
-
-    /// Frequency of bin `k` in Hz.
-    pub fn frequency_hz(&self, k: usize) -> f64 {
-        k as f64 * self.delta_f_hz
-    }
-}
 
 /// The masses as LAL sees them after ChooseFDWaveform's kg round trip (m·M☉/M☉), and M_s = M·MTSUN_SI.
 fn lal_total_mass_s(p: &BinaryParams) -> f64 {
@@ -457,6 +422,7 @@ impl QuasiCircularGenerator {
 mod tests {
     use super::*;
     use crate::error::Bound;
+    use crate::series::Band;
 
     fn grid(df: f64, f_lo: f64, f_hi: f64) -> FdGrid {
         let n = (f_hi / df) as usize + 2;

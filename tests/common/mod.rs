@@ -49,3 +49,18 @@ impl SplitMix {
         (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
 }
+
+/// Send SIGTERM to a running child and wait for it to exit, failing the test if that takes
+/// longer than `limit` (a scheduler's grace period).
+pub fn sigterm_and_wait(child: &mut std::process::Child, limit: std::time::Duration) -> std::process::ExitStatus {
+    // SAFETY: a signal to our own, not yet reaped, child
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
+    let sent = std::time::Instant::now();
+    loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            return s;
+        }
+        assert!(sent.elapsed() < limit, "no exit {limit:?} after SIGTERM");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}

@@ -72,7 +72,7 @@ fn reference_filter(
 ) -> Result<(MatchedFilter, FdGrid, Vec<Complex64>), WaveformError> {
     let (delta_f, n_bins) = analysis_grid(duration_s, s.sample_rate_hz)?;
     let w = NoiseWeighting::new(psd, delta_f, n_bins, s.f_lower_hz, None)?;
-    let grid = FdGrid::from_weighting(&w);
+    let grid = w.fd_grid();
     let mut p = BinaryParams::new(m1, m2);
     p.f_lower = s.f_lower_hz;
     let reference = strain_band(s.reference, &p, &grid, AntennaPattern::OPTIMAL)?;

@@ -75,6 +75,12 @@ pub const MODEL: &str = "ax";
 /// Largest initial eccentricity accepted (the seed validates e₀ ≤ 0.4; the enhancement-function
 /// fits hold to 0.7, reference §5 item 7).
 pub const MAX_ECCENTRICITY: f64 = 0.6;
+/// Lowest f_ecc and f_lower, Hz: below 1 Hz the evolution from f_ecc spans more than 10⁵ years
+/// for stellar masses, far outside any ground-based band (and the backward evolution's rates lose
+/// their precision).
+pub const MIN_FREQUENCY_HZ: f64 = 1.0;
+/// Smallest luminosity distance, Mpc (3 km): below it the strain amplitude overflows.
+pub const MIN_DISTANCE_MPC: f64 = 1e-10;
 /// Largest eccentricity the backward evolution from f_ecc down to f_lower may reach (the fits'
 /// range, reference §5 item 7).
 pub const MAX_EVOLVED_ECCENTRICITY: f64 = 0.7;
@@ -708,14 +714,14 @@ fn validate(p: &AxParams) -> Result<Vec<String>, WaveformError> {
             p.eccentricity
         ));
     }
-    WaveformError::check_min(MODEL, "f_ecc_hz", p.f_ecc_hz, 0.0, true)?;
-    WaveformError::check_min(MODEL, "f_lower_hz", p.f_lower_hz, 0.0, true)?;
+    WaveformError::check_min(MODEL, "f_ecc_hz", p.f_ecc_hz, MIN_FREQUENCY_HZ, false)?;
+    WaveformError::check_min(MODEL, "f_lower_hz", p.f_lower_hz, MIN_FREQUENCY_HZ, false)?;
     let m = p.total_mass_msun();
     let f_isco = isco_frequency_hz(m, p.eccentricity);
     WaveformError::check_max(MODEL, "f_ecc_hz (vs the seed's f_ISCO, Eq. final_gwf)", p.f_ecc_hz, f_isco, true)?;
     WaveformError::check_max(MODEL, "f_lower_hz (vs the seed's f_ISCO, Eq. final_gwf)", p.f_lower_hz, f_isco, true)?;
     WaveformError::check_min(MODEL, "sample_rate_hz", p.sample_rate_hz, 0.0, true)?;
-    WaveformError::check_min(MODEL, "distance_mpc", p.distance_mpc, 0.0, true)?;
+    WaveformError::check_min(MODEL, "distance_mpc", p.distance_mpc, MIN_DISTANCE_MPC, false)?;
     WaveformError::check_min(MODEL, "rtol", p.rtol, 1e-15, false)?;
     WaveformError::check_max(MODEL, "rtol", p.rtol, 1e-3, false)?;
     WaveformError::check_min(MODEL, "x0_log_constant", p.x0_log_constant, 0.0, true)?;
