@@ -7,6 +7,7 @@
 //! Data flows one way: parameters → [`waveform`] → [`filter`] (with a [`psd`]) → campaign → report.
 
 pub mod bank;
+pub mod calibration;
 pub mod campaign;
 pub mod constants;
 pub mod detector;

@@ -36,8 +36,7 @@ use std::sync::Arc;
 use num_complex::{Complex32, Complex64};
 
 use super::{BankError, MatchSettings, Region, Template};
-use crate::filter::{MatchedFilter, NoiseWeighting, PeakRefinement, SignalFilter};
-use crate::waveform::conditioning::analysis_grid;
+use crate::filter::{MatchSetup, MatchedFilter, PeakRefinement, SignalFilter};
 use crate::waveform::quasicircular::{model_end_frequency_hz, validate, FdGrid, QuasiCircularGenerator};
 use crate::waveform::BinaryParams;
 
@@ -97,7 +96,6 @@ impl MatchEngine {
         check_region_for_approximant(settings, region)?;
         let f_lower = settings.f_lower_hz;
         let longest_s = region.longest_chirp_time_s(f_lower);
-        let (delta_f, n_bins) = analysis_grid(longest_s, settings.sample_rate_hz)?;
         let nyquist = settings.sample_rate_hz / 2.0;
         let f_upper = match settings.f_upper_hz {
             Some(f) => f.min(nyquist),
@@ -109,10 +107,9 @@ impl MatchEngine {
         };
         let f_upper_arg = (f_upper < nyquist).then_some(f_upper);
         let psd = settings.psd.load()?;
-        let weighting = NoiseWeighting::new(psd.as_ref(), delta_f, n_bins, f_lower, f_upper_arg)?;
-        let grid = weighting.fd_grid();
+        let MatchSetup { filter, grid } =
+            MatchSetup::for_duration(psd.as_ref(), longest_s, settings.sample_rate_hz, f_lower, f_upper_arg)?;
         let generator = QuasiCircularGenerator::new(settings.approximant, &grid)?;
-        let filter = MatchedFilter::new(weighting);
         Ok(Self { settings: settings.clone(), grid, generator, filter, f_upper_hz: f_upper, longest_s })
     }
 

@@ -16,7 +16,7 @@ use super::checkpoint::CheckpointLog;
 use super::results::{InjectionResult, Outcome, Recovery, ScanResults, Summary};
 use super::{content_hash, RunIdentity, ScanSettings, Shard, Template};
 use crate::error::FormatError;
-use crate::filter::{MatchedFilter, NoiseWeighting, PeakRefinement, SignalFilter};
+use crate::filter::{MatchSetup, MatchedFilter, PeakRefinement, SignalFilter};
 use crate::injection::{Injection, InjectionSet};
 use crate::io::output::{ClaimOptions, RunDirectory};
 use crate::psd::PsdModel;
@@ -139,18 +139,17 @@ fn chirp_mass(m1: f64, m2: f64) -> f64 {
 
 impl<'a> Engine<'a> {
     fn grid_tools(&self, duration_s: f64) -> Result<Arc<GridTools>, String> {
-        let (delta_f, n_bins) = analysis_grid(duration_s, self.settings.sample_rate_hz).map_err(|e| e.to_string())?;
+        let s = self.settings;
+        let (_, n_bins) = analysis_grid(duration_s, s.sample_rate_hz).map_err(|e| e.to_string())?;
         let mut cache = self.grids.lock().expect("grid cache lock");
         if let Some(t) = cache.get(&n_bins) {
             return Ok(t.clone());
         }
-        let w =
-            NoiseWeighting::new(self.psd.as_ref(), delta_f, n_bins, self.settings.f_lower_hz, self.settings.f_upper_hz)
+        let MatchSetup { filter, grid } =
+            MatchSetup::for_duration(self.psd.as_ref(), duration_s, s.sample_rate_hz, s.f_lower_hz, s.f_upper_hz)
                 .map_err(|e| e.to_string())?;
-        let grid = w.fd_grid();
-        let generator =
-            QuasiCircularGenerator::new(self.settings.template_approximant, &grid).map_err(|e| e.to_string())?;
-        let tools = Arc::new(GridTools { filter: MatchedFilter::new(w), generator, grid });
+        let generator = QuasiCircularGenerator::new(s.template_approximant, &grid).map_err(|e| e.to_string())?;
+        let tools = Arc::new(GridTools { filter, generator, grid });
         cache.insert(n_bins, tools.clone());
         Ok(tools)
     }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use fitfactor::waveform::ax::calibration::{optimise_attachment, overlap_with_reference, ReferenceSettings};
+use fitfactor::calibration::{optimise_attachment, overlap_with_reference, ReferenceSettings};
 use fitfactor::waveform::ax::merger::GirsAmplitude;
 use fitfactor::waveform::ax::radiation::QuasiCircularCorrections;
 use rayon::prelude::*;

@@ -1,8 +1,8 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use fitfactor::detector::AntennaPattern;
-use fitfactor::filter::{MatchedFilter, NoiseWeighting, PeakRefinement};
-use fitfactor::waveform::conditioning::{analysis_grid, check_params, duration_estimate_s, strain_band};
+use fitfactor::filter::{MatchSetup, PeakRefinement};
+use fitfactor::waveform::conditioning::{check_params, duration_estimate_s, strain_band};
 use fitfactor::waveform::BinaryParams;
 
 use super::{Output, PsdArgs};
@@ -47,13 +47,12 @@ pub fn run(c: MatchCmd, out: Output) -> Result<()> {
     check_params(sa, &sp, c.sample_rate).context("the signal")?;
     check_params(ta, &tp, c.sample_rate).context("the template")?;
     let duration = duration_estimate_s(&sp).max(duration_estimate_s(&tp));
-    let (delta_f, n_bins) = analysis_grid(duration, c.sample_rate)?;
     let (_, model) = c.psd.load()?;
-    let weighting = NoiseWeighting::new(model.as_ref(), delta_f, n_bins, c.f_lower, c.f_upper)?;
-    let grid = weighting.fd_grid();
+    let MatchSetup { filter: mf, grid } =
+        MatchSetup::for_duration(model.as_ref(), duration, c.sample_rate, c.f_lower, c.f_upper)?;
+    let (delta_f, n_bins) = (grid.delta_f_hz, grid.n_bins);
     let signal = strain_band(sa, &sp, &grid, AntennaPattern::OPTIMAL).context("generating the signal")?;
     let template = strain_band(ta, &tp, &grid, AntennaPattern::OPTIMAL).context("generating the template")?;
-    let mf = MatchedFilter::new(weighting);
     let mut sf = mf.with_signal_band(&signal)?;
     let o = sf.overlap_band(&template, PeakRefinement::Exact)?;
     if out.json {

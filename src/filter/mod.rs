@@ -293,6 +293,33 @@ impl Clone for SignalFilter {
     }
 }
 
+/// The one way to set up a match (scan, bank placement, the ax calibration and `fitfactor match`
+/// all use it): the analysis grid for signals lasting up to `duration_s`
+/// ([`crate::waveform::conditioning::analysis_grid`]), the noise weighting over
+/// [f_lower, f_upper) of PyCBC's cut-off rule ([`cutoff_bins`]), the grid templates are generated
+/// on, and the matched filter.
+#[derive(Clone)]
+pub struct MatchSetup {
+    pub filter: MatchedFilter,
+    pub grid: FdGrid,
+}
+
+impl MatchSetup {
+    /// `f_upper_hz = None`: up to (not including) Nyquist.
+    pub fn for_duration(
+        psd: &dyn PsdModel,
+        duration_s: f64,
+        sample_rate_hz: f64,
+        f_lower_hz: f64,
+        f_upper_hz: Option<f64>,
+    ) -> Result<Self, crate::WaveformError> {
+        let (delta_f, n_bins) = crate::waveform::conditioning::analysis_grid(duration_s, sample_rate_hz)?;
+        let weighting = NoiseWeighting::new(psd, delta_f, n_bins, f_lower_hz, f_upper_hz)?;
+        let grid = weighting.fd_grid();
+        Ok(Self { filter: MatchedFilter::new(weighting), grid })
+    }
+}
+
 /// Plans the inverse FFT once for a noise weighting; hands out [`SignalFilter`]s.
 #[derive(Clone)]
 pub struct MatchedFilter {

@@ -27,7 +27,6 @@
 //! carries the gauge inconsistency Δ₃ of reference §3.3 (kept in [`EdotVariant::Published`],
 //! removed in the default [`EdotVariant::Corrected`]).
 pub mod attach;
-pub mod calibration;
 pub mod enhancement;
 pub mod imr;
 pub mod inspiral;

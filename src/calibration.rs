@@ -1,23 +1,25 @@
-//! The seed's attachment-point optimisation, reproduced offline (seed §II.E): for each (M, q), the
+//! The ax model against quasi-circular references, by overlap (so this sits after the filter in
+//! the data flow, not inside the model): the attachment-point optimisation of Huerta et al. 2017
+//! reproduced offline (their §II.E): for each (M, q), the
 //! zero-eccentricity ax IMR waveform is attached at a range of radii r* and the r* with the best
 //! overlap against a quasi-circular IMR reference is kept — the t*_opt map. The seed used
 //! SEOBNRv2 and r* ∈ [5M, 8M] with 200 samples; the reference here is IMRPhenomD (ZDHP, 15 Hz),
-//! and only the radii where the attachment is feasible are scanned (see [`super::imr`]).
+//! and only the radii where the attachment is feasible are scanned (see [`crate::waveform::ax::imr`]).
 //!
 //! The same machinery gives the zero-eccentricity validation grid (ax IMR vs IMRPhenomD over
 //! m₁, m₂ ∈ [5, 50] M☉, seed Fig. nice_fig).
 
 use num_complex::Complex64;
 
-use super::imr::{attach_merger, ax_waveform, AxImrOptions, DEFAULT_RINGDOWN_M, MAX_HDOT_JUMP};
-use super::inspiral::{ax_inspiral, AxParams};
-use super::merger::GirsAmplitude;
-use super::radiation::QuasiCircularCorrections;
 use crate::detector::AntennaPattern;
 use crate::error::WaveformError;
-use crate::filter::{MatchedFilter, NoiseWeighting, PeakRefinement};
+use crate::filter::{MatchSetup, MatchedFilter, PeakRefinement};
 use crate::psd::PsdModel;
-use crate::waveform::conditioning::{analysis_grid, strain_band, time_domain_to_band};
+use crate::waveform::ax::imr::{attach_merger, ax_waveform, AxImrOptions, DEFAULT_RINGDOWN_M, MAX_HDOT_JUMP};
+use crate::waveform::ax::inspiral::{ax_inspiral, AxParams};
+use crate::waveform::ax::merger::GirsAmplitude;
+use crate::waveform::ax::radiation::QuasiCircularCorrections;
+use crate::waveform::conditioning::{strain_band, time_domain_to_band};
 use crate::waveform::quasicircular::FdGrid;
 use crate::waveform::{Approximant, BinaryParams};
 
@@ -70,13 +72,11 @@ fn reference_filter(
     duration_s: f64,
     s: &ReferenceSettings,
 ) -> Result<(MatchedFilter, FdGrid, Vec<Complex64>), WaveformError> {
-    let (delta_f, n_bins) = analysis_grid(duration_s, s.sample_rate_hz)?;
-    let w = NoiseWeighting::new(psd, delta_f, n_bins, s.f_lower_hz, None)?;
-    let grid = w.fd_grid();
+    let MatchSetup { filter, grid } = MatchSetup::for_duration(psd, duration_s, s.sample_rate_hz, s.f_lower_hz, None)?;
     let mut p = BinaryParams::new(m1, m2);
     p.f_lower = s.f_lower_hz;
     let reference = strain_band(s.reference, &p, &grid, AntennaPattern::OPTIMAL)?;
-    Ok((MatchedFilter::new(w), grid, reference))
+    Ok((filter, grid, reference))
 }
 
 /// Best attachment radius for (M, q) among `radii` (zero eccentricity, face-on).
