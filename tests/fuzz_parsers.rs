@@ -113,6 +113,23 @@ fn budget() -> Duration {
 
 /// Feed mutations of `valid` (written to `file`) to `parse` for the time budget.
 fn fuzz(name: &str, valid: &[u8], text: bool, native_file: bool, file: &Path, parse: impl Fn(&Path)) {
+    fuzz_with(name, valid, file, parse, |valid, rng| {
+        if native_file && rng.below(3) == 0 {
+            mutate_payload_keep_crc(valid, rng)
+        } else {
+            mutate(valid, rng, text)
+        }
+    })
+}
+
+/// [`fuzz`] with a mutator of its own.
+fn fuzz_with(
+    name: &str,
+    valid: &[u8],
+    file: &Path,
+    parse: impl Fn(&Path),
+    mut mutator: impl FnMut(&[u8], &mut Rng) -> Vec<u8>,
+) {
     let heartbeat = Arc::new(AtomicU64::new(0));
     let start = Instant::now();
     {
@@ -139,11 +156,7 @@ fn fuzz(name: &str, valid: &[u8], text: bool, native_file: bool, file: &Path, pa
     let mut cases = 0u64;
     let mut panics = Vec::new();
     while start.elapsed() < budget() {
-        let bytes = if native_file && rng.below(3) == 0 {
-            mutate_payload_keep_crc(valid, &mut rng)
-        } else {
-            mutate(valid, &mut rng, text)
-        };
+        let bytes = mutator(valid, &mut rng);
         std::fs::write(file, &bytes).unwrap();
         heartbeat.store(cases + 1, Ordering::Relaxed);
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| parse(file)));
@@ -296,6 +309,24 @@ fn scan_checkpoints() {
     });
 }
 
+/// The damage the system libhdf5 is robust against: truncation, random bytes, a damaged
+/// signature. (It is not robust against arbitrary damage inside its metadata: a byte flipped in a
+/// B-tree node can crash the library itself, in C, with SIGSEGV; fitfactor's own readers cannot
+/// guard against that.)
+#[cfg(feature = "hdf5")]
+fn mutate_hdf5(valid: &[u8], rng: &mut Rng) -> Vec<u8> {
+    let mut b = valid.to_vec();
+    match rng.below(3) {
+        0 => return (0..rng.below(4096)).map(|_| rng.next() as u8).collect(),
+        1 => b.truncate(rng.below(b.len() + 1)),
+        _ => {
+            let i = rng.below(8);
+            b[i] ^= 1 << rng.below(8);
+        }
+    }
+    b
+}
+
 /// HDF5 banks and injection files (with `--features hdf5`): mutations of files fitfactor wrote in
 /// PyCBC's layout, read through the system libhdf5.
 #[cfg(feature = "hdf5")]
@@ -306,13 +337,41 @@ fn hdf5_banks_and_injections() {
     let f = d.join("valid-bank.hdf");
     fitfactor::bank::hdf5::write_pycbc(&bank, &f).unwrap();
     let valid = std::fs::read(&f).unwrap();
-    fuzz("hdf5 bank", &valid, false, false, &d.join("b.hdf"), |p| {
-        let _ = fitfactor::bank::hdf5::read(p);
-    });
+    fuzz_with("hdf5 bank", &valid, &d.join("b.hdf"), |p| drop(fitfactor::bank::hdf5::read(p)), mutate_hdf5);
     let f = d.join("valid-inj.hdf");
     injection_set().write_hdf5(&f).unwrap();
     let valid = std::fs::read(&f).unwrap();
-    fuzz("hdf5 injections", &valid, false, false, &d.join("i.hdf"), |p| {
-        let _ = InjectionSet::read(p);
+    fuzz_with("hdf5 injections", &valid, &d.join("i.hdf"), |p| drop(InjectionSet::read(p)), mutate_hdf5);
+}
+
+/// A stochastic bank build's checkpoint (the state of an interrupted build).
+#[test]
+fn bank_build_checkpoints() {
+    use fitfactor::bank::matcher::Window;
+    use fitfactor::bank::stochastic::{build, BuildOptions, Checkpoint, Convergence, StochasticConfig};
+    use fitfactor::bank::Interval;
+    let d = scratch("bankckpt");
+    let mut settings = MatchSettings::new(Approximant::IMRPhenomD, 20.0);
+    settings.sample_rate_hz = 1024.0;
+    let iv = Interval::new;
+    let config = StochasticConfig {
+        region: Region::new(iv(9.0, 11.0), iv(9.0, 11.0), iv(0.0, 0.0), iv(0.0, 0.0)),
+        settings,
+        min_match: 0.97,
+        seed: 3,
+        convergence: Convergence::sbank(50.0),
+        window: Window::default(),
+    };
+    let f = d.join("valid.ckpt");
+    // interrupted at once: the build checkpoints its first batch and returns
+    let options = BuildOptions {
+        checkpoint: Some(f.clone()),
+        interrupt: Some(Arc::new(std::sync::atomic::AtomicBool::new(true))),
+        ..BuildOptions::default()
+    };
+    build(&config, &options).unwrap();
+    let valid = std::fs::read(&f).expect("the interrupted build wrote its checkpoint");
+    fuzz("bank build checkpoint", &valid, false, true, &d.join("c.ckpt"), |p| {
+        let _ = Checkpoint::read(p);
     });
 }
