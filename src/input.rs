@@ -126,27 +126,32 @@ pub fn ordered(min_name: &str, min: f64, max_name: &str, max: f64) -> Result<(),
 /// else 8 GiB). A run that would need more is refused before it allocates. Total rather than
 /// currently free memory, so that the same input is refused or accepted whatever else the machine
 /// is doing at that moment (a scan checks each new analysis grid).
+/// Read once per process (a scan checks every new analysis grid against it).
 pub fn available_memory_bytes() -> u64 {
-    std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|text| {
-            text.lines().find_map(|l| {
-                let rest = l.strip_prefix("MemTotal:")?;
-                rest.trim().trim_end_matches("kB").trim().parse::<u64>().ok().map(|kib| kib * 1024)
+    static BYTES: std::sync::OnceLock<u64> = std::sync::OnceLock::new();
+    *BYTES.get_or_init(|| {
+        std::fs::read_to_string("/proc/meminfo")
+            .ok()
+            .and_then(|text| {
+                text.lines().find_map(|l| {
+                    let rest = l.strip_prefix("MemTotal:")?;
+                    rest.trim().trim_end_matches("kB").trim().parse::<u64>().ok().map(|kib| kib * 1024)
+                })
             })
-        })
-        .unwrap_or(8 << 30)
+            .unwrap_or(8 << 30)
+    })
 }
 
 /// Refuse `count` items of `bytes_each` bytes (`what`, e.g. "the injection set") when together they
 /// exceed the available memory; `hint` says how to make it smaller (e.g. "; raise --delta-f").
-pub fn check_memory(what: &str, count: u128, bytes_each: u64, hint: &str) -> Result<(), InputError> {
+/// `what` is formatted only when the check fails (`format_args!` costs nothing in a loop).
+pub fn check_memory(what: impl std::fmt::Display, count: u128, bytes_each: u64, hint: &str) -> Result<(), InputError> {
     check_memory_against(what, count, bytes_each, hint, available_memory_bytes())
 }
 
 /// [`check_memory`] against a given budget in bytes.
 pub fn check_memory_against(
-    what: &str,
+    what: impl std::fmt::Display,
     count: u128,
     bytes_each: u64,
     hint: &str,
@@ -158,7 +163,7 @@ pub fn check_memory_against(
     }
     let gib = |b: u128| b as f64 / (1u64 << 30) as f64;
     Err(InputError::TooLarge {
-        what: what.into(),
+        what: what.to_string(),
         count,
         bytes_each,
         need_gib: gib(need),

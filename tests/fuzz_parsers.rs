@@ -178,6 +178,13 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// The bytes of a valid file, written by `write` as `dir/name`.
+fn written(dir: &Path, name: &str, write: impl FnOnce(&Path)) -> Vec<u8> {
+    let f = dir.join(name);
+    write(&f);
+    std::fs::read(&f).unwrap()
+}
+
 fn templates() -> Vec<Template> {
     vec![Template::new(10.0, 8.0, 0.1, -0.2), Template::new(12.5, 7.0, 0.0, 0.3), Template::new(30.0, 29.0, -0.5, 0.5)]
 }
@@ -233,9 +240,7 @@ fn csv_banks() {
 #[test]
 fn csv_injections() {
     let d = scratch("csvinj");
-    let f = d.join("valid.csv");
-    injection_set().write_csv(&f).unwrap();
-    let valid = std::fs::read(&f).unwrap();
+    let valid = written(&d, "valid.csv", |f| injection_set().write_csv(f).unwrap());
     fuzz("csv injections", &valid, true, false, &d.join("inj.csv"), |p| {
         let _ = InjectionSet::read(p);
     });
@@ -244,10 +249,7 @@ fn csv_injections() {
 #[test]
 fn native_banks() {
     let d = scratch("nativebank");
-    let bank = bank();
-    let f = d.join("valid.ffb");
-    bank.write(&f).unwrap();
-    let valid = std::fs::read(&f).unwrap();
+    let valid = written(&d, "valid.ffb", |f| bank().write(f).unwrap());
     fuzz("native bank", &valid, false, true, &d.join("b.ffb"), |p| {
         let _ = Bank::read(p);
     });
@@ -256,9 +258,7 @@ fn native_banks() {
 #[test]
 fn native_injection_sets() {
     let d = scratch("nativeinj");
-    let f = d.join("valid.ffi");
-    injection_set().write(&f).unwrap();
-    let valid = std::fs::read(&f).unwrap();
+    let valid = written(&d, "valid.ffi", |f| injection_set().write(f).unwrap());
     fuzz("native injections", &valid, false, true, &d.join("i.ffi"), |p| {
         let _ = InjectionSet::read(p);
     });
@@ -285,9 +285,8 @@ fn results() -> Vec<InjectionResult> {
 #[test]
 fn native_results() {
     let d = scratch("results");
-    let f = d.join("valid.ffr");
-    ScanResults { identity: identity(), results: results() }.write(&f).unwrap();
-    let valid = std::fs::read(&f).unwrap();
+    let valid =
+        written(&d, "valid.ffr", |f| ScanResults { identity: identity(), results: results() }.write(f).unwrap());
     fuzz("native results", &valid, false, true, &d.join("r.ffr"), |p| {
         let _ = ScanResults::read(p);
     });
@@ -333,14 +332,9 @@ fn mutate_hdf5(valid: &[u8], rng: &mut Rng) -> Vec<u8> {
 #[test]
 fn hdf5_banks_and_injections() {
     let d = scratch("hdf5");
-    let bank = bank();
-    let f = d.join("valid-bank.hdf");
-    fitfactor::bank::hdf5::write_pycbc(&bank, &f).unwrap();
-    let valid = std::fs::read(&f).unwrap();
+    let valid = written(&d, "valid-bank.hdf", |f| fitfactor::bank::hdf5::write_pycbc(&bank(), f).unwrap());
     fuzz_with("hdf5 bank", &valid, &d.join("b.hdf"), |p| drop(fitfactor::bank::hdf5::read(p)), mutate_hdf5);
-    let f = d.join("valid-inj.hdf");
-    injection_set().write_hdf5(&f).unwrap();
-    let valid = std::fs::read(&f).unwrap();
+    let valid = written(&d, "valid-inj.hdf", |f| injection_set().write_hdf5(f).unwrap());
     fuzz_with("hdf5 injections", &valid, &d.join("i.hdf"), |p| drop(InjectionSet::read(p)), mutate_hdf5);
 }
 

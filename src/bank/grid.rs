@@ -40,48 +40,43 @@ impl Axis {
         Self::count(x, x, 1)
     }
 
-    /// The number of values, without making them.
+    /// The number of values, checked (a finite range with min ≤ max, 1 … [`MAX_AXIS_POINTS`]
+    /// points, a positive step), without making them.
     pub fn n_points(&self) -> Result<usize, BankError> {
+        let (a, b) = (self.range.min, self.range.max);
+        if !(a.is_finite() && b.is_finite() && a <= b) {
+            return Err(BankError::Settings(format!("axis range [{a}, {b}] must be finite with min ≤ max")));
+        }
         match self.spacing {
-            Spacing::Count(n) if n <= MAX_AXIS_POINTS => Ok(n),
-            Spacing::Step(s) if s > 0.0 && s.is_finite() && self.range.min <= self.range.max => {
-                let n = ((self.range.max - self.range.min) / s + 1e-9).floor() + 1.0;
-                if n <= MAX_AXIS_POINTS as f64 {
-                    Ok(n as usize)
-                } else {
-                    Err(BankError::Settings(format!("axis step {s} gives {n} points: at most {MAX_AXIS_POINTS}")))
-                }
+            Spacing::Count(0) => Err(BankError::Settings("an axis needs at least one point".into())),
+            Spacing::Count(n) if n > MAX_AXIS_POINTS => {
+                Err(BankError::Settings(format!("an axis of {n} points: at most {MAX_AXIS_POINTS}")))
             }
-            _ => self.values().map(|v| v.len()),
+            Spacing::Count(n) => Ok(n),
+            Spacing::Step(s) if !(s > 0.0 && s.is_finite()) => {
+                Err(BankError::Settings(format!("axis step {s} must be positive")))
+            }
+            Spacing::Step(s) => {
+                let n = (((b - a) / s + 1e-9).floor() as usize).saturating_add(1);
+                if n > MAX_AXIS_POINTS {
+                    return Err(BankError::Settings(format!("axis step {s} over [{a}, {b}] gives {n} points")));
+                }
+                Ok(n)
+            }
         }
     }
 
     /// The axis values.
     pub fn values(&self) -> Result<Vec<f64>, BankError> {
+        let n = self.n_points()?;
         let (a, b) = (self.range.min, self.range.max);
-        if !(a.is_finite() && b.is_finite() && a <= b) {
-            return Err(BankError::Settings(format!("axis range [{a}, {b}] must be finite with min ≤ max")));
-        }
         Ok(match self.spacing {
-            Spacing::Count(0) => return Err(BankError::Settings("an axis needs at least one point".into())),
-            Spacing::Count(n) if n > MAX_AXIS_POINTS => {
-                return Err(BankError::Settings(format!("an axis of {n} points: at most {MAX_AXIS_POINTS}")))
-            }
             Spacing::Count(1) => vec![if a == b { a } else { 0.5 * (a + b) }],
-            Spacing::Count(n) => {
+            Spacing::Count(_) => {
                 let d = (n - 1) as f64;
                 (0..n).map(|i| (a * (d - i as f64) + b * i as f64) / d).collect()
             }
-            Spacing::Step(s) => {
-                if !(s > 0.0 && s.is_finite()) {
-                    return Err(BankError::Settings(format!("axis step {s} must be positive")));
-                }
-                let n = ((b - a) / s + 1e-9).floor() as usize + 1;
-                if n > MAX_AXIS_POINTS {
-                    return Err(BankError::Settings(format!("axis step {s} over [{a}, {b}] gives {n} points")));
-                }
-                (0..n).map(|i| a + s * i as f64).collect()
-            }
+            Spacing::Step(s) => (0..n).map(|i| a + s * i as f64).collect(),
         })
     }
 
@@ -111,18 +106,13 @@ pub enum MassAxes {
 
 impl MassAxes {
     /// Component masses (m₁ ≥ m₂) of the mass-grid points, in grid order (invalid points dropped).
-    pub fn mass_points(&self, f_lower_hz: f64) -> Result<Vec<(f64, f64)>, BankError> {
+    /// Its size is checked by [`GridSpec::templates`], its one caller, before it runs.
+    fn mass_points(&self, f_lower_hz: f64) -> Result<Vec<(f64, f64)>, BankError> {
         let (a, b) = match self {
             Self::ComponentMasses { mass1, mass2 } => (mass1.values()?, mass2.values()?),
             Self::ChirpMassEta { mchirp, eta } => (mchirp.values()?, eta.values()?),
             Self::ChirpTimes { tau0, tau3 } => (tau0.values()?, tau3.values()?),
         };
-        crate::input::check_memory(
-            &format!("the {} × {} mass grid", a.len(), b.len()),
-            a.len() as u128 * b.len() as u128,
-            std::mem::size_of::<(f64, f64)>() as u64,
-            "; use fewer points per axis",
-        )?;
         let mut out = Vec::with_capacity(a.len() * b.len());
         for &x in &a {
             for &y in &b {
@@ -181,7 +171,7 @@ impl GridSpec {
             | MassAxes::ChirpTimes { tau0: a, tau3: b } => a.n_points()? as u128 * b.n_points()? as u128,
         };
         crate::input::check_memory(
-            &format!("a grid of up to {n_mass} mass points × {} × {} spins", s1.len(), s2.len()),
+            format_args!("a grid of up to {n_mass} mass points × {} × {} spins", s1.len(), s2.len()),
             n_mass * s1.len() as u128 * s2.len() as u128,
             std::mem::size_of::<Template>() as u64,
             "; use fewer points per axis",

@@ -10,7 +10,7 @@
 //! reported done.
 
 use std::fs::{File, OpenOptions};
-use std::io::{Read, Seek, SeekFrom, Write};
+use std::io::{Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use serde::de::DeserializeOwned;
@@ -59,7 +59,7 @@ impl CheckpointLog {
     }
 
     /// Open an existing log: check that its identity equals `identity`, read every intact record,
-    /// and cut off a damaged tail (which is then redone by the caller).
+    /// and skip damaged ones (rewriting the log without them; the caller redoes their work).
     pub fn open<I, T>(path: &Path, identity: &I) -> Result<(Self, Recovered<T>), FormatError>
     where
         I: Serialize + DeserializeOwned + PartialEq + std::fmt::Debug,
@@ -69,9 +69,7 @@ impl CheckpointLog {
         if !std::fs::metadata(path).map_err(io_err(path))?.is_file() {
             return Err(FormatError::Invalid { path: p, message: "a checkpoint must be a regular file".into() });
         }
-        let mut f = OpenOptions::new().read(true).write(true).open(path).map_err(io_err(path))?;
-        let mut all = Vec::new();
-        f.read_to_end(&mut all).map_err(io_err(path))?;
+        let all = crate::io::read_input(path)?;
         if all.len() < 8 {
             return Err(FormatError::Invalid { path: p, message: "checkpoint header truncated".into() });
         }
@@ -114,17 +112,17 @@ impl CheckpointLog {
         let (mut damaged_records, mut damaged_bytes) = (0usize, 0u64);
         let mut pos = body;
         while pos < all.len() {
-            if let Some((r, end)) = record_at(pos) {
-                records.push(r);
-                intact.push(pos..end);
-                pos = end;
-                continue;
-            }
-            // damaged here: the next position where an intact record starts, else the end
-            let next = (pos + 1..all.len()).find(|&q| record_at(q).is_some()).unwrap_or(all.len());
-            damaged_records += 1;
-            damaged_bytes += (next - pos) as u64;
-            pos = next;
+            // an intact record here, or (damage) the next position where one starts
+            let found = record_at(pos).map(|r| (pos, r)).or_else(|| {
+                let next = (pos + 1..all.len()).find_map(|q| record_at(q).map(|r| (q, r)));
+                damaged_records += 1;
+                damaged_bytes += (next.as_ref().map_or(all.len(), |n| n.0) - pos) as u64;
+                next
+            });
+            let Some((start, (r, end))) = found else { break };
+            records.push(r);
+            intact.push(start..end);
+            pos = end;
         }
         if damaged_records > 0 {
             // keep the intact records only, so an append continues a clean log
@@ -132,10 +130,9 @@ impl CheckpointLog {
             for r in &intact {
                 clean.extend_from_slice(&all[r.clone()]);
             }
-            drop(f);
             native::write_atomic(path, &clean)?;
-            f = OpenOptions::new().read(true).write(true).open(path).map_err(io_err(path))?;
         }
+        let mut f = OpenOptions::new().read(true).write(true).open(path).map_err(io_err(path))?;
         f.seek(SeekFrom::End(0)).map_err(io_err(path))?;
         Ok((Self { path: path.to_path_buf(), file: f }, Recovered { records, damaged_records, damaged_bytes }))
     }

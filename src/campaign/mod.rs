@@ -154,7 +154,7 @@ pub use crate::io::fnv1a64;
 /// Hex content hash of any serialisable value (through the native payload encoding).
 pub fn content_hash<T: Serialize>(value: &T) -> String {
     let bytes = crate::io::native::encode_payload(value).expect("in-memory encoding cannot fail");
-    format!("{:016x}", fnv1a64(&bytes))
+    crate::io::content_hash_hex(&bytes)
 }
 
 #[cfg(test)]

@@ -357,8 +357,7 @@ pub fn run_scan(
         return Err(ScanError::Setup("the bank has no templates".into()));
     }
     for (i, t) in templates.iter().enumerate() {
-        let p = BinaryParams::new(t.mass1, t.mass2).with_spins(t.spin1z, t.spin2z).with_f_lower(settings.f_lower_hz);
-        crate::waveform::quasicircular::validate(settings.template_approximant, &p)
+        crate::waveform::quasicircular::validate(settings.template_approximant, &t.params(settings.f_lower_hz))
             .map_err(|e| ScanError::Setup(format!("bank template {i} cannot be generated: {e}")))?;
     }
     let signal_approximant: Approximant =

@@ -91,8 +91,7 @@ pub struct AttachMapCmd {
 }
 
 pub fn run_map(c: AttachMapCmd, out: Output) -> Result<()> {
-    let inputs: Vec<&std::path::Path> = c.psd.psd_file.iter().map(|p| p.as_path()).collect();
-    super::check_output_file(&c.out, &inputs, out)?;
+    super::check_output_file(&c.out, &c.psd.input_files(), out)?;
     let (spec, psd) = c.psd.load()?;
     let radii = c.radii.radii();
     let s = c.model.settings()?;
@@ -159,8 +158,7 @@ pub struct ValidateCmd {
 }
 
 pub fn run_validate(c: ValidateCmd, out: Output) -> Result<()> {
-    let inputs: Vec<&std::path::Path> = c.psd.psd_file.iter().map(|p| p.as_path()).collect();
-    super::check_output_file(&c.out, &inputs, out)?;
+    super::check_output_file(&c.out, &c.psd.input_files(), out)?;
     let (spec, psd) = c.psd.load()?;
     let s = c.model.settings()?;
     if c.optimise && c.eccentricity != 0.0 {

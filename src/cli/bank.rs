@@ -230,8 +230,7 @@ fn axis(name: &str, range: Interval, points: Option<usize>, step: Option<f64>) -
 }
 
 fn run_grid(c: GridCmd, out: Output) -> Result<()> {
-    let inputs: Vec<&Path> = c.matching.psd.psd_file.iter().map(PathBuf::as_path).collect();
-    super::check_output_file(&c.out, &inputs, out)?;
+    super::check_output_file(&c.out, &c.matching.psd.input_files(), out)?;
     let (spec, settings) = c.spec()?;
     let bank = spec.build(&settings)?;
     bank.write(&c.out).with_context(|| format!("writing {}", c.out.display()))?;
@@ -293,9 +292,7 @@ impl GridCmd {
             region,
             masses,
         };
-        spec.region.validate()?;
-        settings.validate()?;
-        Ok((spec, settings))
+        Ok((spec, settings)) // region and settings are validated as they are built
     }
 }
 
@@ -466,7 +463,7 @@ fn run_stochastic(c: StochasticCmd, out: Output) -> Result<i32> {
     }
     // (--out may be the bank being extended: it is read whole before the build and replaced
     // atomically at its end)
-    let mut inputs: Vec<&Path> = c.matching.psd.psd_file.iter().map(PathBuf::as_path).collect();
+    let mut inputs = c.matching.psd.input_files();
     if c.extend.as_ref().is_some_and(|e| fitfactor::io::output::same_file(e, &c.out)) {
         fitfactor::io::output::refuse_overwriting_inputs(&c.out, &[], &inputs)?;
     } else {
@@ -878,8 +875,8 @@ pub struct ImportCmd {
 }
 
 fn run_import(c: ImportCmd, out: Output) -> Result<()> {
-    let mut inputs = vec![c.file.as_path()];
-    inputs.extend(c.psd.psd_file.as_deref());
+    let mut inputs = c.psd.input_files();
+    inputs.push(c.file.as_path());
     super::check_output_file(&c.out, &inputs, out)?;
     let hdf5 = match c.format {
         ImportFormat::Auto => is_hdf5_name(&c.file),

@@ -120,6 +120,7 @@ impl InjectCmd {
     /// The injection set this command writes, validated (a campaign builds it before any stage
     /// runs, to check it).
     pub fn build_set(&self) -> Result<InjectionSet> {
+        let approximant: Approximant = self.common().approximant.parse()?;
         let (mut set, common) = match &self.how {
             InjectHow::Grid { mass1, mass2, pairs, eccentricity, common } => {
                 let set = InjectionSet::grid_and_pairs(mass1, mass2, pairs, eccentricity, common.f_lower, common.f_ecc)
@@ -166,7 +167,7 @@ impl InjectCmd {
                     random_mean_anomaly: *random_mean_anomaly,
                     random_orientation: *random_orientation,
                 };
-                if common.approximant == "ax" || common.approximant == "Ax" {
+                if approximant == Approximant::Ax {
                     fitfactor::input::at_most(
                         "--eccentricity-max (the ax model's limit)",
                         *eccentricity_max,
@@ -180,7 +181,6 @@ impl InjectCmd {
         };
         set.meta.approximant = common.approximant.clone();
         set.validate()?;
-        let approximant: Approximant = common.approximant.parse()?;
         for (i, inj) in set.injections.iter().enumerate() {
             // the model's physical range (the sample rate is the scan's: 1 Hz skips the length check)
             fitfactor::waveform::conditioning::check_params(approximant, &inj.binary_params(&set.meta), 1.0)
@@ -263,13 +263,19 @@ pub struct ScanCmd {
 }
 
 impl ScanCmd {
-    /// The run-wide settings, the shard and the time limit, validated, for templates of
-    /// `template_approximant`.
+    /// The run-wide settings, the shard and the time limit, validated (with the exit code), for
+    /// templates of `template_approximant`.
     pub fn settings(
         &self,
         template_approximant: Approximant,
     ) -> Result<(ScanSettings, Shard, Option<std::time::Duration>)> {
         let c = self;
+        if !(0..=255).contains(&c.checkpoint_exit_code) || c.checkpoint_exit_code == 101 {
+            bail!(
+                "--checkpoint-exit-code {}: give 0 … 255 (an exit status), not 101 (a panic's)",
+                c.checkpoint_exit_code
+            );
+        }
         let max_time = match c.max_time {
             Some(t) if !(0.0..=1e9).contains(&t) => bail!("--max-time {t}: give a number of seconds in 0 … 1e9"),
             t => t.map(std::time::Duration::from_secs_f64),
@@ -293,20 +299,28 @@ impl ScanCmd {
     /// Check the settings before the bank exists (a campaign's stages), for a bank of
     /// `bank_approximant` templates when the bank stage says which.
     pub fn check(&self, bank_approximant: Option<Approximant>) -> Result<()> {
+        self.settings(self.template_approximant(bank_approximant, "the bank stage")?).map(|_| ())
+    }
+
+    /// The template approximant: `--template-approximant` when given (refused when it contradicts
+    /// the bank's own, `bank`, a description of which is `bank_name`), else the bank's, else
+    /// IMRPhenomD.
+    fn template_approximant(&self, bank: Option<Approximant>, bank_name: &str) -> Result<Approximant> {
         let given: Option<Approximant> = self.template_approximant.as_deref().map(str::parse).transpose()?;
-        if let (Some(g), Some(b)) = (given, bank_approximant) {
-            if g != b {
-                bail!("--template-approximant {g} contradicts the bank stage, whose templates are {b}");
+        match (given, bank) {
+            (Some(g), Some(b)) if g != b => {
+                bail!("--template-approximant {g} contradicts {bank_name}, whose templates are {b}")
             }
+            (Some(a), _) | (None, Some(a)) => Ok(a),
+            (None, None) => Ok(Approximant::IMRPhenomD),
         }
-        self.settings(given.or(bank_approximant).unwrap_or(Approximant::IMRPhenomD)).map(|_| ())
     }
 }
 
 pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
     let bank = fitfactor::bank::read_bank_input(&c.bank)?;
     let injections = InjectionSet::read(&c.injections)?;
-    let template_approximant = scan_template_approximant(&c, &bank)?;
+    let template_approximant = c.template_approximant(bank.approximant, &format!("the bank {}", c.bank.display()))?;
     if let Some(f) = bank.f_lower_hz.filter(|_| c.bank.extension().is_some_and(|e| e == "csv")) {
         if f != c.f_lower {
             bail!(
@@ -329,8 +343,8 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
         progress: !out.quiet && !out.json,
         force: out.force,
     };
-    let mut inputs = vec![c.bank.as_path(), c.injections.as_path()];
-    inputs.extend(c.psd.psd_file.as_deref());
+    let mut inputs = c.psd.input_files();
+    inputs.extend([c.bank.as_path(), c.injections.as_path()]);
     fitfactor::io::output::refuse_overwriting_inputs(&c.out, RUN_FILES, &inputs)?;
     let end = run_scan(&templates, &injections, &settings, shard, &c.out, &control)?;
     let resumed = match &end {
@@ -374,19 +388,6 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
             }
             Ok(c.checkpoint_exit_code)
         }
-    }
-}
-
-/// The scan's template approximant: `--template-approximant` when given (refused when it
-/// contradicts the bank's own), else the bank's, else IMRPhenomD.
-fn scan_template_approximant(c: &ScanCmd, bank: &fitfactor::bank::BankInput) -> Result<Approximant> {
-    let given: Option<Approximant> = c.template_approximant.as_deref().map(str::parse).transpose()?;
-    match (given, bank.approximant) {
-        (Some(g), Some(b)) if g != b => {
-            bail!("--template-approximant {g} contradicts the bank {}, whose templates are {b}", c.bank.display())
-        }
-        (Some(a), _) | (None, Some(a)) => Ok(a),
-        (None, None) => Ok(Approximant::IMRPhenomD),
     }
 }
 

@@ -78,11 +78,15 @@ struct Plan {
     report: super::Cli,
 }
 
+/// Where a campaign in `dir` keeps each stage's output.
+fn stage_outputs(dir: &Path) -> (PathBuf, PathBuf, PathBuf, PathBuf) {
+    (dir.join("bank.ffb"), dir.join("injections.ffi"), dir.join("run"), dir.join("report"))
+}
+
 fn plan(cfg: &Config, dir: &Path, out: Output) -> Result<Plan> {
     let p = |x: &Path| x.display().to_string();
     let with = |args: &[String], more: &[String]| args.iter().chain(more).cloned().collect::<Vec<_>>();
-    let (bank, inj, run, report) =
-        (dir.join("bank.ffb"), dir.join("injections.ffi"), dir.join("run"), dir.join("report"));
+    let (bank, inj, run, report) = stage_outputs(dir);
     let mut bank_args = with(&cfg.bank.args, &["--out".into(), p(&bank)]);
     if cfg.bank.args.first().is_some_and(|s| s == "stochastic") {
         bank_args.push("--resume".into()); // continue an interrupted build (starts afresh without a checkpoint)
@@ -161,8 +165,7 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
     let plan = plan(&cfg, &dir, out)?;
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let start = std::time::Instant::now();
-    let (bank, inj, run, report) =
-        (dir.join("bank.ffb"), dir.join("injections.ffi"), dir.join("run"), dir.join("report"));
+    let (bank, inj, run, report) = stage_outputs(&dir);
     if !out.quiet && !cfg.description.is_empty() {
         eprintln!("campaign {}: {}", cfg.name, cfg.description);
     }
@@ -170,7 +173,7 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
         ("bank", plan.bank, !bank.exists()),
         ("injections", plan.injections, !inj.exists()),
         ("scan", plan.scan, !run.join(fitfactor::campaign::scan::RESULTS_FILE).exists()),
-        ("report", plan.report, !report.join("index.html").exists()),
+        ("report", plan.report, !report.join(fitfactor::report::INDEX_HTML).exists()),
     ];
     for (name, cli, needed) in stages {
         if needed {
@@ -183,10 +186,14 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
     if out.json {
         println!(
             "{}",
-            serde_json::json!({"campaign": cfg.name, "out": dir, "report": report.join("index.html"), "wall_time_s": wall})
+            serde_json::json!({"campaign": cfg.name, "out": dir, "report": report.join(fitfactor::report::INDEX_HTML), "wall_time_s": wall})
         );
     } else if !out.quiet {
-        println!("campaign {} done in {wall:.0} s: report at {}", cfg.name, report.join("index.html").display());
+        println!(
+            "campaign {} done in {wall:.0} s: report at {}",
+            cfg.name,
+            report.join(fitfactor::report::INDEX_HTML).display()
+        );
     }
     Ok(0)
 }

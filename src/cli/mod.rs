@@ -98,6 +98,12 @@ pub struct PsdArgs {
 }
 
 impl PsdArgs {
+    /// The input files these arguments name (the PSD file, when one is given), for the check that
+    /// no output overwrites them.
+    pub fn input_files(&self) -> Vec<&std::path::Path> {
+        self.psd_file.iter().map(PathBuf::as_path).collect()
+    }
+
     pub fn spec(&self) -> Result<PsdSpec> {
         Ok(match &self.psd_file {
             Some(path) => PsdSpec::from_file(path, self.asd)?,

@@ -33,14 +33,13 @@ pub fn run(c: PsdCmd, out: Output) -> Result<()> {
     // two f64 columns per row, plus their text or JSON form
     let rows_needed = ((c.f_upper - c.f_lower) / c.delta_f).ceil() + 1.0;
     fitfactor::input::check_memory(
-        &format!("{rows_needed:.3e} PSD rows"),
+        format_args!("{rows_needed:.3e} PSD rows"),
         rows_needed.min(u128::MAX as f64) as u128,
         96,
         "; raise --delta-f or narrow [--f-lower, --f-upper]",
     )?;
     if let Some(o) = &c.out {
-        let inputs: Vec<&std::path::Path> = c.psd.psd_file.iter().map(PathBuf::as_path).collect();
-        super::check_output_file(o, &inputs, out)?;
+        super::check_output_file(o, &c.psd.input_files(), out)?;
     }
     let (spec, model) = c.psd.load()?;
     model.check_covers(c.f_lower, c.f_upper)?;

@@ -130,7 +130,7 @@ pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
             fitfactor::input::positive("--f-upper (Hz)", c.f_upper)?;
             let bins = (c.f_upper / c.delta_f).floor() + 2.0;
             fitfactor::input::check_memory(
-                &format!("{bins:.3e} frequency bins"),
+                format_args!("{bins:.3e} frequency bins"),
                 bins.min(u128::MAX as f64) as u128,
                 2 * 16 + 96,
                 "; raise --delta-f or lower --f-upper",

@@ -467,6 +467,8 @@ impl InjectionSet {
     pub fn read_csv(path: &Path) -> Result<Self, FormatError> {
         let p = path.display().to_string();
         let textual = crate::io::read_input_text(path)?;
+        // the family of `meta.approximant`, parsed where the header comment gives it
+        let mut approximant = Approximant::Ax;
         let mut meta = InjectionMeta {
             approximant: "ax".into(),
             f_lower_hz: crate::waveform::params::DEFAULT_F_LOWER_HZ,
@@ -490,8 +492,7 @@ impl InjectionSet {
                         Some(("f_lower", v)) => meta.f_lower_hz = number("f_lower", v)?,
                         Some(("f_ecc", v)) => meta.f_ecc_hz = number("f_ecc", v)?,
                         Some(("approximant", v)) => {
-                            let _: Approximant =
-                                v.parse().map_err(|e: crate::WaveformError| malformed(e.to_string()))?;
+                            approximant = v.parse().map_err(|e: crate::WaveformError| malformed(e.to_string()))?;
                             meta.approximant = v.to_string()
                         }
                         _ => {}
@@ -534,9 +535,6 @@ impl InjectionSet {
                 theta_det: opt(v[7]),
                 phi_det: opt(v[8]),
             };
-            let approximant: Approximant = meta.approximant.parse().map_err(|e: crate::WaveformError| {
-                FormatError::Malformed { path: p.clone(), line: n + 1, message: e.to_string() }
-            })?;
             inj.validate(approximant).map_err(|e| FormatError::Malformed {
                 path: p.clone(),
                 line: n + 1,

@@ -46,7 +46,11 @@ pub fn read_input(path: &std::path::Path) -> Result<Vec<u8>, crate::FormatError>
 /// [`read_input`] as UTF-8 text (a leading byte-order mark is dropped); invalid UTF-8 is refused
 /// with its line.
 pub fn read_input_text(path: &std::path::Path) -> Result<String, crate::FormatError> {
-    let bytes = read_input(path)?;
+    text_from_bytes(path, read_input(path)?)
+}
+
+/// The text of an input already read (see [`read_input_text`]); `path` names it in errors.
+pub fn text_from_bytes(path: &std::path::Path, bytes: Vec<u8>) -> Result<String, crate::FormatError> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").map(<[u8]>::to_vec).unwrap_or(bytes);
     String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
@@ -57,6 +61,11 @@ pub fn read_input_text(path: &std::path::Path) -> Result<String, crate::FormatEr
             message: format!("not UTF-8 text (byte {at})"),
         }
     })
+}
+
+/// The content hash of `bytes` as run identities record it: [`fnv1a64`] in 16 hex digits.
+pub fn content_hash_hex(bytes: &[u8]) -> String {
+    format!("{:016x}", fnv1a64(bytes))
 }
 
 #[cfg(feature = "hdf5")]

@@ -82,10 +82,6 @@ impl AtomicFile {
             None => Ok(()),
         }
     }
-
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
 }
 
 impl Write for AtomicFile {
@@ -193,7 +189,6 @@ fn try_lock(file: &File) -> std::io::Result<bool> {
 /// by the kernel when the process dies, SIGKILL included. The lock file itself stays.
 #[derive(Debug)]
 pub struct RunDirectory {
-    dir: PathBuf,
     _lock: File,
 }
 
@@ -208,8 +203,8 @@ pub struct ClaimOptions {
 
 impl RunDirectory {
     /// Take `dir` (created if absent) for a run that writes the files `own_names`:
-    /// - another live process holding the lock is refused, naming its PID and host (a lock left by
-    ///   a process that no longer exists on this host is taken over);
+    /// - another live process holding the lock is refused, naming its PID and host (a process
+    ///   that died, however, holds no lock: the kernel released it);
     /// - files the run does not write are refused unless `force`, naming them;
     /// - without `resume`, `own_names` present from an earlier run are refused unless `force`, and
     ///   then removed before the run starts (so no stale result outlives the new run's start);
@@ -259,7 +254,7 @@ impl RunDirectory {
         lock.set_len(0).map_err(io_error(&lock_path))?;
         lock.write_all(format!("pid={} host={}\n", std::process::id(), host_name()).as_bytes())
             .map_err(io_error(&lock_path))?;
-        let claimed = Self { dir: dir.to_path_buf(), _lock: lock };
+        let claimed = Self { _lock: lock };
         // a refused claim leaves no lock file behind in a directory that had none
         let refuse = |e: FormatError| {
             if !lock_existed {
@@ -306,10 +301,6 @@ impl RunDirectory {
             removed.map_err(io_error(&p))?;
         }
         Ok(claimed)
-    }
-
-    pub fn path(&self) -> &Path {
-        &self.dir
     }
 }
 

@@ -132,11 +132,7 @@ impl PsdSpec {
     /// A PSD (or, with `is_asd`, ASD) file, identified by the hash of its content.
     pub fn from_file(path: &std::path::Path, is_asd: bool) -> Result<Self, PsdError> {
         let bytes = read_psd_file(path)?;
-        Ok(Self::HashedFile {
-            path: path.to_path_buf(),
-            is_asd,
-            content_hash: format!("{:016x}", crate::io::fnv1a64(&bytes)),
-        })
+        Ok(Self::HashedFile { path: path.to_path_buf(), is_asd, content_hash: crate::io::content_hash_hex(&bytes) })
     }
 
     /// A short label for metadata and reports.
@@ -177,17 +173,15 @@ impl PsdSpec {
             Self::File { path, is_asd } => Arc::new(TabulatedPsd::from_file(path, *is_asd, Interpolation::LogLog)?),
             Self::HashedFile { path, is_asd, content_hash } => {
                 let bytes = read_psd_file(path)?;
-                let now = format!("{:016x}", crate::io::fnv1a64(&bytes));
+                let now = crate::io::content_hash_hex(&bytes);
                 if &now != content_hash {
                     return Err(PsdError::Io {
                         path: path.display().to_string(),
                         message: format!("its content changed (hash {now}, the run was set up with {content_hash})"),
                     });
                 }
-                let text = String::from_utf8(bytes).map_err(|_| PsdError::Io {
-                    path: path.display().to_string(),
-                    message: "not a text file (invalid UTF-8)".into(),
-                })?;
+                let text = crate::io::text_from_bytes(path, bytes)
+                    .map_err(|e| PsdError::Io { path: path.display().to_string(), message: e.to_string() })?;
                 Arc::new(TabulatedPsd::parse(&text, &path.display().to_string(), *is_asd, Interpolation::LogLog)?)
             }
         })

@@ -39,7 +39,7 @@ pub fn analysis_grid(duration_s: f64, sample_rate_hz: f64) -> Result<(f64, usize
     // 2^62 samples: beyond any memory, and the largest power of two a usize can hold safely
     let n = if samples < (1u64 << 62) as f64 { (samples as usize).next_power_of_two() } else { 1usize << 62 };
     input::check_memory(
-        &format!("an analysis grid of {n} samples for a {duration_s:.3e} s signal at {sample_rate_hz} Hz"),
+        format_args!("an analysis grid of {n} samples for a {duration_s:.3e} s signal at {sample_rate_hz} Hz"),
         n as u128,
         ANALYSIS_GRID_BYTES_PER_SAMPLE,
         "; raise f_lower or the masses, or lower the sample rate",

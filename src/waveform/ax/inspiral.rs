@@ -690,11 +690,6 @@ fn out_of_range(parameter: &'static str, value: f64, limit: f64, bound: Bound) -
 /// Every check the ax inspiral makes before evolving (masses, mass ratio, eccentricity, frequencies
 /// against the ISCO, the length limit); returns the warnings it would attach.
 pub fn validate_params(p: &AxParams) -> Result<Vec<String>, WaveformError> {
-    validate(p)
-}
-
-/// Validate the parameters; returns the warnings.
-fn validate(p: &AxParams) -> Result<Vec<String>, WaveformError> {
     let mut warnings = Vec::new();
     WaveformError::check_min(MODEL, "mass1_msun", p.mass1_msun, 0.0, true)?;
     WaveformError::check_min(MODEL, "mass2_msun", p.mass2_msun, 0.0, true)?;
@@ -872,7 +867,7 @@ impl Default for Internals {
 }
 
 fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, WaveformError> {
-    let mut warnings = validate(p)?;
+    let mut warnings = validate_params(p)?;
     let m = p.total_mass_msun();
     let eta = p.eta();
     let m_s = m * MTSUN_SI;
