@@ -1,5 +1,5 @@
-//! What depends on the machine: allocator tuning for repeated large buffers, and the run-time CPU
-//! feature check of the vectorised kernels.
+//! What depends on the machine: allocator tuning for repeated large buffers (the run-time CPU
+//! feature check of the vectorised kernels is in [`crate::numerics::simd`]).
 
 /// Keep freed multi-megabyte buffers in the allocator for reuse (idempotent; call once early).
 ///
@@ -30,40 +30,3 @@ pub fn keep_freed_buffers() {
         });
     }
 }
-
-/// Whether the CPU supports AVX2 (checked once). Kernels compiled for AVX2 compute the same
-/// IEEE operations per element as their portable versions (no fused multiply-adds), so results
-/// are bit-identical with and without it.
-pub(crate) fn has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        static AVX2: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-        *AVX2.get_or_init(|| std::is_x86_feature_detected!("avx2"))
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    false
-}
-
-/// `fn $name(args) -> ret` that runs `$body` (an `#[inline(always)]` function of the same
-/// arguments) compiled for AVX2 when the CPU has it, else as compiled for the baseline target.
-/// Without fused multiply-adds both give identical bits (see [`has_avx2`]).
-macro_rules! dispatch_avx2 {
-    ($(#[$m:meta])* $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)? => $body:path) => {
-        $(#[$m])*
-        $vis fn $name($($arg: $ty),*) $(-> $ret)? {
-            #[cfg(target_arch = "x86_64")]
-            {
-                #[target_feature(enable = "avx2")]
-                unsafe fn avx2($($arg: $ty),*) $(-> $ret)? {
-                    $body($($arg),*)
-                }
-                if $crate::platform::has_avx2() {
-                    // SAFETY: the CPU supports AVX2 (checked at run time).
-                    return unsafe { avx2($($arg),*) };
-                }
-            }
-            $body($($arg),*)
-        }
-    };
-}
-pub(crate) use dispatch_avx2;

@@ -119,7 +119,7 @@ fn join(first: &AxInspiral, cont: &AxInspiral) -> (TimeSeries, TimeSeries) {
 /// the whole 3.5PN inspiral: the part after r* is then exact, so what is lost is the 6PN
 /// inspiral's before r*. The 3.5PN inspiral stands in for the quasi-circular reference: joined to
 /// the exact IMRPhenomD or SEOBNRv2 merger instead it overlaps them at 0.9996–0.9998 at (5, 5),
-/// while the 6PN inspiral then reaches at most 0.90 in the window (`benches/ax_hybrid_bound.py`,
+/// while the 6PN inspiral then reaches at most 0.90 in the window (`benches/studies/ax_hybrid_bound.py`,
 /// `results/ax_hybrid_bound*.csv`; with the merger's SNR in the comparison the cap is lower than
 /// here). Measured here, r* = 8 / 6.5 / 5 M: (5, 5) 0.919 / 0.917 / 0.923, (10, 10) 0.919 /
 /// 0.910 / 0.907.

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use fitfactor::campaign::results::{Outcome, ScanResults};
+use fitfactor::campaign::results::{Outcome, ScanResults, SkipReason};
 use fitfactor::campaign::scan::{
     merge_runs, run_scan, ScanControl, ScanEnd, CHECKPOINT_FILE, RESULTS_CSV, RESULTS_FILE,
 };
@@ -128,7 +128,11 @@ fn an_ungeneratable_signal_is_skipped_with_its_reason() {
     inj.injections[0].mass1 = 400.0; // q = 28.6: beyond IMRPhenomD's q ≤ 18
     let r = finished(run_scan(&bank, &inj, &set, Shard::WHOLE, &tmp("skip"), &ScanControl::default()).unwrap());
     match &r.results[0].outcome {
-        Outcome::Skipped { reason } => assert!(!reason.is_empty(), "a reason is recorded"),
+        Outcome::Skipped { reason } => {
+            assert!(matches!(reason, SkipReason::OutOfRange { .. }), "the model's typed refusal: {reason:?}");
+            assert!(reason.to_string().contains("mass_ratio"), "{reason}");
+            assert!(reason.cause().is_some_and(|c| !c.contains("400")), "the cause leaves out the injection's numbers");
+        }
         other => panic!("expected a skip, got {other:?}"),
     }
 }

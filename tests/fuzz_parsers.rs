@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use fitfactor::bank::{Bank, Builder, MatchSettings, Region, Template};
 use fitfactor::campaign::checkpoint::CheckpointLog;
-use fitfactor::campaign::results::{InjectionResult, Outcome, ScanResults};
+use fitfactor::campaign::results::{InjectionResult, Outcome, ScanResults, SkipReason};
 use fitfactor::campaign::scan::run_identity;
 use fitfactor::campaign::{RunIdentity, ScanSettings, Shard};
 use fitfactor::injection::InjectionSet;
@@ -276,7 +276,7 @@ fn results() -> Vec<InjectionResult> {
             mass2: 10.0,
             eccentricity: 0.1,
             mean_per_ano: 0.0,
-            outcome: Outcome::Skipped { reason: format!("reason {i}") },
+            outcome: Outcome::Skipped { reason: SkipReason::Signal { message: format!("reason {i}") } },
             n_overlaps: 7,
         })
         .collect()

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use fitfactor::campaign::results::{InjectionResult, Outcome, Recovery, ScanResults, Summary};
+use fitfactor::campaign::results::{InjectionResult, Outcome, Recovery, ScanResults, SkipReason, Summary};
 use fitfactor::campaign::scan::{RESULTS_CSV, RESULTS_FILE, SUMMARY_JSON};
 use fitfactor::campaign::{content_hash, RunIdentity, ScanSettings, Shard, Template};
 use fitfactor::error::{Bound, WaveformError};
@@ -68,14 +68,13 @@ pub fn example_results() -> ScanResults {
             let outcome = if skipped {
                 let value = round(0.042 + 0.0008 * (m1 + m2 - 70.0), 4);
                 Outcome::Skipped {
-                    reason: WaveformError::OutOfRange {
+                    reason: SkipReason::from_signal(&WaveformError::OutOfRange {
                         model: "ax",
                         parameter: "eccentricity at attachment",
                         value,
                         limit: 0.05,
                         bound: Bound::Above,
-                    }
-                    .to_string(),
+                    }),
                 }
             } else {
                 let ff = model_ff(m1, m2, e0, i);
@@ -100,6 +99,7 @@ pub fn example_results() -> ScanResults {
                     sigma_signal: round(8.0 * (mchirp / 8.7).powf(5.0 / 6.0), 4),
                     runner_up_overlap: round(ff - 0.001 - 0.004 * (jitter(i, 5) + 0.5), 4),
                     n_candidates: 40 + i % 17,
+                    delta_f_hz: Some(0.0625),
                     mchirp_window_used: Some(if widened { 0.6 } else { 0.3 }),
                     widened,
                     fitting_factor_refined: None,
@@ -324,8 +324,9 @@ fn report_of_the_example_run_has_the_right_numbers_and_files() {
     assert_eq!(t.skipped.len(), skipped.len());
     for (row, r) in t.skipped.iter().zip(&skipped) {
         let Outcome::Skipped { reason } = &r.outcome else { unreachable!() };
-        assert_eq!((row.injection_index, &row.reason), (r.injection_index, reason));
-        assert!(html.contains(&fitfactor::report::html::escape(reason)) && md.contains(reason.as_str()));
+        let reason = reason.to_string();
+        assert_eq!((row.injection_index, &row.reason), (r.injection_index, &reason));
+        assert!(html.contains(&fitfactor::report::html::escape(&reason)) && md.contains(reason.as_str()));
     }
 
     // Metadata from the identity and summary.json.
@@ -355,7 +356,7 @@ fn scattered_injections_with_continuous_e0_render_as_points_in_e0_bins() {
             let (a, b) = (5.0 + 45.0 * next(), 5.0 + 45.0 * next());
             let e0 = 0.3 * next();
             let outcome = if i == 7 {
-                Outcome::Skipped { reason: "ax: something went wrong".into() }
+                Outcome::Skipped { reason: SkipReason::Signal { message: "ax: something went wrong".into() } }
             } else {
                 Outcome::Recovered(Recovery { fitting_factor: model_ff(a.max(b), a.min(b), e0, i), ..template.clone() })
             };
@@ -457,7 +458,7 @@ fn comparison_with_another_run_gives_the_known_gains() {
     let absent = there.results.iter().position(|r| (r.mass1, r.mass2, r.eccentricity) == (40.0, 5.0, 0.1)).unwrap();
     there.results.remove(absent);
     let skipped = there.results.iter_mut().find(|r| (r.mass1, r.mass2, r.eccentricity) == (50.0, 50.0, 0.0)).unwrap();
-    skipped.outcome = Outcome::Skipped { reason: "test".into() };
+    skipped.outcome = Outcome::Skipped { reason: SkipReason::Signal { message: "test".into() } };
     there.identity.n_injections = there.results.len();
     there.identity.n_templates = 300;
     let (dh, dt) = (tmp("compare-here"), tmp("compare-there"));

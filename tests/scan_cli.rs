@@ -147,3 +147,75 @@ fn sigterm_stops_within_seconds_and_resumes_to_identical_bytes() {
     }
     assert_eq!(std::fs::read(dir.join("run/results.csv")).unwrap(), want);
 }
+
+/// `fitfactor match` on a scan's injection and its best template, on the grid the scan recorded
+/// (`delta_f`), reproduces the scan's fitting factor: one way to set up a match.
+#[test]
+fn match_reproduces_the_scan_fitting_factor() {
+    let dir = tmp("match");
+    let mut bank = String::from("mass1,mass2,spin1z,spin2z\n");
+    for (m1, m2, s1) in [(12.0, 10.0, 0.0), (13.0, 10.5, 0.2), (14.0, 11.0, -0.1), (12.5, 12.0, 0.0)] {
+        bank.push_str(&format!("{m1},{m2},{s1},0\n"));
+    }
+    std::fs::write(dir.join("bank.csv"), bank).unwrap();
+    let st = Command::new(BIN)
+        .args(["--quiet", "inject", "grid", "--mass1", "12.7,13.3", "--mass2", "10.8", "--eccentricity", "0,0.1"])
+        .args(["--f-ecc", "14", "--f-lower", "20", "--out"])
+        .arg(dir.join("inj.csv"))
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let st = Command::new(BIN)
+        .args(["--quiet", "scan", "--bank"])
+        .arg(dir.join("bank.csv"))
+        .arg("--injections")
+        .arg(dir.join("inj.csv"))
+        .args(["--f-lower", "20", "--sample-rate", "2048", "--mchirp-window", "0.5", "--out"])
+        .arg(dir.join("run"))
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let table = std::fs::read_to_string(dir.join("run/results.csv")).unwrap();
+    let mut lines = table.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let mut checked = 0;
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f[col("status")], "ok", "{line}");
+        let ff: f64 = f[col("fitting_factor")].parse().unwrap();
+        let signal = format!(
+            "approximant=ax,mass1={},mass2={},eccentricity={},mean_anomaly={},f_ecc=14,f_lower=20",
+            f[col("mass1")],
+            f[col("mass2")],
+            f[col("eccentricity")],
+            f[col("mean_per_ano")]
+        );
+        let template = format!(
+            "approximant=IMRPhenomD,mass1={},mass2={},spin1z={},spin2z={}",
+            f[col("template_mass1")],
+            f[col("template_mass2")],
+            f[col("template_spin1z")],
+            f[col("template_spin2z")]
+        );
+        let out = Command::new(BIN)
+            .args(["match", "--json", "--signal", &signal, "--template", &template, "--f-lower", "20"])
+            .args(["--sample-rate", "2048", "--delta-f", f[col("delta_f")]])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let m = v["match"].as_f64().unwrap();
+        assert!((m - ff).abs() <= 1e-12, "match {m} vs scan FF {ff} ({line})");
+        checked += 1;
+    }
+    assert_eq!(checked, 4);
+    // a spacing the scan could not have used is refused by name
+    let out = Command::new(BIN)
+        .args(["match", "--signal", "approximant=TaylorT4,mass1=10,mass2=10", "--template"])
+        .args(["approximant=IMRPhenomD,mass1=10,mass2=10", "--delta-f", "0.3"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a power of two"));
+}

@@ -1,5 +1,5 @@
 //! `fitfactor waveform` for the ax model: the inspiral variants and end radius that
-//! `benches/ax_hybrid_bound.py` asks for, and their refusals.
+//! `benches/studies/ax_hybrid_bound.py` asks for, and their refusals.
 
 use std::process::Command;
 

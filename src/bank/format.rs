@@ -8,11 +8,12 @@
 //! `spin2z` default to 0, `f_lower` and `approximant` optional, other columns ignored), then rows;
 //! blank lines and lines starting with `#` are skipped.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use super::hash::template_hash;
 use super::{fmt_f64, Bank, BankError, Builder, MatchSettings, Region, Template};
+use crate::error::FormatError;
+use crate::io::csv::{CsvTable, CsvWriter};
 use crate::waveform::Approximant;
 
 /// The CSV columns fitfactor writes.
@@ -100,23 +101,22 @@ pub fn bank_from_table(table: ImportedTable, options: &ImportOptions, source_nam
 
 /// The CSV text of a bank.
 pub fn to_csv(bank: &Bank) -> String {
-    let mut s = String::with_capacity(64 * (bank.len() + 1));
-    s.push_str(CSV_HEADER);
-    s.push('\n');
+    let header: Vec<&str> = CSV_HEADER.split(',').collect();
+    let mut w = CsvWriter::new::<&str>(&[], &header);
     let f_lower = fmt_f64(bank.settings.f_lower_hz);
     let approximant = bank.settings.approximant.name();
     for t in &bank.templates {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{f_lower},{approximant},{}",
+        w.row([
             fmt_f64(t.mass1),
             fmt_f64(t.mass2),
             fmt_f64(t.spin1z),
             fmt_f64(t.spin2z),
-            template_hash(t)
-        );
+            f_lower.clone(),
+            approximant.to_string(),
+            template_hash(t).to_string(),
+        ]);
     }
-    s
+    w.into_string()
 }
 
 /// Write a bank as CSV (atomically).
@@ -128,14 +128,18 @@ pub fn write_csv(bank: &Bank, path: &Path) -> Result<(), BankError> {
 /// Parse CSV text (see the module documentation).
 pub fn parse_csv(text: &str, path: &str) -> Result<ImportedTable, BankError> {
     let bad = |line: usize, message: String| BankError::Import { path: format!("{path}, line {line}"), message };
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (hline, header) = lines.next().ok_or_else(|| bad(0, "empty file: no header".into()))?;
-    let cols: Vec<&str> = header.split(',').map(|c| c.trim()).collect();
-    let col = |name: &str| cols.iter().position(|c| *c == name);
+    let table = CsvTable::parse(text, path).map_err(|e| match e {
+        FormatError::Malformed { line, message, .. } => bad(line, message),
+        other => BankError::Import { path: path.to_string(), message: other.to_string() },
+    })?;
+    let hline = table.header_line;
+    let cols = &table.header;
+    let col = |name: &str| table.column(name);
     let (Some(i_m1), Some(i_m2)) = (col("mass1"), col("mass2")) else {
+        let header = cols.join(",");
         let shown: String = header.chars().take(200).collect();
         let more = if header.chars().count() > 200 { "…" } else { "" };
-        return Err(bad(hline + 1, format!("the header must name columns mass1 and mass2 (got '{shown}{more}')")));
+        return Err(bad(hline, format!("the header must name columns mass1 and mass2 (got '{shown}{more}')")));
     };
     let (i_s1, i_s2, i_fl, i_ap) = (col("spin1z"), col("spin2z"), col("f_lower"), col("approximant"));
     let i_hash = col("template_hash");
@@ -143,8 +147,8 @@ pub fn parse_csv(text: &str, path: &str) -> Result<ImportedTable, BankError> {
     let mut templates = Vec::new();
     let mut f_lowers = Vec::new();
     let mut approximants = Vec::new();
-    for (i, line) in lines {
-        let fields: Vec<&str> = line.split(',').map(|c| c.trim()).collect();
+    for (line, fields) in &table.records {
+        let i = line - 1;
         if fields.len() != cols.len() {
             return Err(bad(i + 1, format!("{} fields, the header has {}", fields.len(), cols.len())));
         }
@@ -179,14 +183,14 @@ pub fn parse_csv(text: &str, path: &str) -> Result<ImportedTable, BankError> {
             f_lowers.push(f);
         }
         if let Some(j) = i_ap {
-            approximants.push(parse_approximant(fields[j], path)?);
+            approximants.push(parse_approximant(&fields[j], path)?);
         }
         if let Some(j) = i_hash {
             hashes.push(fields[j].parse::<i64>().map_err(|_| bad(i + 1, format!("template_hash = '{}'", fields[j])))?);
         }
     }
     if templates.is_empty() {
-        return Err(bad(hline + 1, "no template rows".into()));
+        return Err(bad(hline, "no template rows".into()));
     }
     Ok(ImportedTable {
         templates,

@@ -38,6 +38,7 @@ use super::{
     CHECKPOINT_KIND, CHECKPOINT_SCHEMA_VERSION,
 };
 use crate::io::native;
+use crate::progress::Observer;
 use crate::rng::Xoshiro256StarStar;
 
 /// sbank's default `--convergence-threshold`.
@@ -443,8 +444,8 @@ pub struct BuildOptions<'a> {
     pub batch_size: Option<usize>,
     /// Set to stop at the next batch boundary with a checkpoint (e.g. from a SIGINT handler).
     pub interrupt: Option<Arc<AtomicBool>>,
-    /// Called after each batch.
-    pub progress: Option<&'a (dyn Fn(&BuildProgress) + Sync)>,
+    /// Told after each batch.
+    pub progress: Option<&'a dyn Observer<BuildProgress>>,
 }
 
 impl Default for BuildOptions<'_> {
@@ -703,8 +704,8 @@ pub fn build(config: &StochasticConfig, options: &BuildOptions) -> Result<BuildO
             proposals += 1;
             state.record(accepted, &config.convergence);
         }
-        if let Some(report) = options.progress {
-            report(&BuildProgress {
+        if let Some(observer) = options.progress {
+            observer.update(&BuildProgress {
                 proposals,
                 templates: store.len(),
                 proposals_per_acceptance: state.proposals_per_acceptance(),

@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use super::matcher::{MatchCounters, MatchEngine, TemplateStore, Window, EXACT_MARGIN};
 use super::{Bank, BankError, Template, DEFAULT_MIN_MATCH};
 use crate::filter::PeakRefinement;
+use crate::progress::{Observer, VerifyProgress};
 use crate::rng::Xoshiro256StarStar;
 
 /// How the check points are distributed over the region.
@@ -152,12 +153,11 @@ fn fitting_factor(
     Ok(PointResult { point: *point, fitting_factor: best.0, best_template: Some(best.1), compared: cands.len() })
 }
 
-/// Verify a bank (runs on the current rayon pool; `progress` is called with the number of points
-/// done).
+/// Verify a bank (runs on the current rayon pool; `progress` is told after each point).
 pub fn verify(
     bank: &Bank,
     config: &VerifyConfig,
-    progress: Option<&(dyn Fn(usize) + Sync)>,
+    progress: Option<&dyn Observer<VerifyProgress>>,
 ) -> Result<VerifyReport, BankError> {
     let started = Instant::now();
     if bank.is_empty() {
@@ -185,8 +185,8 @@ pub fn verify(
                 let mut c = MatchCounters::default();
                 let r = fitting_factor(&store, &engine, &window, p, scratch, &mut c);
                 let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                if let Some(f) = progress {
-                    f(n);
+                if let Some(observer) = progress {
+                    observer.update(&VerifyProgress { done: n, total: points.len() });
                 }
                 (r, c)
             },

@@ -20,7 +20,9 @@ use crate::error::FormatError;
 use crate::io::native;
 
 const KIND: &str = "scan-ckpt";
-const SCHEMA: u32 = 1;
+/// Version 2: the scan's records carry typed skip reasons and the analysis grid (results schema 2);
+/// a version-1 log is refused by name rather than read as damaged records.
+const SCHEMA: u32 = 2;
 
 /// An open checkpoint log.
 pub struct CheckpointLog {

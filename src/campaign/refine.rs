@@ -15,101 +15,16 @@ use rayon::prelude::*;
 
 use super::Template;
 use crate::filter::{PeakRefinement, SignalFilter};
+use crate::numerics::optimise::{minimise_with_restarts, nelder_mead};
 use crate::waveform::params::chirp_mass;
 use crate::waveform::quasicircular::QuasiCircularGenerator;
 use crate::waveform::BinaryParams;
-
-/// Nelder–Mead (Nelder & Mead 1965) with the standard coefficients (reflection 1, expansion 2,
-/// contraction ½, shrink ½), minimising `f` from the simplex `simplex` (n + 1 points in n
-/// dimensions) until the spread of values is below `f_tol` or `max_evals` evaluations.
-/// Returns the best point and its value; the best value never exceeds the best starting value.
-pub fn nelder_mead(
-    mut f: impl FnMut(&[f64]) -> f64,
-    mut simplex: Vec<Vec<f64>>,
-    f_tol: f64,
-    max_evals: usize,
-) -> (Vec<f64>, f64) {
-    let n = simplex.len() - 1;
-    let mut values: Vec<f64> = simplex.iter().map(|p| f(p)).collect();
-    let mut evals = simplex.len();
-    let combine =
-        |a: &[f64], b: &[f64], t: f64| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x + t * (y - x)).collect() };
-    while evals < max_evals {
-        let mut order: Vec<usize> = (0..=n).collect();
-        order.sort_by(|&i, &j| values[i].total_cmp(&values[j]));
-        simplex = order.iter().map(|&i| simplex[i].clone()).collect();
-        values = order.iter().map(|&i| values[i]).collect();
-        if (values[n] - values[0]).abs() <= f_tol {
-            break;
-        }
-        let centroid: Vec<f64> = (0..n).map(|d| simplex[..n].iter().map(|p| p[d]).sum::<f64>() / n as f64).collect();
-        let reflected = combine(&centroid, &simplex[n], -1.0);
-        let fr = f(&reflected);
-        evals += 1;
-        if fr < values[0] {
-            let expanded = combine(&centroid, &simplex[n], -2.0);
-            let fe = f(&expanded);
-            evals += 1;
-            if fe < fr {
-                simplex[n] = expanded;
-                values[n] = fe;
-            } else {
-                simplex[n] = reflected;
-                values[n] = fr;
-            }
-        } else if fr < values[n - 1] {
-            simplex[n] = reflected;
-            values[n] = fr;
-        } else {
-            let (toward, f_toward) = if fr < values[n] { (reflected, fr) } else { (simplex[n].clone(), values[n]) };
-            let contracted = combine(&centroid, &toward, 0.5);
-            let fc = f(&contracted);
-            evals += 1;
-            if fc < f_toward {
-                simplex[n] = contracted;
-                values[n] = fc;
-            } else {
-                for i in 1..=n {
-                    simplex[i] = combine(&simplex[0], &simplex[i], 0.5);
-                    values[i] = f(&simplex[i]);
-                    evals += 1;
-                }
-            }
-        }
-    }
-    let best = (0..=n).min_by(|&i, &j| values[i].total_cmp(&values[j])).expect("non-empty simplex");
-    (simplex[best].clone(), values[best])
-}
 
 /// A restart of the search that raises the overlap by less than this ends it.
 pub const RESTART_GAIN: f64 = 1e-5;
 
 /// Most searches (the first and its restarts) from one start.
 pub const MAX_ROUNDS: usize = 4;
-
-/// Minimise by `search` (a Nelder–Mead run from a simplex) from the simplex `simplex_at(x0)`,
-/// where `x0` has the value `v0`, then again from each result with the fresh simplex
-/// `simplex_at(result)`, while a round (the first one included) gains at least [`RESTART_GAIN`],
-/// for at most [`MAX_ROUNDS`] rounds. Returns the best point and value (never worse than `v0`).
-pub fn minimise_with_restarts(
-    mut search: impl FnMut(Vec<Vec<f64>>) -> (Vec<f64>, f64),
-    simplex_at: impl Fn(&[f64]) -> Vec<Vec<f64>>,
-    x0: Vec<f64>,
-    v0: f64,
-) -> (Vec<f64>, f64) {
-    let (mut x, mut v) = (x0, v0);
-    for _ in 0..MAX_ROUNDS {
-        let (x_new, v_new) = search(simplex_at(&x));
-        let gain = v - v_new;
-        if gain > 0.0 {
-            (x, v) = (x_new, v_new);
-        }
-        if !(gain >= RESTART_GAIN) {
-            break;
-        }
-    }
-    (x, v)
-}
 
 /// A search point (ln 𝓜, δ) or (ln 𝓜, δ, χ₁, χ₂) as the full (ln 𝓜, δ, χ₁, χ₂), spins 0 when absent.
 fn padded(c: &[f64]) -> [f64; 4] {
@@ -205,7 +120,7 @@ fn refine_from(
         simplex
     };
     let search = |simplex| nelder_mead(&mut objective, simplex, 1e-7, 120 * dims);
-    let (x, v) = minimise_with_restarts(search, simplex_at, c0[..dims].to_vec(), -start_ff);
+    let (x, v) = minimise_with_restarts(search, simplex_at, c0[..dims].to_vec(), -start_ff, RESTART_GAIN, MAX_ROUNDS);
     let (fitting_factor, template) = match from_coords(&padded(&x), spin_max) {
         Some(t) if -v >= start_ff => (-v, t),
         _ => (start_ff, start),
@@ -216,32 +131,6 @@ fn refine_from(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn nelder_mead_minimises_rosenbrock() {
-        let rosen = |p: &[f64]| (1.0 - p[0]).powi(2) + 100.0 * (p[1] - p[0] * p[0]).powi(2);
-        let simplex = vec![vec![-1.2, 1.0], vec![-1.0, 1.0], vec![-1.2, 1.2]];
-        let (x, v) = nelder_mead(rosen, simplex, 1e-14, 2000);
-        assert!(v < 1e-8 && (x[0] - 1.0).abs() < 1e-3, "{x:?} {v}");
-    }
-
-    /// McKinnon's (1998) function and starting simplex, on which Nelder–Mead converges to the
-    /// non-stationary point (0, 0); a restart from there with a fresh simplex reaches the minimum
-    /// f(0, −½) = −¼.
-    #[test]
-    fn restarts_rescue_a_stalled_nelder_mead() {
-        let mckinnon =
-            |p: &[f64]| if p[0] <= 0.0 { 360.0 * p[0] * p[0] } else { 6.0 * p[0] * p[0] } + p[1] + p[1] * p[1];
-        let s33 = 33f64.sqrt();
-        let start = vec![vec![0.0, 0.0], vec![1.0, 1.0], vec![(1.0 + s33) / 8.0, (1.0 - s33) / 8.0]];
-        let (x1, v1) = nelder_mead(mckinnon, start.clone(), 1e-12, 2000);
-        assert!(x1[0].abs() < 1e-3 && x1[1].abs() < 1e-3 && v1 > -1e-3, "one run stalls at (0, 0): {x1:?} {v1}");
-        let mut first = Some(start);
-        let search = |simplex: Vec<Vec<f64>>| nelder_mead(mckinnon, first.take().unwrap_or(simplex), 1e-12, 2000);
-        let axis = |x: &[f64]| vec![x.to_vec(), vec![x[0] + 0.5, x[1]], vec![x[0], x[1] + 0.5]];
-        let (x, v) = minimise_with_restarts(search, axis, vec![1.0, 1.0], mckinnon(&[1.0, 1.0]));
-        assert!((v + 0.25).abs() < 1e-6 && x[0].abs() < 1e-3 && (x[1] + 0.5).abs() < 1e-3, "{x:?} {v}");
-    }
 
     #[test]
     fn coordinates_round_trip() {

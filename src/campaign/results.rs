@@ -6,13 +6,15 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::{RunIdentity, Shard, Template};
-use crate::error::FormatError;
+use crate::error::{Bound, FormatError, WaveformError};
+use crate::io::csv::CsvWriter;
 use crate::io::native;
 use crate::waveform::{chi_eff_mass_weighted, chi_eff_seed};
 
-/// Native file kind and schema version of a results file.
+/// Native file kind and schema version of a results file. Version 2 added the analysis grid's
+/// frequency spacing to each recovery and typed skip reasons; version 1 files are still read.
 pub const FILE_KIND: &str = "scan-results";
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// The best template found for one injection.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -36,6 +38,9 @@ pub struct Recovery {
     pub runner_up_overlap: f64,
     /// Number of templates filtered.
     pub n_candidates: usize,
+    /// Frequency spacing of the analysis grid the overlaps were computed on, Hz (`None` in files
+    /// of schema version 1): `fitfactor match --delta-f` with it reproduces the FF.
+    pub delta_f_hz: Option<f64>,
     /// The chirp-mass window used (after any widening); `None` for an exhaustive scan.
     pub mchirp_window_used: Option<f64>,
     /// The window had to be widened to find a candidate.
@@ -77,11 +82,86 @@ impl Recovery {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Outcome {
     Recovered(Recovery),
-    /// The signal could not be generated (e.g. eccentricity at attachment above 0.05): the typed
-    /// error's message, never a silent FF of 0.
+    /// The injection could not be analysed (e.g. eccentricity at attachment above 0.05): why,
+    /// never a silent FF of 0.
     Skipped {
-        reason: String,
+        reason: SkipReason,
     },
+}
+
+/// Why an injection was skipped: the typed error behind it, in a form that files can hold
+/// (reports group skips by [`SkipReason::cause`]). `Display` gives the full message.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum SkipReason {
+    /// No bank template within the chirp-mass window, widened as far as it goes.
+    NoTemplateInWindow {
+        /// The relative window after widening.
+        window: f64,
+        /// The signal's chirp mass, M☉.
+        signal_mchirp_msun: f64,
+    },
+    /// The signal model refused a parameter outside its validity range
+    /// ([`WaveformError::OutOfRange`]).
+    OutOfRange { model: String, parameter: String, value: f64, limit: f64, bound: Bound },
+    /// The signal model failed otherwise (invalid input, numerical failure, backend).
+    Signal { message: String },
+    /// The analysis grid or the filter could not be set up for this injection.
+    Analysis { message: String },
+    /// No candidate template could be generated.
+    NoTemplateGenerated { n_candidates: usize },
+    /// A reason recorded as text only (results files of schema version 1).
+    Recorded { message: String },
+}
+
+impl SkipReason {
+    /// The signal model's error.
+    pub fn from_signal(e: &WaveformError) -> Self {
+        match e {
+            WaveformError::OutOfRange { model, parameter, value, limit, bound } => SkipReason::OutOfRange {
+                model: model.to_string(),
+                parameter: parameter.to_string(),
+                value: *value,
+                limit: *limit,
+                bound: *bound,
+            },
+            other => SkipReason::Signal { message: other.to_string() },
+        }
+    }
+
+    /// The cause without the injection's numbers, for grouping skips: e.g. "ax: eccentricity at
+    /// attachment above the maximum 0.05". `None` for a reason recorded as text only.
+    pub fn cause(&self) -> Option<String> {
+        Some(match self {
+            SkipReason::NoTemplateInWindow { .. } => "no template within the chirp-mass window".into(),
+            SkipReason::OutOfRange { model, parameter, limit, bound, .. } => {
+                format!("{model}: {parameter} {bound} {limit}")
+            }
+            SkipReason::Signal { .. } => "the signal could not be generated".into(),
+            SkipReason::Analysis { .. } => "the analysis could not be set up".into(),
+            SkipReason::NoTemplateGenerated { .. } => "no candidate template could be generated".into(),
+            SkipReason::Recorded { .. } => return None,
+        })
+    }
+}
+
+impl std::fmt::Display for SkipReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SkipReason::NoTemplateInWindow { window, signal_mchirp_msun } => write!(
+                f,
+                "no template within a chirp-mass window of ±{window} (relative) of the signal's {signal_mchirp_msun:.4} M☉"
+            ),
+            SkipReason::OutOfRange { model, parameter, value, limit, bound } => {
+                write!(f, "{model}: {parameter} = {value} is {bound} {limit} (by {})", (value - limit).abs())
+            }
+            SkipReason::Signal { message } | SkipReason::Analysis { message } | SkipReason::Recorded { message } => {
+                f.write_str(message)
+            }
+            SkipReason::NoTemplateGenerated { n_candidates } => {
+                write!(f, "no template of the {n_candidates} candidates could be generated")
+            }
+        }
+    }
 }
 
 /// One injection's result.
@@ -117,58 +197,73 @@ pub struct ScanResults {
 /// Columns of `results.csv`.
 pub const CSV_HEADER: &str = "injection_index,mass1,mass2,eccentricity,mean_per_ano,status,fitting_factor,\
 template_index,template_mass1,template_mass2,template_spin1z,template_spin2z,chi_eff,chi_eff_seed,tc,phic,sigma,\
-runner_up_overlap,n_candidates,mchirp_window,widened,fitting_factor_refined,skip_reason";
+runner_up_overlap,n_candidates,mchirp_window,widened,fitting_factor_refined,skip_reason,delta_f";
 
 impl ScanResults {
     pub fn write(&self, path: &Path) -> Result<(), FormatError> {
         native::write(path, FILE_KIND, SCHEMA_VERSION, self)
     }
 
+    /// Read a results file of the current schema or of version 1 (converted: no grid spacing,
+    /// reasons as recorded text).
     pub fn read(path: &Path) -> Result<Self, FormatError> {
-        native::read(path, FILE_KIND, SCHEMA_VERSION)
+        native::read_migrating(path, FILE_KIND, &[1, SCHEMA_VERSION], |version, payload| match version {
+            1 => native::decode_payload::<v1::ScanResults>(payload).map(ScanResults::from),
+            _ => native::decode_payload(payload),
+        })
     }
 
     /// The per-injection table: full f64 precision (Rust's shortest round-trip form), one row per
     /// injection in index order.
     pub fn to_csv(&self) -> String {
-        let mut s = String::from(CSV_HEADER);
-        s.push('\n');
+        let header: Vec<&str> = CSV_HEADER.split(',').collect();
+        let mut w = CsvWriter::new::<&str>(&[], &header);
+        let opt = |x: Option<f64>| x.map(|v| format!("{v:?}")).unwrap_or_default();
         for r in &self.results {
-            let head =
-                format!("{},{:?},{:?},{:?},{:?}", r.injection_index, r.mass1, r.mass2, r.eccentricity, r.mean_per_ano);
+            let mut row = vec![
+                r.injection_index.to_string(),
+                format!("{:?}", r.mass1),
+                format!("{:?}", r.mass2),
+                format!("{:?}", r.eccentricity),
+                format!("{:?}", r.mean_per_ano),
+            ];
             match &r.outcome {
-                Outcome::Recovered(x) => s.push_str(&format!(
-                    "{head},ok,{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{},{},{},{},\n",
-                    x.fitting_factor,
-                    x.template_index,
-                    x.template.mass1,
-                    x.template.mass2,
-                    x.template.spin1z,
-                    x.template.spin2z,
-                    x.chi_eff,
-                    x.chi_eff_seed,
-                    x.t_c_s,
-                    x.phi_c_rad,
-                    x.sigma_signal,
-                    x.runner_up_overlap,
-                    x.n_candidates,
-                    x.mchirp_window_used.map(|w| format!("{w:?}")).unwrap_or_default(),
-                    x.widened,
-                    x.fitting_factor_refined.map(|w| format!("{w:?}")).unwrap_or_default(),
-                )),
+                Outcome::Recovered(x) => row.extend([
+                    "ok".to_string(),
+                    format!("{:?}", x.fitting_factor),
+                    x.template_index.to_string(),
+                    format!("{:?}", x.template.mass1),
+                    format!("{:?}", x.template.mass2),
+                    format!("{:?}", x.template.spin1z),
+                    format!("{:?}", x.template.spin2z),
+                    format!("{:?}", x.chi_eff),
+                    format!("{:?}", x.chi_eff_seed),
+                    format!("{:?}", x.t_c_s),
+                    format!("{:?}", x.phi_c_rad),
+                    format!("{:?}", x.sigma_signal),
+                    format!("{:?}", x.runner_up_overlap),
+                    x.n_candidates.to_string(),
+                    opt(x.mchirp_window_used),
+                    x.widened.to_string(),
+                    opt(x.fitting_factor_refined),
+                    String::new(),
+                    opt(x.delta_f_hz),
+                ]),
                 Outcome::Skipped { reason } => {
-                    let reason = reason.replace(['"', '\n', ','], " ");
-                    s.push_str(&format!("{head},skipped,,,,,,,,,,,,,,,,,\"{reason}\"\n"));
+                    row.push("skipped".into());
+                    row.extend(std::iter::repeat_n(String::new(), 16));
+                    row.extend([reason.to_string(), String::new()]);
                 }
             }
+            w.row(row);
         }
-        s
+        w.into_string()
     }
 
     /// Merge shards of one run: identical settings, bank and injections; every injection exactly
     /// once. The merged identity is that of the whole run (shard 0/1).
-    pub fn merge(parts: Vec<ScanResults>) -> Result<ScanResults, String> {
-        let first_identity = parts.first().ok_or("nothing to merge")?.identity.clone();
+    pub fn merge(parts: Vec<ScanResults>) -> Result<ScanResults, MergeError> {
+        let first_identity = parts.first().ok_or(MergeError::Nothing)?.identity.clone();
         let shard_count = first_identity.shard.count;
         let mut identity = first_identity;
         identity.shard = Shard::WHOLE;
@@ -177,33 +272,48 @@ impl ScanResults {
         for p in parts {
             let mut id = p.identity.clone();
             if id.shard.count != shard_count {
-                return Err(format!("shard counts differ: {} and {shard_count}", id.shard.count));
+                return Err(MergeError::ShardCounts { found: id.shard.count, first: shard_count });
             }
             seen_shards.push(id.shard.index);
             id.shard = Shard::WHOLE;
             if id != identity {
-                return Err(format!(
-                    "refusing to merge different runs:\n  {identity:?}\n  {id:?}\n(bank, injections or settings differ)"
-                ));
+                return Err(MergeError::DifferentRuns { first: Box::new(identity), other: Box::new(id) });
             }
             all.extend(p.results);
         }
         seen_shards.sort_unstable();
         let want: Vec<usize> = (0..shard_count).collect();
         if seen_shards != want {
-            return Err(format!("shards {seen_shards:?} given; a complete run needs each of {want:?} once"));
+            return Err(MergeError::Shards { given: seen_shards, want });
         }
         all.sort_by_key(|r| r.injection_index);
         for w in all.windows(2) {
             if w[0].injection_index == w[1].injection_index {
-                return Err(format!("injection {} appears twice", w[0].injection_index));
+                return Err(MergeError::Twice { injection_index: w[0].injection_index });
             }
         }
         if all.len() != identity.n_injections {
-            return Err(format!("{} results for {} injections", all.len(), identity.n_injections));
+            return Err(MergeError::Count { results: all.len(), injections: identity.n_injections });
         }
         Ok(ScanResults { identity, results: all })
     }
+}
+
+/// Why shards could not be merged.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MergeError {
+    #[error("nothing to merge")]
+    Nothing,
+    #[error("shard counts differ: {found} and {first}")]
+    ShardCounts { found: usize, first: usize },
+    #[error("refusing to merge different runs:\n  {first:?}\n  {other:?}\n(bank, injections or settings differ)")]
+    DifferentRuns { first: Box<RunIdentity>, other: Box<RunIdentity> },
+    #[error("shards {given:?} given; a complete run needs each of {want:?} once")]
+    Shards { given: Vec<usize>, want: Vec<usize> },
+    #[error("injection {injection_index} appears twice")]
+    Twice { injection_index: usize },
+    #[error("{results} results for {injections} injections")]
+    Count { results: usize, injections: usize },
 }
 
 /// Summary statistics that banksim users compare across tools.
@@ -245,6 +355,94 @@ impl Summary {
             signal_recovery_fraction: srf,
             effective_ff: srf.cbrt(),
             n_overlaps: results.iter().map(|r| r.n_overlaps).sum(),
+        }
+    }
+}
+
+/// The payload of schema version 1, read and converted by [`ScanResults::read`].
+mod v1 {
+    use serde::Deserialize;
+
+    use super::super::{RunIdentity, Template};
+
+    #[derive(Deserialize)]
+    pub struct Recovery {
+        fitting_factor: f64,
+        template_index: usize,
+        template: Template,
+        chi_eff: f64,
+        chi_eff_seed: f64,
+        t_c_s: f64,
+        phi_c_rad: f64,
+        sigma_signal: f64,
+        runner_up_overlap: f64,
+        n_candidates: usize,
+        mchirp_window_used: Option<f64>,
+        widened: bool,
+        fitting_factor_refined: Option<f64>,
+        template_refined: Option<Template>,
+    }
+
+    #[derive(Deserialize)]
+    pub enum Outcome {
+        Recovered(Recovery),
+        Skipped { reason: String },
+    }
+
+    #[derive(Deserialize)]
+    pub struct InjectionResult {
+        injection_index: usize,
+        mass1: f64,
+        mass2: f64,
+        eccentricity: f64,
+        mean_per_ano: f64,
+        outcome: Outcome,
+        n_overlaps: usize,
+    }
+
+    #[derive(Deserialize)]
+    pub struct ScanResults {
+        identity: RunIdentity,
+        results: Vec<InjectionResult>,
+    }
+
+    impl From<ScanResults> for super::ScanResults {
+        fn from(old: ScanResults) -> Self {
+            let results = old
+                .results
+                .into_iter()
+                .map(|r| super::InjectionResult {
+                    injection_index: r.injection_index,
+                    mass1: r.mass1,
+                    mass2: r.mass2,
+                    eccentricity: r.eccentricity,
+                    mean_per_ano: r.mean_per_ano,
+                    n_overlaps: r.n_overlaps,
+                    outcome: match r.outcome {
+                        Outcome::Skipped { reason } => {
+                            super::Outcome::Skipped { reason: super::SkipReason::Recorded { message: reason } }
+                        }
+                        Outcome::Recovered(x) => super::Outcome::Recovered(super::Recovery {
+                            fitting_factor: x.fitting_factor,
+                            template_index: x.template_index,
+                            template: x.template,
+                            chi_eff: x.chi_eff,
+                            chi_eff_seed: x.chi_eff_seed,
+                            t_c_s: x.t_c_s,
+                            phi_c_rad: x.phi_c_rad,
+                            sigma_signal: x.sigma_signal,
+                            runner_up_overlap: x.runner_up_overlap,
+                            n_candidates: x.n_candidates,
+                            delta_f_hz: None,
+                            mchirp_window_used: x.mchirp_window_used,
+                            widened: x.widened,
+                            fitting_factor_refined: x.fitting_factor_refined,
+                            template_refined: x.template_refined,
+                        }),
+                    },
+                })
+                .collect();
+            super::ScanResults { identity: old.identity, results }
         }
     }
 }

@@ -13,12 +13,13 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 
 use super::checkpoint::CheckpointLog;
-use super::results::{InjectionResult, Outcome, Recovery, ScanResults, Summary};
+use super::results::{InjectionResult, Outcome, Recovery, ScanResults, SkipReason, Summary};
 use super::{content_hash, RunIdentity, ScanSettings, Shard, Template};
 use crate::error::FormatError;
 use crate::filter::{MatchSetup, MatchedFilter, PeakRefinement, SignalFilter};
 use crate::injection::{Injection, InjectionSet};
 use crate::io::output::{ClaimOptions, RunDirectory};
+use crate::progress::{Observer, ScanProgress};
 use crate::psd::PsdModel;
 use crate::waveform::conditioning::{analysis_grid, duration_estimate_s, newtonian_chirp_time_s, strain_band};
 use crate::waveform::quasicircular::{FdGrid, QuasiCircularGenerator};
@@ -29,10 +30,20 @@ use crate::waveform::{chi_eff_mass_weighted, chi_eff_seed, Approximant, BinaryPa
 pub enum ScanError {
     #[error(transparent)]
     Format(#[from] FormatError),
-    #[error("{0}")]
-    Setup(String),
     #[error(transparent)]
     Input(#[from] crate::input::InputError),
+    #[error("the injection set: {0}")]
+    Injections(#[source] crate::input::InputError),
+    #[error("the bank has no templates")]
+    EmptyBank,
+    #[error("bank template {index} cannot be generated: {source}")]
+    Template { index: usize, source: crate::WaveformError },
+    #[error(transparent)]
+    SignalModel(crate::WaveformError),
+    #[error(transparent)]
+    Psd(#[from] crate::PsdError),
+    #[error(transparent)]
+    Merge(#[from] super::results::MergeError),
 }
 
 /// How a scan ended (returned once per run, so the size of the `Finished` variant does not matter).
@@ -68,8 +79,8 @@ pub struct ScanControl {
     pub stop: Arc<AtomicBool>,
     /// Stop after this many new injections (a checkpoint-sized unit of work for batch systems).
     pub max_injections: Option<usize>,
-    /// Show a progress bar.
-    pub progress: bool,
+    /// Told after each injection.
+    pub progress: Option<Arc<dyn Observer<ScanProgress>>>,
     /// Start in an output directory that holds other files or an earlier run's outputs (those
     /// outputs are removed first; other files are left alone).
     pub force: bool,
@@ -82,7 +93,7 @@ impl Default for ScanControl {
             max_time: None,
             stop: Arc::new(AtomicBool::new(false)),
             max_injections: None,
-            progress: false,
+            progress: None,
             force: false,
         }
     }
@@ -208,10 +219,10 @@ impl<'a> Engine<'a> {
             mass2: inj.mass2,
             eccentricity: inj.eccentricity,
             mean_per_ano: inj.mean_per_ano,
-            outcome: Outcome::Skipped { reason: String::new() },
+            outcome: Outcome::Skipped { reason: SkipReason::Recorded { message: String::new() } },
             n_overlaps: 0,
         };
-        let skip = |mut r: InjectionResult, reason: String| {
+        let skip = |mut r: InjectionResult, reason: SkipReason| {
             r.outcome = Outcome::Skipped { reason };
             r
         };
@@ -220,10 +231,7 @@ impl<'a> Engine<'a> {
         if in_window.is_empty() {
             return skip(
                 result,
-                format!(
-                    "no template within a chirp-mass window of ±{window} (relative) of the signal's {:.4} M☉",
-                    chirp_mass(inj.mass1, inj.mass2)
-                ),
+                SkipReason::NoTemplateInWindow { window, signal_mchirp_msun: chirp_mass(inj.mass1, inj.mass2) },
             );
         }
         // the grid is set by the window's candidates in both modes (see `window_candidates`)
@@ -240,15 +248,15 @@ impl<'a> Engine<'a> {
         };
         let tools = match self.grid_tools(duration_estimate_s(&params).max(longest_template)) {
             Ok(t) => t,
-            Err(e) => return skip(result, e),
+            Err(message) => return skip(result, SkipReason::Analysis { message }),
         };
         let signal = match strain_band(self.signal_approximant, &params, &tools.grid, inj.antenna()) {
             Ok(s) => s,
-            Err(e) => return skip(result, e.to_string()),
+            Err(e) => return skip(result, SkipReason::from_signal(&e)),
         };
         let sf = match tools.filter.with_signal_band(&signal) {
             Ok(s) => s,
-            Err(e) => return skip(result, e.to_string()),
+            Err(e) => return skip(result, SkipReason::Analysis { message: e.to_string() }),
         };
         let band_len = tools.grid.band.len();
         let mut screened: Vec<(usize, crate::filter::Overlap)> = candidates
@@ -282,7 +290,7 @@ impl<'a> Engine<'a> {
         exact.sort_by(|a, b| b.1.overlap.total_cmp(&a.1.overlap).then(a.0.cmp(&b.0)));
         result.n_overlaps = screened.len() + exact.len();
         let Some(&(best_index, best)) = exact.first() else {
-            return skip(result, format!("no template of the {} candidates could be generated", candidates.len()));
+            return skip(result, SkipReason::NoTemplateGenerated { n_candidates: candidates.len() });
         };
         let runner_up = exact.get(1).map(|x| x.1.overlap).or_else(|| screened.get(1).map(|x| x.1.overlap));
         let t = self.templates[best_index];
@@ -315,6 +323,7 @@ impl<'a> Engine<'a> {
             sigma_signal: sf.sigma_sq_signal().sqrt(),
             runner_up_overlap: runner_up.unwrap_or(0.0),
             n_candidates: candidates.len(),
+            delta_f_hz: Some(tools.grid.delta_f_hz),
             mchirp_window_used: window,
             widened,
             fitting_factor_refined: refined.as_ref().map(|r| r.fitting_factor),
@@ -352,16 +361,15 @@ pub fn run_scan(
 ) -> Result<ScanEnd, ScanError> {
     let start = Instant::now();
     settings.validate()?;
-    injections.validate().map_err(|e| ScanError::Setup(format!("the injection set: {e}")))?;
+    injections.validate().map_err(ScanError::Injections)?;
     if templates.is_empty() {
-        return Err(ScanError::Setup("the bank has no templates".into()));
+        return Err(ScanError::EmptyBank);
     }
     for (i, t) in templates.iter().enumerate() {
         crate::waveform::quasicircular::validate(settings.template_approximant, &t.params(settings.f_lower_hz))
-            .map_err(|e| ScanError::Setup(format!("bank template {i} cannot be generated: {e}")))?;
+            .map_err(|source| ScanError::Template { index: i, source })?;
     }
-    let signal_approximant: Approximant =
-        injections.meta.approximant.parse().map_err(|e: crate::WaveformError| ScanError::Setup(e.to_string()))?;
+    let signal_approximant: Approximant = injections.meta.approximant.parse().map_err(ScanError::SignalModel)?;
     let claim = ClaimOptions { resume: control.resume, force: control.force };
     let _run_dir = RunDirectory::claim(out_dir, RUN_FILES, &[CHECKPOINT_FILE], claim)?;
     let identity = run_identity(templates, injections, settings, shard);
@@ -387,7 +395,7 @@ pub fn run_scan(
     } else {
         (CheckpointLog::create(&ckpt_path, &identity)?, Vec::new())
     };
-    let psd = settings.psd.load().map_err(|e| ScanError::Setup(e.to_string()))?;
+    let psd = settings.psd.load()?;
     let engine = Engine {
         templates,
         template_mchirp: templates.iter().map(|t| chirp_mass(t.mass1, t.mass2)).collect(),
@@ -399,33 +407,23 @@ pub fn run_scan(
     };
     let done_set: std::collections::HashSet<usize> = done.iter().map(|r| r.injection_index).collect();
     let todo: Vec<usize> = (0..injections.len()).filter(|&i| shard.contains(i) && !done_set.contains(&i)).collect();
-    let bar = if control.progress {
-        let b = indicatif::ProgressBar::new(todo.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} injections  {msg}  ETA {eta}")
-                .expect("static template"),
-        );
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
     let mut pairs = 0usize;
     for (n_new, &i) in todo.iter().enumerate() {
         if control.stop.load(Ordering::SeqCst)
             || control.max_time.is_some_and(|t| start.elapsed() >= t)
             || control.max_injections.is_some_and(|m| n_new >= m)
         {
-            bar.finish_and_clear();
             return Ok(ScanEnd::Interrupted { done: done.len(), remaining: todo.len() - n_new, resumed });
         }
         let r = engine.scan_one(i, &injections.injections[i], injections);
         log.append(&r)?;
         pairs += r.n_overlaps;
         done.push(r);
-        bar.inc(1);
-        bar.set_message(format!("{:.0} pairs/s", pairs as f64 / start.elapsed().as_secs_f64()));
+        if let Some(p) = &control.progress {
+            let pairs_per_s = pairs as f64 / start.elapsed().as_secs_f64();
+            p.update(&ScanProgress { done: n_new + 1, total: todo.len(), pairs_per_s });
+        }
     }
-    bar.finish_and_clear();
     done.sort_by_key(|r| r.injection_index);
     let results = ScanResults { identity, results: done };
     let wall = start.elapsed().as_secs_f64();
@@ -441,7 +439,7 @@ pub fn merge_runs(parts: &[PathBuf], out_dir: &Path, force: bool) -> Result<Scan
     let inputs: Vec<&Path> = parts.iter().map(PathBuf::as_path).collect();
     crate::io::output::refuse_overwriting_inputs(out_dir, RUN_FILES, &inputs)?;
     let loaded: Result<Vec<ScanResults>, FormatError> = parts.iter().map(|p| ScanResults::read(p)).collect();
-    let merged = ScanResults::merge(loaded?).map_err(ScanError::Setup)?;
+    let merged = ScanResults::merge(loaded?)?;
     let _out = RunDirectory::claim(out_dir, RUN_FILES, &[], ClaimOptions { resume: false, force })?;
     write_outputs(out_dir, &merged, f64::NAN, f64::NAN)?;
     Ok(merged)

@@ -1,6 +1,7 @@
 //! `ax-attach-map` (rebuild the t*_opt map) and `ax-validate` (the zero-eccentricity comparison
 //! with IMRPhenomD over m1, m2 ∈ [5, 50] M☉).
 
+use fitfactor::io::csv::CsvWriter;
 use std::path::PathBuf;
 
 use anyhow::Result;
@@ -98,11 +99,10 @@ pub fn run_map(c: AttachMapCmd, out: Output) -> Result<()> {
     let jobs: Vec<(f64, f64)> = c.mtotal.iter().flat_map(|&m| c.q.iter().map(move |&q| (m, q))).collect();
     let points: Vec<_> =
         jobs.par_iter().map(|&(m, q)| (m, q, optimise_attachment(psd.as_ref(), m, q, &radii, &s))).collect();
-    let mut text = format!(
-        "# t*_opt map of the ax model: best attachment radius r*/M against {} ({}, f_lower {} Hz, {} Hz),\n\
-         # e0 = 0, radii {}..{} M in {} steps (only feasible radii count), inspiral {:?}, gIRS amplitude {:?}.\n\
-         # Written by `fitfactor ax-attach-map`.\n\
-         total_mass_msun,mass_ratio,r_attach_m,overlap\n",
+    let comment = format!(
+        "t*_opt map of the ax model: best attachment radius r*/M against {} ({}, f_lower {} Hz, {} Hz),\n\
+         e0 = 0, radii {}..{} M in {} steps (only feasible radii count), inspiral {:?}, gIRS amplitude {:?}.\n\
+         Written by `fitfactor ax-attach-map`.",
         s.reference.name(),
         spec.label(),
         s.f_lower_hz,
@@ -113,14 +113,17 @@ pub fn run_map(c: AttachMapCmd, out: Output) -> Result<()> {
         s.qc_corrections,
         s.amplitude_form
     );
+    let mut text = CsvWriter::new(&[comment], &["total_mass_msun", "mass_ratio", "r_attach_m", "overlap"]);
     let mut failures = Vec::new();
     for (m, q, p) in &points {
         match p {
-            Ok(p) => text.push_str(&format!("{m},{q},{:.4},{:.6}\n", p.r_attach_m, p.overlap)),
+            Ok(p) => {
+                text.row([m.to_string(), q.to_string(), format!("{:.4}", p.r_attach_m), format!("{:.6}", p.overlap)])
+            }
             Err(e) => failures.push(format!("M = {m}, q = {q}: {e}")),
         }
     }
-    fitfactor::io::output::write_atomic(&c.out, text.as_bytes())?;
+    fitfactor::io::output::write_atomic(&c.out, &text.into_bytes())?;
     if out.json {
         println!(
             "{}",
@@ -177,9 +180,8 @@ pub fn run_validate(c: ValidateCmd, out: Output) -> Result<()> {
             (m1, m2, o.map_err(|e| e.to_string()))
         })
         .collect();
-    let mut text = format!(
-        "# ax IMR (e0 = {} at f_lower; inspiral {:?}, gIRS amplitude {:?}, attachment {}) vs {}: {}, f_lower {} Hz, {} Hz\n\
-         mass1,mass2,overlap,error\n",
+    let comment = format!(
+        "ax IMR (e0 = {} at f_lower; inspiral {:?}, gIRS amplitude {:?}, attachment {}) vs {}: {}, f_lower {} Hz, {} Hz",
         c.eccentricity,
         s.qc_corrections,
         s.amplitude_form,
@@ -189,20 +191,21 @@ pub fn run_validate(c: ValidateCmd, out: Output) -> Result<()> {
         s.f_lower_hz,
         s.sample_rate_hz
     );
+    let mut text = CsvWriter::new(&[comment], &["mass1", "mass2", "overlap", "error"]);
     let mut ok = Vec::new();
     for (m1, m2, r) in &rows {
         match r {
             Ok(o) => {
                 ok.push(*o);
-                text.push_str(&format!("{m1},{m2},{o:.6},\n"));
+                text.row([m1.to_string(), m2.to_string(), format!("{o:.6}"), String::new()]);
             }
-            Err(e) => text.push_str(&format!("{m1},{m2},,\"{}\"\n", e.replace('"', "'"))),
+            Err(e) => text.row([m1.to_string(), m2.to_string(), String::new(), e.clone()]),
         }
     }
     if let Some(dir) = c.out.parent() {
         std::fs::create_dir_all(dir)?;
     }
-    fitfactor::io::output::write_atomic(&c.out, text.as_bytes())?;
+    fitfactor::io::output::write_atomic(&c.out, &text.into_bytes())?;
     let mean = ok.iter().sum::<f64>() / ok.len().max(1) as f64;
     let min = ok.iter().copied().fold(f64::INFINITY, f64::min);
     if out.json {

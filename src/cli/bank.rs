@@ -1,6 +1,7 @@
 //! `fitfactor bank …`: build (grid, stochastic), verify, inspect, export and import template banks.
 //! Flags follow sbank's names where sbank has them.
 
+use fitfactor::io::csv::CsvWriter;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
@@ -8,6 +9,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
+use fitfactor::progress::VerifyProgress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use fitfactor::bank::format::{bank_from_table, read_csv, write_csv, ImportOptions, ImportedTable};
@@ -640,28 +642,28 @@ fn run_verify(c: VerifyCmd, out: Output) -> Result<()> {
             .expect("valid template"),
     );
     let late = LateProgress::new(bar, out);
-    let progress = |n: usize| {
+    let progress = |p: &VerifyProgress| {
         late.tick();
-        late.bar.set_position(n as u64);
+        late.bar.set_position(p.done as u64);
     };
     let pool = thread_pool(c.threads)?;
     let report = pool.install(|| verify(&bank, &config, Some(&progress)))?;
     late.bar.finish_and_clear();
     if let Some(path) = &c.points_out {
-        let mut s = String::from("mass1,mass2,spin1z,spin2z,fitting_factor,best_template,compared\n");
+        let header = ["mass1", "mass2", "spin1z", "spin2z", "fitting_factor", "best_template", "compared"];
+        let mut w = CsvWriter::new::<&str>(&[], &header);
         for p in &report.points {
-            s.push_str(&format!(
-                "{:?},{:?},{:?},{:?},{:?},{},{}\n",
-                p.point.mass1,
-                p.point.mass2,
-                p.point.spin1z,
-                p.point.spin2z,
-                p.fitting_factor,
+            w.row([
+                format!("{:?}", p.point.mass1),
+                format!("{:?}", p.point.mass2),
+                format!("{:?}", p.point.spin1z),
+                format!("{:?}", p.point.spin2z),
+                format!("{:?}", p.fitting_factor),
                 p.best_template.map_or(String::new(), |i| i.to_string()),
-                p.compared
-            ));
+                p.compared.to_string(),
+            ]);
         }
-        fitfactor::io::native::write_atomic(path, s.as_bytes())?;
+        fitfactor::io::native::write_atomic(path, &w.into_bytes())?;
     }
     if out.json {
         let mut v = serde_json::to_value(&report)?;

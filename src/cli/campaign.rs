@@ -1,12 +1,14 @@
 //! `inject`, `scan` and `merge`.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use fitfactor::campaign::scan::{merge_runs, run_scan, ScanControl, ScanEnd, RESULTS_FILE, RUN_FILES};
 use fitfactor::campaign::{ScanSettings, Shard};
 use fitfactor::injection::{InjectionSet, RandomSpec};
+use fitfactor::progress::{Observer, ScanProgress};
 use fitfactor::waveform::Approximant;
 
 use super::{Output, PsdArgs};
@@ -335,18 +337,36 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
         bail!("--checkpoint-exit-code {}: give 0 … 255 (an exit status), not 101 (a panic's)", c.checkpoint_exit_code);
     }
     let templates = bank.templates;
+    let bar = (!out.quiet && !out.json).then(|| {
+        let b = indicatif::ProgressBar::new(0);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} injections  {msg}  ETA {eta}")
+                .expect("static template"),
+        );
+        b
+    });
     let control = ScanControl {
         resume: c.resume,
         max_time,
         stop: super::interrupt_flag(),
         max_injections: c.max_injections,
-        progress: !out.quiet && !out.json,
+        progress: bar.clone().map(|b| -> Arc<dyn Observer<ScanProgress>> {
+            Arc::new(move |p: &ScanProgress| {
+                b.set_length(p.total as u64);
+                b.set_position(p.done as u64);
+                b.set_message(format!("{:.0} pairs/s", p.pairs_per_s));
+            })
+        }),
         force: out.force,
     };
     let mut inputs = c.psd.input_files();
     inputs.extend([c.bank.as_path(), c.injections.as_path()]);
     fitfactor::io::output::refuse_overwriting_inputs(&c.out, RUN_FILES, &inputs)?;
-    let end = run_scan(&templates, &injections, &settings, shard, &c.out, &control)?;
+    let end = run_scan(&templates, &injections, &settings, shard, &c.out, &control);
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let end = end?;
     let resumed = match &end {
         ScanEnd::Finished { resumed, .. } | ScanEnd::Interrupted { resumed, .. } => *resumed,
     };

@@ -1,4 +1,4 @@
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::Args;
 use fitfactor::detector::AntennaPattern;
 use fitfactor::filter::{MatchSetup, PeakRefinement};
@@ -26,6 +26,20 @@ pub struct MatchCmd {
     /// Sample rate in Hz; fixes the grid's Nyquist frequency.
     #[arg(long, default_value_t = 8192.0)]
     pub sample_rate: f64,
+    /// Frequency spacing of the analysis grid in Hz (default: chosen from the longer waveform as a
+    /// scan chooses it). A scan's `delta_f` column (results.csv) reproduces its fitting factor.
+    #[arg(long)]
+    pub delta_f: Option<f64>,
+    /// Detector-frame polar angle of the source in rad, with --phi-det (default: optimal
+    /// orientation, F+ = 1, F× = 0), as an injection's theta_det.
+    #[arg(long, requires = "phi_det")]
+    pub theta_det: Option<f64>,
+    /// Detector-frame azimuth of the source in rad, with --theta-det.
+    #[arg(long, requires = "theta_det")]
+    pub phi_det: Option<f64>,
+    /// Polarization angle in rad (with --theta-det and --phi-det).
+    #[arg(long, default_value_t = 0.0, requires = "theta_det")]
+    pub polarization: f64,
 }
 
 fn parse(s: &str, f_lower: f64) -> Result<(fitfactor::waveform::Approximant, BinaryParams)> {
@@ -48,10 +62,26 @@ pub fn run(c: MatchCmd, out: Output) -> Result<()> {
     check_params(ta, &tp, c.sample_rate).context("the template")?;
     let duration = duration_estimate_s(&sp).max(duration_estimate_s(&tp));
     let (_, model) = c.psd.load()?;
-    let MatchSetup { filter: mf, grid } =
-        MatchSetup::for_duration(model.as_ref(), duration, c.sample_rate, c.f_lower, c.f_upper)?;
+    let MatchSetup { filter: mf, grid } = match c.delta_f {
+        None => MatchSetup::for_duration(model.as_ref(), duration, c.sample_rate, c.f_lower, c.f_upper)?,
+        Some(delta_f) => {
+            let setup = MatchSetup::for_delta_f(model.as_ref(), delta_f, c.sample_rate, c.f_lower, c.f_upper)?;
+            if duration > 1.0 / delta_f {
+                bail!(
+                    "--delta-f {delta_f}: the grid holds {} s, shorter than the waveforms ({duration:.1} s); use a finer \
+                     spacing or leave --delta-f out",
+                    1.0 / delta_f
+                );
+            }
+            setup
+        }
+    };
     let (delta_f, n_bins) = (grid.delta_f_hz, grid.n_bins);
-    let signal = strain_band(sa, &sp, &grid, AntennaPattern::OPTIMAL).context("generating the signal")?;
+    let antenna = match (c.theta_det, c.phi_det) {
+        (Some(theta), Some(phi)) => AntennaPattern::from_angles(theta, phi, c.polarization),
+        _ => AntennaPattern::OPTIMAL,
+    };
+    let signal = strain_band(sa, &sp, &grid, antenna).context("generating the signal")?;
     let template = strain_band(ta, &tp, &grid, AntennaPattern::OPTIMAL).context("generating the template")?;
     let mut sf = mf.with_signal_band(&signal)?;
     let o = sf.overlap_band(&template, PeakRefinement::Exact)?;

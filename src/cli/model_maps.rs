@@ -1,5 +1,6 @@
 //! `ecc-map` and `cycles`: model maps of the ax inspiral over (m1, m2), as CSV and pictures.
 
+use fitfactor::io::csv::CsvWriter;
 use std::path::PathBuf;
 
 use anyhow::Result;
@@ -35,16 +36,18 @@ pub fn run_ecc_map(c: EccMapCmd, out: Output) -> Result<()> {
         .par_iter()
         .map(|&(e, a, b)| residual_eccentricity_at_isco(a, b, e, c.f_ecc).map_err(|x| x.to_string()))
         .collect();
-    let mut csv = format!(
-        "# residual eccentricity e_t at the ISCO frequency (seed Eq. final_gwf) of the ax inspiral, e0 at {} Hz\n\
-         mass1,mass2,e0,e_isco,error\n",
-        c.f_ecc
+    let mut csv = CsvWriter::new(
+        &[format!(
+            "residual eccentricity e_t at the ISCO frequency (seed Eq. final_gwf) of the ax inspiral, e0 at {} Hz",
+            c.f_ecc
+        )],
+        &["mass1", "mass2", "e0", "e_isco", "error"],
     );
     let mut rows = Vec::new();
     for (&(e, a, b), v) in jobs.iter().zip(&values) {
         match v {
-            Ok(x) => csv.push_str(&format!("{a},{b},{e},{x:.6},\n")),
-            Err(m) => csv.push_str(&format!("{a},{b},{e},,\"{}\"\n", m.replace('"', "'"))),
+            Ok(x) => csv.row([a.to_string(), b.to_string(), e.to_string(), format!("{x:.6}"), String::new()]),
+            Err(m) => csv.row([a.to_string(), b.to_string(), e.to_string(), String::new(), m.clone()]),
         }
         rows.push(PlaneValue {
             panel: format!("e0 = {e} at {} Hz", c.f_ecc),
@@ -53,7 +56,7 @@ pub fn run_ecc_map(c: EccMapCmd, out: Output) -> Result<()> {
             value: v.clone().ok(),
         });
     }
-    fitfactor::io::output::write_atomic(&c.out.join("ecc_map.csv"), csv.as_bytes())?;
+    fitfactor::io::output::write_atomic(&c.out.join("ecc_map.csv"), &csv.into_bytes())?;
     let labels = PlaneMapLabels {
         name: "ecc_map",
         title: "Residual eccentricity at the ISCO frequency",
@@ -90,22 +93,33 @@ pub fn run_cycles(c: CyclesCmd, out: Output) -> Result<()> {
             Ok::<_, fitfactor::error::WaveformError>((n35, n6))
         })
         .collect();
-    let mut csv = format!(
-        "# GW cycles of the e0 = 0 ax inspiral from {} Hz to x = 1/6: 3.5PN (Eq. def_35pn) and 6PN (Eq. dxdtT4_byho)\n\
-         mass1,mass2,cycles_3p5pn,cycles_6pn,difference,error\n",
-        c.f_lower
+    let mut csv = CsvWriter::new(
+        &[format!(
+            "GW cycles of the e0 = 0 ax inspiral from {} Hz to x = 1/6: 3.5PN (Eq. def_35pn) and 6PN (Eq. dxdtT4_byho)",
+            c.f_lower
+        )],
+        &["mass1", "mass2", "cycles_3p5pn", "cycles_6pn", "difference", "error"],
     );
     let mut rows = Vec::new();
     for (&(a, b), v) in ps.iter().zip(&values) {
         match v {
-            Ok((n35, n6)) => csv.push_str(&format!("{a},{b},{n35:.3},{n6:.3},{:.3},\n", n35 - n6)),
-            Err(e) => csv.push_str(&format!("{a},{b},,,,\"{}\"\n", e.to_string().replace('"', "'"))),
+            Ok((n35, n6)) => csv.row([
+                a.to_string(),
+                b.to_string(),
+                format!("{n35:.3}"),
+                format!("{n6:.3}"),
+                format!("{:.3}", n35 - n6),
+                String::new(),
+            ]),
+            Err(e) => {
+                csv.row([a.to_string(), b.to_string(), String::new(), String::new(), String::new(), e.to_string()])
+            }
         }
         let v = v.as_ref().ok();
         rows.push(PlaneValue { panel: "N(3.5PN) − N(6PN)".into(), mass1: a, mass2: b, value: v.map(|(x, y)| x - y) });
         rows.push(PlaneValue { panel: "N(6PN)".into(), mass1: a, mass2: b, value: v.map(|x| x.1) });
     }
-    fitfactor::io::output::write_atomic(&c.out.join("cycles.csv"), csv.as_bytes())?;
+    fitfactor::io::output::write_atomic(&c.out.join("cycles.csv"), &csv.into_bytes())?;
     // two quantities of different scale: one picture each
     for (name, panel, bar) in
         [("cycles_difference", "N(3.5PN) − N(6PN)", "ΔN (GW cycles)"), ("cycles_6pn", "N(6PN)", "GW cycles to x = 1/6")]

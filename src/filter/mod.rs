@@ -314,7 +314,29 @@ impl MatchSetup {
         f_upper_hz: Option<f64>,
     ) -> Result<Self, crate::WaveformError> {
         let (delta_f, n_bins) = crate::waveform::conditioning::analysis_grid(duration_s, sample_rate_hz)?;
-        let weighting = NoiseWeighting::new(psd, delta_f, n_bins, f_lower_hz, f_upper_hz)?;
+        Self::on_grid(psd, delta_f, n_bins, f_lower_hz, f_upper_hz)
+    }
+
+    /// On the analysis grid of spacing `delta_f_hz` (one a scan recorded: `Recovery::delta_f_hz`).
+    pub fn for_delta_f(
+        psd: &dyn PsdModel,
+        delta_f_hz: f64,
+        sample_rate_hz: f64,
+        f_lower_hz: f64,
+        f_upper_hz: Option<f64>,
+    ) -> Result<Self, crate::WaveformError> {
+        let (delta_f, n_bins) = crate::waveform::conditioning::analysis_grid_of_spacing(delta_f_hz, sample_rate_hz)?;
+        Self::on_grid(psd, delta_f, n_bins, f_lower_hz, f_upper_hz)
+    }
+
+    fn on_grid(
+        psd: &dyn PsdModel,
+        delta_f_hz: f64,
+        n_bins: usize,
+        f_lower_hz: f64,
+        f_upper_hz: Option<f64>,
+    ) -> Result<Self, crate::WaveformError> {
+        let weighting = NoiseWeighting::new(psd, delta_f_hz, n_bins, f_lower_hz, f_upper_hz)?;
         let grid = weighting.fd_grid();
         Ok(Self { filter: MatchedFilter::new(weighting), grid })
     }
@@ -378,74 +400,6 @@ impl MatchedFilter {
             scratch: vec![Complex64::new(0.0, 0.0); self.ifft.get_inplace_scratch_len()],
         })
     }
-}
-
-/// Brent's method (parabolic interpolation with golden-section fallback) for the minimum of `f` on
-/// [a, b]; returns (x, f(x)). Tolerance `tol` in x.
-fn brent_minimize(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, x0: f64, tol: f64) -> (f64, f64) {
-    const CGOLD: f64 = 0.381_966_011_250_105_1;
-    let (mut x, mut w, mut v) = (x0, x0, x0);
-    let mut fx = f(x);
-    let (mut fw, mut fv) = (fx, fx);
-    let (mut d, mut e) = (0.0_f64, 0.0_f64);
-    for _ in 0..100 {
-        let xm = 0.5 * (a + b);
-        let tol1 = tol + 1e-15 * x.abs();
-        let tol2 = 2.0 * tol1;
-        if (x - xm).abs() <= tol2 - 0.5 * (b - a) {
-            break;
-        }
-        let mut golden = true;
-        if e.abs() > tol1 {
-            let r = (x - w) * (fx - fv);
-            let mut q = (x - v) * (fx - fw);
-            let mut p = (x - v) * q - (x - w) * r;
-            q = 2.0 * (q - r);
-            if q > 0.0 {
-                p = -p;
-            }
-            q = q.abs();
-            let etemp = e;
-            e = d;
-            if p.abs() < (0.5 * q * etemp).abs() && p > q * (a - x) && p < q * (b - x) {
-                d = p / q;
-                let u = x + d;
-                if u - a < tol2 || b - u < tol2 {
-                    d = tol1.copysign(xm - x);
-                }
-                golden = false;
-            }
-        }
-        if golden {
-            e = if x >= xm { a - x } else { b - x };
-            d = CGOLD * e;
-        }
-        let u = if d.abs() >= tol1 { x + d } else { x + tol1.copysign(d) };
-        let fu = f(u);
-        if fu <= fx {
-            if u >= x {
-                a = x;
-            } else {
-                b = x;
-            }
-            (v, w, x) = (w, x, u);
-            (fv, fw, fx) = (fw, fx, fu);
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                (v, w) = (w, u);
-                (fv, fw) = (fw, fu);
-            } else if fu <= fv || v == x || v == w {
-                v = u;
-                fv = fu;
-            }
-        }
-    }
-    (x, fx)
 }
 
 impl SignalFilter {
@@ -553,7 +507,7 @@ impl SignalFilter {
             }
         }
         if !converged {
-            let (t_best, _) = brent_minimize(
+            let (t_best, _) = crate::numerics::optimise::brent_minimize(
                 |t| -self.correlation_at(template_band, sigma_sq_template, t)[0].norm_sqr(),
                 t_guess - lag,
                 t_guess + lag,
@@ -670,7 +624,6 @@ fn wrap_phase(a: f64) -> f64 {
 /// AVX2 — and chosen at run time. The summation order is fixed by the code (four partial sums), not
 /// by the vector width, so both versions give bit-identical results.
 mod kernels {
-    use crate::platform::has_avx2;
     use num_complex::Complex64;
 
     /// buf_k ← conj(buf_k) s_k in place (in place: no write-allocate traffic for a second
@@ -726,35 +679,19 @@ mod kernels {
         best
     }
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn product_avx2(buf: &mut [Complex64], s: &[Complex64], w: &[f64]) -> f64 {
-        product_body(buf, s, w)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn peak_avx2(buffer: &[Complex64]) -> (usize, f64) {
-        peak_body(buffer)
+    crate::numerics::simd::dispatch_avx2! {
+        /// (s · t*) w into `buf` (the template's place) and the template's Σ|t|² w.
+        pub(super) fn product_in_place_unchecked(buf: &mut [Complex64], signal: &[Complex64], inv_psd: &[f64]) -> f64 => product_body
     }
 
     pub(super) fn product_in_place(buf: &mut [Complex64], signal: &[Complex64], inv_psd: &[f64]) -> f64 {
         assert!(signal.len() == buf.len() && inv_psd.len() == buf.len());
-        #[cfg(target_arch = "x86_64")]
-        if has_avx2() {
-            // SAFETY: the CPU supports AVX2 (checked at run time).
-            return unsafe { product_avx2(buf, signal, inv_psd) };
-        }
-        product_body(buf, signal, inv_psd)
+        product_in_place_unchecked(buf, signal, inv_psd)
     }
 
-    pub(super) fn peak(buffer: &[Complex64]) -> (usize, f64) {
-        #[cfg(target_arch = "x86_64")]
-        if has_avx2() {
-            // SAFETY: the CPU supports AVX2 (checked at run time).
-            return unsafe { peak_avx2(buffer) };
-        }
-        peak_body(buffer)
+    crate::numerics::simd::dispatch_avx2! {
+        /// The index and value of the largest |z|².
+        pub(super) fn peak(buffer: &[Complex64]) -> (usize, f64) => peak_body
     }
 }
 
@@ -772,12 +709,6 @@ mod tests {
         assert!(matches!(cutoff_bins(15.0, Some(4096.0), 0.25, 100), Err(FilterError::BandAboveNyquist { .. })));
         assert!(matches!(cutoff_bins(15.0, Some(20.0), 0.0, 100), Err(FilterError::BadDeltaF { .. })));
         assert!(matches!(cutoff_bins(-1.0, Some(20.0), 0.25, 100), Err(FilterError::NegativeFrequency { .. })));
-    }
-
-    #[test]
-    fn brent_finds_parabola_minimum() {
-        let (x, fx) = brent_minimize(|x| (x - 0.3).powi(2) + 1.0, -1.0, 1.0, 0.0, 1e-10);
-        assert!((x - 0.3).abs() < 1e-8 && (fx - 1.0).abs() < 1e-15);
     }
 
     #[test]

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::detector::AntennaPattern;
 use crate::error::FormatError;
 use crate::input::{self, InputError};
+use crate::io::csv::{CsvTable, CsvWriter};
 use crate::io::native;
 use crate::waveform::ax::inspiral::MAX_ECCENTRICITY;
 use crate::waveform::params::{BinaryParams, DEFAULT_F_ECC_HZ};
@@ -438,29 +439,28 @@ impl InjectionSet {
     /// arguments in `#` comment lines.
     pub fn write_csv(&self, path: &Path) -> Result<(), FormatError> {
         let p = path.display().to_string();
-        let mut s = String::new();
-        s.push_str(&format!(
-            "# fitfactor injections: approximant={} f_lower={} f_ecc={}\n",
+        let comment = format!(
+            "fitfactor injections: approximant={} f_lower={} f_ecc={}",
             self.meta.approximant, self.meta.f_lower_hz, self.meta.f_ecc_hz
-        ));
-        s.push_str(Self::CSV_HEADER);
-        s.push('\n');
+        );
+        let header: Vec<&str> = Self::CSV_HEADER.split(',').collect();
+        let mut w = CsvWriter::new(&[comment], &header);
         for i in &self.injections {
             let o = |x: Option<f64>| x.map(|v| format!("{v:?}")).unwrap_or_else(|| "nan".into());
-            s.push_str(&format!(
-                "{:?},{:?},{:?},{:?},{:?},{:?},{:?},{},{}\n",
-                i.mass1,
-                i.mass2,
-                i.eccentricity,
-                i.mean_per_ano,
-                i.coa_phase,
-                i.inclination,
-                i.polarization,
+            w.row([
+                format!("{:?}", i.mass1),
+                format!("{:?}", i.mass2),
+                format!("{:?}", i.eccentricity),
+                format!("{:?}", i.mean_per_ano),
+                format!("{:?}", i.coa_phase),
+                format!("{:?}", i.inclination),
+                format!("{:?}", i.polarization),
                 o(i.theta_det),
-                o(i.phi_det)
-            ));
+                o(i.phi_det),
+            ]);
         }
-        native::write_atomic(path, s.as_bytes()).map_err(|e| FormatError::Invalid { path: p, message: e.to_string() })
+        native::write_atomic(path, &w.into_bytes())
+            .map_err(|e| FormatError::Invalid { path: p, message: e.to_string() })
     }
 
     /// Read the CSV layout of [`Self::write_csv`] (the header must match).
@@ -475,53 +475,43 @@ impl InjectionSet {
             f_ecc_hz: DEFAULT_F_ECC_HZ,
             builder: InjectionBuilder::Imported { source: p.clone() },
         };
-        let mut injections = Vec::new();
-        let mut header_seen = false;
+        // the static arguments, from the `#` comment lines
         for (n, line) in textual.lines().enumerate() {
-            let line = line.trim();
-            if let Some(c) = line.strip_prefix('#') {
-                let malformed = |message: String| FormatError::Malformed { path: p.clone(), line: n + 1, message };
-                let number = |key: &str, v: &str| {
-                    v.parse::<f64>()
-                        .ok()
-                        .filter(|x| x.is_finite() && *x > 0.0)
-                        .ok_or_else(|| malformed(format!("{key}={v}: expected a positive number of Hz")))
-                };
-                for kv in c.split_whitespace() {
-                    match kv.split_once('=') {
-                        Some(("f_lower", v)) => meta.f_lower_hz = number("f_lower", v)?,
-                        Some(("f_ecc", v)) => meta.f_ecc_hz = number("f_ecc", v)?,
-                        Some(("approximant", v)) => {
-                            approximant = v.parse().map_err(|e: crate::WaveformError| malformed(e.to_string()))?;
-                            meta.approximant = v.to_string()
-                        }
-                        _ => {}
+            let Some(c) = line.trim().strip_prefix('#') else { continue };
+            let malformed = |message: String| FormatError::Malformed { path: p.clone(), line: n + 1, message };
+            let number = |key: &str, v: &str| {
+                v.parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite() && *x > 0.0)
+                    .ok_or_else(|| malformed(format!("{key}={v}: expected a positive number of Hz")))
+            };
+            for kv in c.split_whitespace() {
+                match kv.split_once('=') {
+                    Some(("f_lower", v)) => meta.f_lower_hz = number("f_lower", v)?,
+                    Some(("f_ecc", v)) => meta.f_ecc_hz = number("f_ecc", v)?,
+                    Some(("approximant", v)) => {
+                        approximant = v.parse().map_err(|e: crate::WaveformError| malformed(e.to_string()))?;
+                        meta.approximant = v.to_string()
                     }
+                    _ => {}
                 }
-                continue;
             }
-            if line.is_empty() {
-                continue;
-            }
-            if !header_seen {
-                if line != Self::CSV_HEADER {
-                    return Err(FormatError::Malformed {
-                        path: p,
-                        line: n + 1,
-                        message: format!("expected the header '{}'", Self::CSV_HEADER),
-                    });
-                }
-                header_seen = true;
-                continue;
-            }
-            let v: Result<Vec<f64>, _> = line.split(',').map(|f| f.trim().parse::<f64>()).collect();
-            let v = v.map_err(|e| FormatError::Malformed { path: p.clone(), line: n + 1, message: e.to_string() })?;
+        }
+        let table = CsvTable::parse(&textual, &p)?;
+        if table.header.join(",") != Self::CSV_HEADER {
+            return Err(FormatError::Malformed {
+                path: p,
+                line: table.header_line,
+                message: format!("expected the header '{}'", Self::CSV_HEADER),
+            });
+        }
+        let mut injections = Vec::with_capacity(table.records.len());
+        for (line, fields) in &table.records {
+            let malformed = |message: String| FormatError::Malformed { path: p.clone(), line: *line, message };
+            let v: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
+            let v = v.map_err(|e| malformed(e.to_string()))?;
             if v.len() != 9 {
-                return Err(FormatError::Malformed {
-                    path: p,
-                    line: n + 1,
-                    message: format!("expected 9 columns, found {}", v.len()),
-                });
+                return Err(malformed(format!("expected 9 columns, found {}", v.len())));
             }
             let opt = |x: f64| if x.is_nan() { None } else { Some(x) };
             let inj = Injection {
@@ -535,11 +525,7 @@ impl InjectionSet {
                 theta_det: opt(v[7]),
                 phi_det: opt(v[8]),
             };
-            inj.validate(approximant).map_err(|e| FormatError::Malformed {
-                path: p.clone(),
-                line: n + 1,
-                message: e.to_string(),
-            })?;
+            inj.validate(approximant).map_err(|e| malformed(e.to_string()))?;
             injections.push(inj);
         }
         Ok(Self { meta, injections })
@@ -649,5 +635,14 @@ mod tests {
         let back = InjectionSet::read(&c).unwrap();
         assert_eq!(back.injections, s.injections);
         assert_eq!((back.meta.f_lower_hz, back.meta.f_ecc_hz), (15.0, 14.0));
+        // a bad row is named by its line in the file, comment lines counted
+        let text = std::fs::read_to_string(&c).unwrap();
+        let mut lines: Vec<&str> = text.lines().collect();
+        assert!(lines[0].starts_with('#') && lines[1] == InjectionSet::CSV_HEADER);
+        let bad = lines[4].replacen("10.0", "-10.0", 1);
+        lines[4] = &bad;
+        std::fs::write(&c, lines.join("\n") + "\n").unwrap();
+        let e = InjectionSet::read(&c).unwrap_err().to_string();
+        assert!(e.contains("line 5") && e.contains("mass1"), "{e}");
     }
 }

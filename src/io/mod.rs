@@ -68,6 +68,7 @@ pub fn content_hash_hex(bytes: &[u8]) -> String {
     format!("{:016x}", fnv1a64(bytes))
 }
 
+pub mod csv;
 #[cfg(feature = "hdf5")]
 pub(crate) mod hdf5;
 pub mod native;

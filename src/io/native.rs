@@ -111,6 +111,19 @@ pub fn from_bytes_of_versions<T: DeserializeOwned>(
     accepted: &[u32],
     path_for_errors: &str,
 ) -> Result<T, FormatError> {
+    from_bytes_migrating(bytes, kind, accepted, path_for_errors, |_, payload| decode_payload(payload))
+}
+
+/// [`from_bytes_of_versions`] for a kind whose payload type changed between schema versions:
+/// `decode` gets the file's schema version and its checked payload, and converts an older
+/// payload into the current type.
+pub fn from_bytes_migrating<T>(
+    bytes: &[u8],
+    kind: &str,
+    accepted: &[u32],
+    path_for_errors: &str,
+    decode: impl FnOnce(u32, &[u8]) -> Result<T, String>,
+) -> Result<T, FormatError> {
     let invalid = |message: String| FormatError::Invalid { path: path_for_errors.to_string(), message };
     if bytes.len() < HEADER_LEN {
         if bytes.len() >= 8 && &bytes[..8] != MAGIC {
@@ -153,7 +166,7 @@ pub fn from_bytes_of_versions<T: DeserializeOwned>(
     if crc32(payload) != crc {
         return Err(invalid("corrupted: payload checksum mismatch".into()));
     }
-    decode_payload(payload).map_err(|m| invalid(format!("corrupted payload: {m}")))
+    decode(version, payload).map_err(|m| invalid(format!("corrupted payload: {m}")))
 }
 
 /// Write `bytes` to `path` atomically ([`super::output::write_atomic`]: a temporary file beside
@@ -178,6 +191,18 @@ pub fn read_of_versions<T: DeserializeOwned>(path: &Path, kind: &str, accepted: 
     let p = path.display().to_string();
     let bytes = super::read_input(path)?;
     from_bytes_of_versions(&bytes, kind, accepted, &p)
+}
+
+/// Read a native file with [`from_bytes_migrating`].
+pub fn read_migrating<T>(
+    path: &Path,
+    kind: &str,
+    accepted: &[u32],
+    decode: impl FnOnce(u32, &[u8]) -> Result<T, String>,
+) -> Result<T, FormatError> {
+    let p = path.display().to_string();
+    let bytes = super::read_input(path)?;
+    from_bytes_migrating(&bytes, kind, accepted, &p, decode)
 }
 
 #[cfg(test)]

@@ -425,6 +425,16 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
         }
     }
 
+    if !t.skip_causes.is_empty() {
+        out.push(TextTable {
+            title: "Skipped injections by cause".into(),
+            description: "How many injections each cause of skipping took (the limit a model refused, or the step \
+                          that failed)."
+                .into(),
+            headers: s(&["cause", "injections"]),
+            rows: t.skip_causes.iter().map(|c| vec![c.cause.clone(), c.count.to_string()]).collect(),
+        });
+    }
     out.push(TextTable {
         title: format!("Skipped injections ({})", t.skipped.len()),
         description: "Injections whose signal could not be generated, with the reason recorded by the scan; they \

@@ -546,6 +546,14 @@ pub struct SkippedRow {
     pub reason: String,
 }
 
+/// How many injections one cause of skipping took.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SkipCause {
+    /// [`crate::campaign::results::SkipReason::cause`].
+    pub cause: String,
+    pub count: usize,
+}
+
 /// Every table of the report.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Tables {
@@ -559,6 +567,10 @@ pub struct Tables {
     pub seed_comparison: Vec<SeedComparison>,
     pub ff_distribution: Vec<Distribution>,
     pub skipped: Vec<SkippedRow>,
+    /// Skips grouped by cause, most frequent first (empty for results that record reasons as
+    /// text only, schema version 1).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub skip_causes: Vec<SkipCause>,
     /// Against the run given with `--compare`, if any.
     pub comparison: Option<RunComparison>,
     /// Definitions and caveats, in words.
@@ -602,7 +614,7 @@ fn system_row(results: &[InjectionResult], group: &E0Group, spec: &SystemSpec) -
     let rel = d / (spec.mass1 + spec.mass2);
     let (status, ff, reason) = match &r.outcome {
         Outcome::Recovered(x) => ("ok", Some(x.reported_fitting_factor()), None),
-        Outcome::Skipped { reason } => ("skipped", None, Some(reason.clone())),
+        Outcome::Skipped { reason } => ("skipped", None, Some(reason.to_string())),
     };
     Some(SystemRow {
         e0: group.e0,
@@ -785,11 +797,22 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
                 mass2: r.mass2,
                 eccentricity: r.eccentricity,
                 mean_per_ano: r.mean_per_ano,
-                reason: reason.clone(),
+                reason: reason.to_string(),
             }),
             Outcome::Recovered(_) => None,
         })
         .collect();
+    let mut skip_causes: Vec<SkipCause> = Vec::new();
+    for cause in res.iter().filter_map(|r| match &r.outcome {
+        Outcome::Skipped { reason } => reason.cause(),
+        Outcome::Recovered(_) => None,
+    }) {
+        match skip_causes.iter_mut().find(|c| c.cause == cause) {
+            Some(c) => c.count += 1,
+            None => skip_causes.push(SkipCause { cause, count: 1 }),
+        }
+    }
+    skip_causes.sort_by(|a, b| b.count.cmp(&a.count).then_with(|| a.cause.cmp(&b.cause)));
 
     let mut notes = vec![
         "Signal recovery fraction: Σ(FF σ)³ / Σσ³ over the recovered injections of a group; effective FF: its \
@@ -832,6 +855,7 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
         seed_comparison,
         ff_distribution,
         skipped,
+        skip_causes,
         comparison: other.map(|o| compare(run, &groups, o, mass_bin_edges)),
         notes,
     }

@@ -38,8 +38,36 @@ pub fn analysis_grid(duration_s: f64, sample_rate_hz: f64) -> Result<(f64, usize
     let samples = (seconds * sample_rate_hz).ceil();
     // 2^62 samples: beyond any memory, and the largest power of two a usize can hold safely
     let n = if samples < (1u64 << 62) as f64 { (samples as usize).next_power_of_two() } else { 1usize << 62 };
-    input::check_memory(
+    grid_of_length(
+        n,
+        sample_rate_hz,
         format_args!("an analysis grid of {n} samples for a {duration_s:.3e} s signal at {sample_rate_hz} Hz"),
+    )
+}
+
+/// The analysis grid with frequency spacing `delta_f_hz` (one that [`analysis_grid`] chose, e.g.
+/// recorded by a scan): sample_rate/Δf must be a power of two.
+pub fn analysis_grid_of_spacing(delta_f_hz: f64, sample_rate_hz: f64) -> Result<(f64, usize), InputError> {
+    input::positive("delta_f (Hz)", delta_f_hz)?;
+    input::positive("sample_rate (Hz)", sample_rate_hz)?;
+    let ratio = sample_rate_hz / delta_f_hz;
+    let n = ratio.round();
+    let power_of_two = n >= 2.0 && n < (1u64 << 62) as f64 && (n as u64).is_power_of_two();
+    if !(power_of_two && (ratio - n).abs() <= 1e-9 * n) {
+        return Err(InputError::invalid(
+            "delta_f (Hz)",
+            delta_f_hz,
+            format!("sample_rate/delta_f = {ratio} is not a power of two (the length of every analysis grid)"),
+        ));
+    }
+    let n = n as usize;
+    grid_of_length(n, sample_rate_hz, format_args!("an analysis grid of {n} samples (delta_f = {delta_f_hz} Hz)"))
+}
+
+/// (Δf, bins) of the grid of `n` time samples, after checking its memory.
+fn grid_of_length(n: usize, sample_rate_hz: f64, what: std::fmt::Arguments<'_>) -> Result<(f64, usize), InputError> {
+    input::check_memory(
+        what,
         n as u128,
         ANALYSIS_GRID_BYTES_PER_SAMPLE,
         "; raise f_lower or the masses, or lower the sample rate",

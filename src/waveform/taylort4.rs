@@ -442,36 +442,15 @@ impl Rhs {
         [self.v_rate_per_s * (v3 * v3 * v3) * self.coefficients.bracket(v), v3 * self.phi_rate_per_s]
     }
 
-    /// One classical RK4 step of size `h` from `y` with start derivative `k1`, in the order of
-    /// operations of GSL's `rk4_step` (y += h/6 k₁; y += h/3 k₂; y += h/3 k₃; y += h/6 k₄).
-    #[inline]
-    fn rk4_step(&self, y: &mut [f64; 2], k1: [f64; 2], h: f64) {
-        let y0 = *y;
-        let h6 = h / 6.0;
-        let h3 = h / 3.0;
-        let half_h = 0.5 * h;
-        y[0] += h6 * k1[0];
-        y[1] += h6 * k1[1];
-        let k2 = self.eval(y0[0] + half_h * k1[0]);
-        y[0] += h3 * k2[0];
-        y[1] += h3 * k2[1];
-        let k3 = self.eval(y0[0] + half_h * k2[0]);
-        y[0] += h3 * k3[0];
-        y[1] += h3 * k3[1];
-        let k4 = self.eval(y0[0] + h * k3[0]);
-        y[0] += h6 * k4[0];
-        y[1] += h6 * k4[1];
-    }
-
     /// One stored step Δt as GSL's `gsl_odeiv_step_rk4` returns it: two RK4 steps of Δt/2.
     /// `dydt` holds the derivative at `y` on entry and at the new `y` on exit (LAL passes
     /// `dydt_out` back as the next `dydt_in`).
     #[inline]
     fn step(&self, y: &mut [f64; 2], dydt: &mut [f64; 2], delta_t: f64) {
         let h = delta_t / 2.0;
-        self.rk4_step(y, *dydt, h);
+        crate::numerics::ode::rk4_step(|y: &[f64; 2]| self.eval(y[0]), y, *dydt, h);
         let k_mid = self.eval(y[0]);
-        self.rk4_step(y, k_mid, h);
+        crate::numerics::ode::rk4_step(|y: &[f64; 2]| self.eval(y[0]), y, k_mid, h);
         *dydt = self.eval(y[0]);
     }
 }

@@ -5,7 +5,7 @@
 //! **Attachment point.** The seed picks t*_opt per (M, q) by maximising the overlap with SEOBNRv2
 //! over r* ∈ [5M, 8M], with h and ḣ continuous at t*. Here the map is rebuilt against IMRPhenomD
 //! (calibrated to SEOBNRv2–NR hybrids; spot checks against LAL's SEOBNRv2 give the same picture,
-//! `benches/ax_vs_seobnrv2.py`) by `fitfactor ax-attach-map`, committed as
+//! `benches/studies/ax_vs_seobnrv2.py`) by `fitfactor ax-attach-map`, committed as
 //! `data/ax_attachment_map.csv`, and interpolated bilinearly in (M, q) at run time. Only radii
 //! where ḣ is continuous to [`MAX_HDOT_JUMP`] compete (the seed's second condition); outside the
 //! map the most nearly continuous point is used ([`continuous_attachment_radius`]).
@@ -25,7 +25,7 @@
 //! minimum (~0.90): the 6PN inspiral joined at r* ∈ [5, 8] M to the exact IMRPhenomD (SEOBNRv2) merger,
 //! h and frequency continuous, gives at best a mean of 0.946 (0.947) and a minimum of 0.848
 //! (0.850) over the same grid
-//! (`benches/ax_hybrid_bound.py`, `results/ax_hybrid_bound*.csv`); at low mass this model is at
+//! (`benches/studies/ax_hybrid_bound.py`, `results/ax_hybrid_bound*.csv`); at low mass this model is at
 //! that cap already, at high mass the gIRS attachment inside r ≈ 4.5 M is what loses. With the
 //! complete 4PN/4.5PN a₄, a_{9/2} (the `SixPnWithComplete4p5Pn` diagnostic) the cap is 0.998 /
 //! 0.984, but that inspiral with the gIRS merger gives 0.889 / 0.773: the merger as printed is

@@ -37,7 +37,7 @@
 //!   fifth ODE component at tight tolerance.
 //! - On the sample grid, u comes from a warm-started Halley solve of the 3PN Kepler equation, four
 //!   samples at a time, one per lane ([`solve_kepler_lanes`], written once for f64 and for four
-//!   lanes, [`super::lanes`]; [`OrbitCoefficients::solve_kepler_near`] for the samples it
+//!   lanes, [`crate::numerics::lanes`]; [`OrbitCoefficients::solve_kepler_near`] for the samples it
 //!   leaves): a fourth-order predictor from the sample four before (the same lane of
 //!   the previous group), cos u, sin u by rotation and V = v − u by the atan addition formula (no
 //!   transcendental call per sample; re-synchronised every 256 samples), one or two steps; then
@@ -57,15 +57,17 @@ use std::f64::consts::{PI, TAU};
 
 use num_complex::Complex64;
 
-use super::lanes::{F4, LANES};
 use super::orbit::{
     predicted_advance, solve_kepler_lanes, EtaOrbit, KeplerPoint, LaneStarts, OrbitCoefficients,
     ORBIT_COEFFICIENT_COUNT,
 };
 use super::radiation::{EdotVariant, QuasiCircularCorrections, RadiationReaction};
-use super::trig::sin_cos_into;
 use crate::constants::{MPC_SI, MRSUN_SI, MTSUN_SI};
 use crate::error::{Bound, WaveformError};
+use crate::numerics::lanes::{F4, LANES};
+use crate::numerics::ode::{dopri5, Control, Dense, Segment, StepLimit};
+use crate::numerics::quadrature::interval_weights;
+use crate::numerics::trig::sin_cos_into;
 use crate::series::TimeSeries;
 use crate::waveform::params::wrap_angle_rad;
 
@@ -413,226 +415,6 @@ impl AxInspiral {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Dormand–Prince 5(4) with dense output
-// ---------------------------------------------------------------------------------------------
-
-// Butcher tableau of DOPRI5 (Dormand & Prince 1980; Hairer–Nørsett–Wanner I, Table II.5.2). The
-// nodes c = (0, 1/5, 3/10, 4/5, 8/9, 1, 1) are not needed: the slow system is autonomous.
-const A21: f64 = 1.0 / 5.0;
-const A31: f64 = 3.0 / 40.0;
-const A32: f64 = 9.0 / 40.0;
-const A41: f64 = 44.0 / 45.0;
-const A42: f64 = -56.0 / 15.0;
-const A43: f64 = 32.0 / 9.0;
-const A51: f64 = 19372.0 / 6561.0;
-const A52: f64 = -25360.0 / 2187.0;
-const A53: f64 = 64448.0 / 6561.0;
-const A54: f64 = -212.0 / 729.0;
-const A61: f64 = 9017.0 / 3168.0;
-const A62: f64 = -355.0 / 33.0;
-const A63: f64 = 46732.0 / 5247.0;
-const A64: f64 = 49.0 / 176.0;
-const A65: f64 = -5103.0 / 18656.0;
-const A71: f64 = 35.0 / 384.0;
-const A73: f64 = 500.0 / 1113.0;
-const A74: f64 = 125.0 / 192.0;
-const A75: f64 = -2187.0 / 6784.0;
-const A76: f64 = 11.0 / 84.0;
-// Error coefficients b − b̂ (5th minus embedded 4th order).
-const E1: f64 = 71.0 / 57600.0;
-const E3: f64 = -71.0 / 16695.0;
-const E4: f64 = 71.0 / 1920.0;
-const E5: f64 = -17253.0 / 339200.0;
-const E6: f64 = 22.0 / 525.0;
-const E7: f64 = -1.0 / 40.0;
-// Dense output (Hairer–Nørsett–Wanner I, §II.6, DOPRI5's CONTD5 coefficients).
-const D1: f64 = -12715105075.0 / 11282082432.0;
-const D3: f64 = 87487479700.0 / 32700410799.0;
-const D4: f64 = -10690763975.0 / 1880347072.0;
-const D5: f64 = 701980252875.0 / 199316789632.0;
-const D6: f64 = -1453857185.0 / 822651844.0;
-const D7: f64 = 69997945.0 / 29380423.0;
-
-/// One step's continuous extension: y(t₀ + θh) = c₀ + θ(c₁ + (1−θ)(c₂ + θ(c₃ + (1−θ)c₄))).
-#[derive(Debug, Clone, Copy)]
-struct Segment<const N: usize> {
-    t0: f64,
-    h: f64,
-    c: [[f64; N]; 5],
-}
-
-impl<const N: usize> Segment<N> {
-    /// Component i of y(t₀ + θh).
-    #[inline(always)]
-    fn eval_component(&self, th: f64, i: usize) -> f64 {
-        let c = &self.c;
-        let om = 1.0 - th;
-        c[0][i] + th * (c[1][i] + om * (c[2][i] + th * (c[3][i] + om * c[4][i])))
-    }
-
-    #[inline(always)]
-    fn eval_theta(&self, th: f64) -> [f64; N] {
-        let om = 1.0 - th;
-        let mut y = [0.0; N];
-        for i in 0..N {
-            let c = &self.c;
-            y[i] = c[0][i] + th * (c[1][i] + om * (c[2][i] + th * (c[3][i] + om * c[4][i])));
-        }
-        y
-    }
-}
-
-/// The dense output of a whole integration (steps in time order, forward).
-#[derive(Debug, Clone)]
-struct Dense<const N: usize> {
-    segments: Vec<Segment<N>>,
-}
-
-impl<const N: usize> Dense<N> {
-    /// y(t) for t within the integrated range (binary search).
-    fn eval(&self, t: f64) -> Option<[f64; N]> {
-        let first = self.segments.first()?;
-        let last = self.segments.last()?;
-        if !(t >= first.t0 && t <= last.t0 + last.h) {
-            return None;
-        }
-        let idx = self.segments.partition_point(|s| s.t0 + s.h < t).min(self.segments.len() - 1);
-        let s = &self.segments[idx];
-        Some(s.eval_theta((t - s.t0) / s.h))
-    }
-}
-
-/// What the step callback tells the integrator.
-enum Control {
-    Continue,
-    Stop,
-}
-
-/// How an integration ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Ended {
-    /// The callback asked to stop.
-    Stopped,
-    /// The right-hand side became invalid and the step could not be reduced further.
-    Breakdown,
-}
-
-/// Adaptive DOPRI5 from (t0, y0) with initial step h0 (its sign is the direction), until the
-/// callback stops it or the RHS breaks down. `rhs` returns None where the model is invalid.
-/// Error norm: RMS of err_i/(atol_i + rtol·max(|y_i|, |y_new,i|)) (Hairer's), step control with
-/// the PI stabilisation β = 0.04 of DOPRI5. Returns (how it ended, RHS evaluations).
-#[allow(clippy::too_many_arguments)] // the integrator's inputs; a struct would only rename them
-fn dopri5<const N: usize>(
-    rhs: &mut impl FnMut(&[f64; N]) -> Option<[f64; N]>,
-    t0: f64,
-    y0: [f64; N],
-    h0: f64,
-    rtol: f64,
-    atol: [f64; N],
-    max_steps: usize,
-    on_step: &mut impl FnMut(&Segment<N>, &[f64; N]) -> Control,
-) -> Result<(Ended, usize), WaveformError> {
-    let mut n_eval = 0usize;
-    let mut t = t0;
-    let mut y = y0;
-    let mut k1 = match rhs(&y) {
-        Some(k) => k,
-        None => return Ok((Ended::Breakdown, 1)),
-    };
-    n_eval += 1;
-    let mut h = h0;
-    let h_min = 1e-12 * h0.abs();
-    let (beta, expo1) = (0.04, 0.2 - 0.04 * 0.75);
-    let mut err_old: f64 = 1e-4;
-    let mut rejected_last = false;
-    let add = |y: &[f64; N], terms: &[(f64, &[f64; N])], h: f64| -> [f64; N] {
-        let mut out = *y;
-        for i in 0..N {
-            let mut s = 0.0;
-            for (a, k) in terms {
-                s += a * k[i];
-            }
-            out[i] += h * s;
-        }
-        out
-    };
-    for _ in 0..max_steps {
-        // Stages.
-        let stages = (|| {
-            let k2 = rhs(&add(&y, &[(A21, &k1)], h))?;
-            let k3 = rhs(&add(&y, &[(A31, &k1), (A32, &k2)], h))?;
-            let k4 = rhs(&add(&y, &[(A41, &k1), (A42, &k2), (A43, &k3)], h))?;
-            let k5 = rhs(&add(&y, &[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)], h))?;
-            let k6 = rhs(&add(&y, &[(A61, &k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)], h))?;
-            let y_new = add(&y, &[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)], h);
-            let k7 = rhs(&y_new)?;
-            Some((k2, k3, k4, k5, k6, y_new, k7))
-        })();
-        n_eval += 6;
-        let Some((_k2, k3, k4, k5, k6, y_new, k7)) = stages else {
-            // Invalid model somewhere in the step: shrink.
-            h *= 0.25;
-            rejected_last = true;
-            if h.abs() < h_min {
-                return Ok((Ended::Breakdown, n_eval));
-            }
-            continue;
-        };
-        let mut err = 0.0;
-        for i in 0..N {
-            let ei = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-            let sk = atol[i] + rtol * y[i].abs().max(y_new[i].abs());
-            err += (ei / sk) * (ei / sk);
-        }
-        let err = (err / N as f64).sqrt();
-        if !err.is_finite() {
-            h *= 0.25;
-            rejected_last = true;
-            if h.abs() < h_min {
-                return Ok((Ended::Breakdown, n_eval));
-            }
-            continue;
-        }
-        // Step-size factor (Hairer's DOPRI5 controller).
-        let fac11 = err.powf(expo1);
-        let mut fac = fac11 / err_old.powf(beta) / 0.9;
-        fac = fac.clamp(1.0 / 10.0, 1.0 / 0.2);
-        if err <= 1.0 {
-            err_old = err.max(1e-4);
-            let mut seg = Segment { t0: t, h, c: [[0.0; N]; 5] };
-            for i in 0..N {
-                let dy = y_new[i] - y[i];
-                let bspl = h * k1[i] - dy;
-                seg.c[0][i] = y[i];
-                seg.c[1][i] = dy;
-                seg.c[2][i] = bspl;
-                seg.c[3][i] = dy - h * k7[i] - bspl;
-                seg.c[4][i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
-            }
-            t += h;
-            y = y_new;
-            k1 = k7;
-            if let Control::Stop = on_step(&seg, &y) {
-                return Ok((Ended::Stopped, n_eval));
-            }
-            let mut h_new = h / fac;
-            if rejected_last {
-                h_new = if h > 0.0 { h_new.min(h) } else { h_new.max(h) };
-            }
-            rejected_last = false;
-            h = h_new;
-        } else {
-            h /= (fac11 / 0.9).min(1.0 / 0.2);
-            rejected_last = true;
-            if h.abs() < h_min {
-                return Ok((Ended::Breakdown, n_eval));
-            }
-        }
-    }
-    Err(WaveformError::Numerical { model: MODEL, message: format!("no end after {max_steps} ODE steps") })
-}
-
-// ---------------------------------------------------------------------------------------------
 // The slow system
 // ---------------------------------------------------------------------------------------------
 
@@ -652,36 +434,14 @@ fn slow_rhs(rr: &RadiationReaction, eo: &EtaOrbit, y: &[f64; 4]) -> Option<[f64;
     Some([xd, ed, mn, x * x.sqrt()])
 }
 
-/// Quadrature weights w_j with Σ_j w_j g(o_j) = ∫₀¹ g for polynomials g of degree < n (the
-/// moment equations Σ_j w_j o_j^m = 1/(m+1), solved by Gaussian elimination with pivoting).
-fn interval_weights(offsets: &[f64]) -> Vec<f64> {
-    let n = offsets.len();
-    let mut a = vec![vec![0.0; n + 1]; n];
-    for (m, row) in a.iter_mut().enumerate() {
-        for j in 0..n {
-            row[j] = offsets[j].powi(m as i32);
-        }
-        row[n] = 1.0 / (m as f64 + 1.0);
-    }
-    for col in 0..n {
-        let piv = (col..n).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs())).unwrap_or(col);
-        a.swap(col, piv);
-        let pivot_row = a[col].clone();
-        for (r, row) in a.iter_mut().enumerate() {
-            if r != col {
-                let f = row[col] / pivot_row[col];
-                for (v, pv) in row[col..].iter_mut().zip(&pivot_row[col..]) {
-                    *v -= f * pv;
-                }
-            }
-        }
-    }
-    (0..n).map(|j| a[j][n] / a[j][j]).collect()
-}
-
 // ---------------------------------------------------------------------------------------------
 // Generation
 // ---------------------------------------------------------------------------------------------
+
+/// The ODE step limit as the model's numerical error.
+fn step_limit(e: StepLimit) -> WaveformError {
+    WaveformError::Numerical { model: MODEL, message: e.to_string() }
+}
 
 fn out_of_range(parameter: &'static str, value: f64, limit: f64, bound: Bound) -> WaveformError {
     WaveformError::OutOfRange { model: MODEL, parameter, value, limit, bound }
@@ -787,7 +547,8 @@ fn evolve_between(
         } else {
             Control::Continue
         }
-    })?;
+    })
+    .map_err(step_limit)?;
     if let Some(e) = e_too_large {
         return Err(out_of_range(
             "eccentricity at f_lower (evolved back from f_ecc)",
@@ -941,7 +702,8 @@ fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, Wavefo
             Some(ts) if t1 >= ts => Control::Stop,
             _ => Control::Continue,
         }
-    })?;
+    })
+    .map_err(step_limit)?;
     n_eval += n;
     let dense = Dense { segments };
     let t_end_m = dense.segments.last().map_or(0.0, |s| s.t0 + s.h);
@@ -1147,7 +909,7 @@ impl Output {
     }
 }
 
-crate::platform::dispatch_avx2! {
+crate::numerics::simd::dispatch_avx2! {
     /// h₊, h× of the first `n` staged samples (cos 2Φ, sin 2Φ included); whether all (and φ) are
     /// finite.
     fn polarisations_of_stage(obs: &Observer, st: &mut Stage, n: usize) -> bool => polarisations_of_stage_body
@@ -1209,7 +971,7 @@ fn sample_circular(dense: &Dense<4>, eo: &EtaOrbit, n_out_cap: usize, dt_m: f64,
     false
 }
 
-crate::platform::dispatch_avx2! {
+crate::numerics::simd::dispatch_avx2! {
     /// Into the stage x, λ, r = 1/x + c₀ + c₁x + c₂x², ṙ = 0, M φ̇ = x^{3/2}, of samples
     /// j … j + m − 1 of segment `sg` (m ≤ [`STAGE_BLOCK`]).
     fn circular_orbit_block(sg: &Segment<4>, c: [f64; 3], j: usize, m: usize, dt_m: f64, st: &mut Stage)
@@ -1370,7 +1132,7 @@ impl<'a> CoefficientNodes<'a> {
     }
 }
 
-crate::platform::dispatch_avx2! {
+crate::numerics::simd::dispatch_avx2! {
     /// out = Σ_j w_j c_j, coefficient by coefficient (the Lagrange interpolation of the orbit
     /// coefficients).
     fn weighted_sum_of_nodes(
@@ -1635,52 +1397,10 @@ mod tests {
         AxParams::new(m1, m2, e0)
     }
 
-    /// The DOPRI5 dense output is of order 4: on y' = y it interpolates with error ∝ h⁵, and it
-    /// reproduces polynomial solutions of degree ≤ 4 exactly.
-    #[test]
-    fn dopri5_dense_output_order() {
-        // y' = (4t³, …) written autonomously: y = (t, t⁴), y' = (1, 4 y0³).
-        let mut rhs = |y: &[f64; 2]| Some([1.0, 4.0 * y[0] * y[0] * y[0]]);
-        let mut segs = Vec::new();
-        let _ = dopri5(&mut rhs, 0.0, [0.0, 0.0], 0.3, 1e-6, [1e-6; 2], 100, &mut |s, y| {
-            segs.push(*s);
-            if y[0] >= 2.0 {
-                Control::Stop
-            } else {
-                Control::Continue
-            }
-        })
-        .unwrap();
-        let d = Dense { segments: segs };
-        for k in 0..200 {
-            let t = 0.01 * k as f64;
-            let y = d.eval(t).unwrap();
-            assert!((y[0] - t).abs() < 1e-13 && (y[1] - t.powi(4)).abs() < 1e-12, "t={t}: {y:?}");
-        }
-        // y' = −y: interpolation error at mid-step scales as h⁵.
-        let err_for = |h: f64| {
-            let mut rhs = |y: &[f64; 1]| Some([-y[0]]);
-            let mut seg = None;
-            let _ = dopri5(&mut rhs, 0.0, [1.0], h, 1.0, [1.0], 1, &mut |s, _| {
-                seg = Some(*s);
-                Control::Stop
-            });
-            let s = seg.unwrap();
-            (s.eval_theta(0.5)[0] - (-0.5 * h).exp()).abs()
-        };
-        let ratio = err_for(0.2) / err_for(0.1);
-        assert!((ratio - 32.0).abs() < 6.0, "dense output error ratio {ratio} (order 4 ⇒ 32)");
-    }
-
-    /// The interval weights of the six-point rule are (11, −93, 802, 802, −93, 11)/1440 and the
-    /// composite rule is exact for quintics, one-sided ends included.
+    /// The composite six-point rule of the phase quadrature (interval weights in
+    /// [`crate::numerics::quadrature`]) is exact for quintics, one-sided ends included.
     #[test]
     fn quadrature_weights_and_exactness() {
-        let w = interval_weights(&[-2.0, -1.0, 0.0, 1.0, 2.0, 3.0]);
-        let want = [11.0, -93.0, 802.0, 802.0, -93.0, 11.0].map(|v| v / 1440.0);
-        for k in 0..6 {
-            assert!((w[k] - want[k]).abs() < 1e-15, "{w:?}");
-        }
         let dt = 0.1;
         let g: Vec<f64> = (0..40)
             .map(|k| {

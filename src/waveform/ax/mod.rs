@@ -16,9 +16,6 @@
 //!   the Bessel-series definitions of φ, φ̃);
 //! - [`inspiral`]: the integration of (x, e, l, φ) and the polarisations h₊, h× (t = 0 at f_lower,
 //!   the seed's convention).
-//! - [`trig`]: sin and cos of a block of angles (vectorised), for the polarisations' cos 2Φ, sin 2Φ.
-//! - [`lanes`]: arithmetic written once for one f64 and for four lanes (the Kepler solve of four
-//!   samples at a time).
 //!
 //! Units: geometric (G = c = M = 1) inside; M☉, Hz, s, Mpc and rad at the edges (in field names).
 //!
@@ -30,12 +27,10 @@ pub mod attach;
 pub mod enhancement;
 pub mod imr;
 pub mod inspiral;
-pub mod lanes;
 pub mod maps;
 pub mod merger;
 pub mod orbit;
 pub mod radiation;
-pub mod trig;
 
 pub use inspiral::{
     ax_inspiral, isco_frequency_hz, x_of_frequency, AxInspiral, AxParams, AxSample, AxStep, StopReason,

@@ -21,7 +21,7 @@
 //! √(1−e²). [`EtaOrbit`] evaluates the η-dependence once per binary; [`OrbitCoefficients`] then
 //! evaluates the e-polynomials and x-powers once per (x, e), after which r, φ̇, l(u) and their
 //! u-derivatives cost a few dozen flops per u. The per-sample Kepler solve is written once over
-//! [`Real`](super::lanes::Real): for one sample ([`OrbitCoefficients::solve_kepler_near`]) and for
+//! [`Real`](crate::numerics::lanes::Real): for one sample ([`OrbitCoefficients::solve_kepler_near`]) and for
 //! four at a time, one per lane ([`solve_kepler_lanes`]). The pure functions at
 //! the bottom ([`mn`],
 //! [`kepler_l`], [`kepler_u`], [`separation`], [`phi_dot`], [`r_dot`], …) wrap these for tests and
@@ -29,7 +29,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use super::lanes::{Real, F4, LANES};
+use crate::numerics::lanes::{Real, F4, LANES};
 
 // ---------------------------------------------------------------------------------------------
 // Tables: coefficient of e^{2j + parity} is a0 + a1 η + a2 η² + a3 η³ + a4 π²η
@@ -1118,7 +1118,7 @@ pub struct LaneStarts<'a> {
     pub de: [f64; LANES],
 }
 
-crate::platform::dispatch_avx2! {
+crate::numerics::simd::dispatch_avx2! {
     /// Four Kepler solves at once, one per lane, from `starts`: [`predicted_advance`], the guess by
     /// rotation and the atan addition formula (as [`OrbitCoefficients::guess_from`]), then one or
     /// two Halley steps as in [`OrbitCoefficients::solve_kepler_near`]. Lane j is flagged false

@@ -219,7 +219,7 @@ pub fn x_dot_35pn(x: f64, eta: f64) -> f64 {
 /// 4PN energy (Blanchet, Living Rev. Rel. 17, 2 (2014), Eq. 233). Derived (and checked against
 /// the seed's a₄, a_{9/2}: their η⁰ parts agree exactly, and the seed's η-dependent parts are what
 /// the same re-expansion gives with the test-particle 4PN/4.5PN flux and the self-force energy of
-/// its α₀ with the 4PN log 448/15) by `benches/ax_6pn_coefficients.py`.
+/// its α₀ with the 4PN log 448/15) by `benches/studies/ax_6pn_coefficients.py`.
 pub fn a_coefficients_4_4p5pn_complete(eta: f64, lx: f64) -> [f64; 2] {
     use std::f64::consts::{LN_2, PI};
     let (g, ln3, pi2) = (EULER_GAMMA, 3f64.ln(), PI * PI);
@@ -661,7 +661,7 @@ mod tests {
     use super::*;
 
     /// The complete 4–4.5PN coefficients: spot values from the sympy re-expansion in
-    /// `benches/ax_6pn_coefficients.py` (η = 1/4, x = 0.15: a₄ = −245.08, a_{9/2} = 734.24), and
+    /// `benches/studies/ax_6pn_coefficients.py` (η = 1/4, x = 0.15: a₄ = −245.08, a_{9/2} = 734.24), and
     /// the test-particle limit, where they must equal the seed's (whose η⁰ parts are verified).
     #[test]
     fn complete_four_point_five_pn_coefficients() {

@@ -10,7 +10,7 @@ grouped by how well the non-spinning bank already fits their e0 = 0 signal (the 
 proxy), and how the gain at each e0 follows the gain at e0 = 0 (slope and intercept of a straight
 line fit over the systems). Reads results only; no physics is recomputed.
 
-    python3 benches/spin_gain_split.py [results/paper/run/results.csv results/paper-nonspin/run/results.csv]
+    python3 benches/studies/spin_gain_split.py [results/paper/run/results.csv results/paper-nonspin/run/results.csv]
 """
 import csv
 import sys

@@ -19,7 +19,7 @@ and F = (32/5) eta^2 x^5 Fb(x); the add-ons are the x^4 ... x^6 coefficients of 
    src/waveform/ax/radiation.rs transcribes (its unit test checks the spot values printed here).
 
 Usage (sympy; /opt/lalenv/bin/python has it):
-    python benches/ax_6pn_coefficients.py [--reference PATH-TO-EQUATION-NOTES.md] \
+    python benches/studies/ax_6pn_coefficients.py [--reference PATH-TO-EQUATION-NOTES.md] \
         [--out results/ax_6pn_coefficients.txt]
 """
 import argparse
@@ -160,7 +160,7 @@ def main():
             cc = (c4 * xv**4 + c92 * xv**4.5) / t35 * 100
             say(f"   {et:<7} {xv:<5} {t35:13.4f}  {s4:8.2f}  {c4:11.2f}  {s92:9.2f}  {c92:13.2f}  {ss:+10.1f} %  {cc:+13.1f} %")
     with open(args.out, "w", encoding="utf-8") as f:
-        f.write("# written by benches/ax_6pn_coefficients.py\n")
+        f.write("# written by benches/studies/ax_6pn_coefficients.py\n")
         f.write("\n".join(lines) + "\n")
 
 

@@ -8,7 +8,7 @@ checks that the verdict does not depend on that choice. It generates ax with the
 and computes the overlap maximised over t_c and phi_c with the aLIGO ZDHP PSD from 15 Hz, with
 numpy FFTs (a direct, independent implementation of the noise-weighted overlap).
 
-    python3 benches/ax_vs_seobnrv2.py --fitfactor target/release/fitfactor [--out results/ax_vs_seobnrv2.csv]
+    python3 benches/studies/ax_vs_seobnrv2.py --fitfactor target/release/fitfactor [--out results/ax_vs_seobnrv2.csv]
 """
 import argparse
 import os
@@ -68,7 +68,7 @@ def main():
         print(rows[-1], flush=True)
     with open(args.out, "w") as fh:
         fh.write(f"# ax IMR (e0 = 0, committed map) and LAL TaylorT4 vs LAL SEOBNRv2 (lalsuite {lal.__version__}), "
-                 f"ZDHP, f_lower {F_LOWER} Hz, {SAMPLE_RATE} Hz; written by benches/ax_vs_seobnrv2.py\n")
+                 f"ZDHP, f_lower {F_LOWER} Hz, {SAMPLE_RATE} Hz; written by benches/studies/ax_vs_seobnrv2.py\n")
         fh.write("\n".join(rows) + "\n")
 
 

@@ -15,8 +15,8 @@ Run with the Python of the lalsuite venv (sbank and h5py installed there):
 
     /opt/lalenv/bin/pip install sbank h5py
     cargo build --release
-    /opt/lalenv/bin/python benches/sbank_compare.py                    # the region, N = 20
-    /opt/lalenv/bin/python benches/sbank_compare.py --convergence-threshold 100 --verify 1000
+    /opt/lalenv/bin/python benches/studies/sbank_compare.py                    # the region, N = 20
+    /opt/lalenv/bin/python benches/studies/sbank_compare.py --convergence-threshold 100 --verify 1000
 
 Both builders run one after the other (never at the same time), each under `nice -n 19` (--nice),
 timed the same way (wall clock around the process, and its user + system CPU time); sbank is
@@ -27,7 +27,7 @@ samples of the same process; sizes agree only to within that noise.
 The issue's full region at sbank's default threshold takes sbank hours on a 2-core machine; the run
 quoted in results/bank_sbank_compare.json is a smaller identical region:
 
-    nice -n 19 /opt/lalenv/bin/python benches/sbank_compare.py --mass1-min 8 --mass1-max 10 \
+    nice -n 19 /opt/lalenv/bin/python benches/studies/sbank_compare.py --mass1-min 8 --mass1-max 10 \
         --spin-min -0.2 --spin-max 0.2 --convergence-threshold 30 --verify 500 \
         --workdir /tmp/sbank_cmp --summary-out results/bank_sbank_compare.json
 

@@ -1,6 +1,6 @@
 //! Arithmetic that is written once and runs on one f64 or on four at a time.
 //!
-//! The per-sample Kepler solve of the eccentric inspiral ([`super::orbit`]) is a few hundred
+//! The per-sample Kepler solve of the eccentric inspiral ([`crate::waveform::ax::orbit`]) is a few hundred
 //! flops of straight-line code per sample. Its formulas are written generically over [`Real`];
 //! with `f64` they are the scalar solver, with [`F4`] they solve four samples in lock-step, one
 //! per lane. Every [`F4`] operation is the same IEEE operation on each lane (element-wise loops

@@ -75,7 +75,7 @@ fn sin_cos_reduced(a: f64) -> (f64, f64) {
     (f64::from_bits(s0.to_bits() ^ sign_s), f64::from_bits(c0.to_bits() ^ sign_c))
 }
 
-crate::platform::dispatch_avx2! {
+crate::numerics::simd::dispatch_avx2! {
     /// sin and cos of every element of `a` into `sin`, `cos` (at least as long as `a`).
     pub fn sin_cos_into(a: &[f64], sin: &mut [f64], cos: &mut [f64]) => sin_cos_body
 }

@@ -22,7 +22,7 @@ checks the method: at q ~ 1, where TaylorT4 tracks NR, it must come out near 1.
 
 Usage (needs `pip install lalsuite pycbc`; up to about 10 minutes on 2 cores):
     cargo build --release
-    python benches/ax_hybrid_bound.py target/release/fitfactor [--out results/ax_hybrid_bound.csv]
+    python benches/studies/ax_hybrid_bound.py target/release/fitfactor [--out results/ax_hybrid_bound.csv]
 """
 
 import argparse
@@ -178,7 +178,7 @@ def main():
         summary.append(f"{qc:6s} best in window: mean {ow.mean():.4f} min {ow.min():.4f};  "
                        f"best over the scan: mean {oa.mean():.4f} min {oa.min():.4f}  ({len(ow)} pairs)")
     with open(a.out, "w") as f:
-        f.write(f"# written by benches/ax_hybrid_bound.py (lalsuite {lal.__version__}): ax e0 = 0 inspiral + the exact "
+        f.write(f"# written by benches/studies/ax_hybrid_bound.py (lalsuite {lal.__version__}): ax e0 = 0 inspiral + the exact "
                 f"{a.reference} merger (h, frequency continuous at r*), overlap with {a.reference} (ZDHP, 15 Hz, "
                 f"8192 Hz); best r* in the seed's window [{WINDOW[0]}, {WINDOW[1]}] M (harmonic r, 2PN) and "
                 f"over the scanned r* in [{R_END + 0.05}, {R_MAX}] M (r_any_m = {R_MAX}: best at the scan's outer end)\n")

@@ -1,0 +1,153 @@
+//! CSV tables, read and written through the `csv` crate (RFC 4180 quoting): `#` comment lines
+//! before the header, a header row, then records. Readers give each record with its line number,
+//! so errors can say where; writers quote a field only where it needs it (a comma, quote or
+//! newline inside).
+
+use crate::error::FormatError;
+
+/// A CSV table being written: comment lines, a header, rows.
+pub struct CsvWriter {
+    comments: Vec<u8>,
+    writer: csv::Writer<Vec<u8>>,
+    columns: usize,
+}
+
+impl CsvWriter {
+    /// A table with these `# ` comment lines (each written as given after `# `) and this header.
+    pub fn new<S: AsRef<str>>(comments: &[S], header: &[&str]) -> Self {
+        let mut text = String::new();
+        for c in comments {
+            for line in c.as_ref().lines() {
+                text.push_str("# ");
+                text.push_str(line);
+                text.push('\n');
+            }
+        }
+        let mut writer = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
+        // writing into a Vec cannot fail
+        let _ = writer.write_record(header);
+        Self { comments: text.into_bytes(), writer, columns: header.len() }
+    }
+
+    /// Append one row; it must have as many fields as the header.
+    pub fn row<I, S>(&mut self, fields: I)
+    where
+        I: IntoIterator<Item = S>,
+        S: AsRef<[u8]>,
+    {
+        let record: Vec<S> = fields.into_iter().collect();
+        debug_assert_eq!(record.len(), self.columns, "a row of the wrong width");
+        let _ = self.writer.write_record(record);
+    }
+
+    /// The whole table as bytes.
+    pub fn into_bytes(self) -> Vec<u8> {
+        let mut out = self.comments;
+        // flushing into a Vec cannot fail
+        out.extend(self.writer.into_inner().unwrap_or_default());
+        out
+    }
+
+    /// The whole table as text (every field given was UTF-8).
+    pub fn into_string(self) -> String {
+        String::from_utf8(self.into_bytes()).unwrap_or_default()
+    }
+}
+
+/// A CSV table read from text: its `#` comment lines, its header, its records with line numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvTable {
+    /// Comment lines (without the `#`), in file order.
+    pub comments: Vec<String>,
+    /// The header's fields, trimmed, and its line number.
+    pub header: Vec<String>,
+    pub header_line: usize,
+    /// Each record's trimmed fields and line number (blank lines are skipped).
+    pub records: Vec<(usize, Vec<String>)>,
+}
+
+impl CsvTable {
+    /// Parse `text` (from `path`, for errors). Records may have any number of fields; the caller
+    /// checks the width against the header, so its message can name both counts.
+    pub fn parse(text: &str, path: &str) -> Result<Self, FormatError> {
+        let comments =
+            text.lines().filter_map(|l| l.trim_start().strip_prefix('#').map(|c| c.trim().to_string())).collect();
+        // comment lines blanked byte for byte (so that byte offsets, hence line numbers, stay)
+        let mut bytes = text.as_bytes().to_vec();
+        let mut start = 0;
+        for line in text.split_inclusive('\n') {
+            if line.trim_start().starts_with('#') {
+                let end = start + line.trim_end_matches(['\n', '\r']).len();
+                bytes[start..end].fill(b' ');
+            }
+            start += line.len();
+        }
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .trim(csv::Trim::All)
+            .flexible(true)
+            .from_reader(bytes.as_slice());
+        // line numbers from byte offsets
+        let newlines: Vec<usize> = text.bytes().enumerate().filter(|(_, b)| *b == b'\n').map(|(i, _)| i).collect();
+        let line_at =
+            |p: Option<&csv::Position>| p.map_or(0, |p| 1 + newlines.partition_point(|&n| n < p.byte() as usize));
+        let mut rows = Vec::new();
+        for record in reader.records() {
+            let record = record.map_err(|e| FormatError::Malformed {
+                path: path.to_string(),
+                line: line_at(e.position()),
+                message: e.to_string(),
+            })?;
+            let line = line_at(record.position());
+            let fields: Vec<String> = record.iter().map(str::to_string).collect();
+            if fields.iter().all(|f| f.is_empty()) {
+                continue;
+            }
+            rows.push((line, fields));
+        }
+        let mut rows = rows.into_iter();
+        let (header_line, header) = rows.next().ok_or_else(|| FormatError::Malformed {
+            path: path.to_string(),
+            line: 0,
+            message: "empty file: no header".into(),
+        })?;
+        Ok(Self { comments, header, header_line, records: rows.collect() })
+    }
+
+    /// Index of the column `name`.
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|c| c == name)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quoting_comments_and_line_numbers_round_trip() {
+        let mut w = CsvWriter::new(&["made by a test", "second line"], &["a", "b"]);
+        w.row(["1.5", "plain"]);
+        w.row(["2", "with, a comma and \"quotes\""]);
+        let text = w.into_string();
+        assert_eq!(text, "# made by a test\n# second line\na,b\n1.5,plain\n2,\"with, a comma and \"\"quotes\"\"\"\n");
+        let t = CsvTable::parse(&format!("{text}\n \n3, spaced \n"), "x.csv").unwrap();
+        assert_eq!(t.comments, ["made by a test", "second line"]);
+        assert_eq!((t.header_line, t.header.clone()), (3, vec!["a".to_string(), "b".to_string()]));
+        assert_eq!(t.records[1], (5, vec!["2".to_string(), "with, a comma and \"quotes\"".to_string()]));
+        assert_eq!(t.records[2], (8, vec!["3".to_string(), "spaced".to_string()]));
+        assert_eq!(t.column("b"), Some(1));
+        assert!(CsvTable::parse("# only a comment\n", "y.csv").unwrap_err().to_string().contains("no header"));
+    }
+
+    /// A malformed record after comment lines is reported on its own line.
+    #[test]
+    fn errors_name_the_file_line() {
+        let text = "# one\n# two, with a comma\na,b\n1,2\n\"unterminated,3\n";
+        match CsvTable::parse(text, "t.csv") {
+            Ok(t) => assert_eq!(t.records[0].0, 4),
+            Err(FormatError::Malformed { line, .. }) => assert_eq!(line, 5),
+            Err(e) => panic!("{e}"),
+        }
+    }
+}
