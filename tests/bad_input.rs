@@ -602,6 +602,55 @@ args = ["grid", "--mass1", "11", "--mass2", "10"]
     }
 }
 
+/// A campaign records its typed configuration (`campaign.toml`); that file runs the same campaign;
+/// a different campaign is refused in the same directory, and with --force replaces its outputs.
+#[test]
+fn a_campaign_records_its_typed_configuration_and_refuses_another_in_its_directory() {
+    let d = tmp("campaign-typed");
+    let cfg = d.join("c.toml");
+    let text = r#"name = "typed"
+description = "a small campaign"
+[bank]
+args = ["grid", "--mass1-min", "12", "--mass1-max", "15", "--mass1-points", "4", "--mass2-min", "11", "--mass2-max", "13", "--mass2-points", "3", "--f-lower", "20", "--sample-rate", "1024"]
+[injections]
+args = ["grid", "--mass1", "12.5,14.5", "--mass2", "11.5", "--approximant", "IMRPhenomD", "--f-lower", "20"]
+[scan]
+args = ["--f-lower", "20", "--sample-rate", "1024"]
+"#;
+    std::fs::write(&cfg, text).unwrap();
+    let campaign = |config: &Path, out: &Path, force: bool| {
+        let mut c = Command::new(BIN);
+        c.arg("--quiet");
+        if force {
+            c.arg("--force");
+        }
+        c.args(["campaign", p(config), "--out", p(out)]);
+        c.output().unwrap()
+    };
+    assert!(campaign(&cfg, &d.join("a"), false).status.success());
+    let recorded = d.join("a/campaign.toml");
+    let typed = std::fs::read_to_string(&recorded).unwrap();
+    assert!(typed.contains("[bank.grid") && !typed.contains("args"), "{typed}");
+    // the recorded form runs the same campaign
+    let copy = d.join("typed.toml");
+    std::fs::copy(&recorded, &copy).unwrap();
+    assert!(campaign(&copy, &d.join("b"), false).status.success());
+    let want = std::fs::read(d.join("a/run/results.csv")).unwrap();
+    assert_eq!(std::fs::read(d.join("b/run/results.csv")).unwrap(), want);
+    // --print-config gives that form and runs nothing
+    let printed = Command::new(BIN).args(["campaign", p(&cfg), "--print-config"]).output().unwrap();
+    assert_eq!(String::from_utf8_lossy(&printed.stdout), typed);
+    // another campaign in the same directory: refused, then replaced with --force
+    std::fs::write(&cfg, text.replace("\"12.5,14.5\"", "\"13.5\"")).unwrap();
+    let refused_run = campaign(&cfg, &d.join("a"), false);
+    assert!(!refused_run.status.success());
+    assert!(String::from_utf8_lossy(&refused_run.stderr).contains("different campaign"));
+    assert_eq!(std::fs::read(d.join("a/run/results.csv")).unwrap(), want, "nothing replaced");
+    assert!(campaign(&cfg, &d.join("a"), true).status.success());
+    let replaced = std::fs::read_to_string(d.join("a/run/results.csv")).unwrap();
+    assert_eq!(replaced.lines().count(), 2, "one injection now: {replaced}");
+}
+
 /// SIGTERM to a campaign (it runs its stages in-process): it stops within seconds with the scan
 /// checkpointed, exits non-zero, and a rerun finishes with the same results as an uninterrupted one.
 #[test]

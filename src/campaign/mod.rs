@@ -8,6 +8,7 @@
 //! - [`results`]: result records, the results table (CSV), summary statistics and the merge.
 
 pub mod checkpoint;
+pub mod config;
 pub mod refine;
 pub mod results;
 pub mod scan;

@@ -407,7 +407,7 @@ fn with_suffix(path: &Path, suffix: &str) -> PathBuf {
 }
 
 /// `--cache-mb` in bytes, at most the machine's memory.
-fn cache_bytes(mib: usize) -> Result<usize> {
+pub(super) fn cache_bytes(mib: usize) -> Result<usize> {
     fitfactor::input::check_memory("--cache-mb (the template cache)", mib as u128, 1 << 20, "; lower --cache-mb")?;
     Ok(mib << 20)
 }
@@ -416,7 +416,7 @@ fn cache_bytes(mib: usize) -> Result<usize> {
 const MAX_BATCH_SIZE: usize = 1 << 20;
 
 /// `--batch-size`: 1 … [`MAX_BATCH_SIZE`].
-fn batch_size(b: Option<usize>) -> Result<Option<usize>> {
+pub(super) fn batch_size(b: Option<usize>) -> Result<Option<usize>> {
     match b {
         Some(n) if n == 0 || n > MAX_BATCH_SIZE => bail!("--batch-size {n}: give 1 … {MAX_BATCH_SIZE} proposals"),
         b => Ok(b),
@@ -917,19 +917,6 @@ fn run_import(c: ImportCmd, out: Output) -> Result<()> {
         println!("imported {} templates -> {}", bank.len(), c.out.display());
     }
     Ok(())
-}
-
-impl BankCmd {
-    /// Build and validate this command's typed configuration without doing its work (a campaign
-    /// checks every stage before running the first). `bank_approximant`: the template family a grid or
-    /// stochastic build would give its bank.
-    pub fn check(&self) -> Result<Option<Approximant>> {
-        Ok(match &self.what {
-            BankWhat::Grid(c) => Some(c.spec()?.1.approximant),
-            BankWhat::Stochastic(c) => Some(c.config()?.settings.approximant),
-            _ => None,
-        })
-    }
 }
 
 /// `fitfactor bank …`; `Ok` holds the exit code (130 after an interrupted stochastic build).

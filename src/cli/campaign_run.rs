@@ -1,14 +1,18 @@
 //! `fitfactor campaign CONFIG.toml | --preset NAME`: bank → injections → scan → report in one
-//! command. Every stage's arguments (the configuration gives them as for `fitfactor <stage> …`) are
-//! parsed and turned into the stage's typed, validated settings before the first stage runs, so an
-//! error anywhere in the configuration costs nothing; the stages then run in this process. A stage
-//! whose output already exists is skipped, so an interrupted campaign resumes at the stage it was
-//! in (and the scan from its checkpoint).
+//! command. A configuration gives each stage's arguments as for `fitfactor <stage> …` (the form of
+//! `campaigns/*.toml`), or is the typed form a campaign records in its directory
+//! (`campaign.toml`). Either way it becomes the library's typed
+//! [`Campaign`](fitfactor::campaign::config::Campaign), which is validated whole and then run by
+//! [`run_campaign`](fitfactor::campaign::config::run_campaign); this module only parses and renders.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, FromArgMatches};
+use fitfactor::campaign::config::{
+    run_campaign, BankStage, Campaign, CampaignControl, CampaignEnd, CampaignEvent, InjectionStage,
+};
+use fitfactor::progress::{Observer, ScanProgress};
 use serde::Deserialize;
 
 use super::Output;
@@ -32,6 +36,10 @@ pub struct CampaignCmd {
     /// Output directory (default: results/<name>).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Print the campaign's typed configuration (TOML, every default resolved; the form a
+    /// campaign records as campaign.toml and reads back) and run nothing.
+    #[arg(long)]
+    pub print_config: bool,
 }
 
 /// Arguments of one stage (passed to `fitfactor <stage> …`).
@@ -70,80 +78,100 @@ fn parse_stage(stage: &str, subcommand: &str, args: &[String], out: Output) -> R
     super::Cli::from_arg_matches(&matches).map_err(|e| anyhow::anyhow!("the {stage} stage: {e}"))
 }
 
-/// The four stages, parsed and checked.
-struct Plan {
-    bank: super::Cli,
-    injections: super::Cli,
-    scan: super::Cli,
-    report: super::Cli,
-}
-
-/// Where a campaign in `dir` keeps each stage's output.
-fn stage_outputs(dir: &Path) -> (PathBuf, PathBuf, PathBuf, PathBuf) {
-    (dir.join("bank.ffb"), dir.join("injections.ffi"), dir.join("run"), dir.join("report"))
-}
-
-fn plan(cfg: &Config, dir: &Path, out: Output) -> Result<Plan> {
-    let p = |x: &Path| x.display().to_string();
-    let with = |args: &[String], more: &[String]| args.iter().chain(more).cloned().collect::<Vec<_>>();
-    let (bank, inj, run, report) = stage_outputs(dir);
-    let mut bank_args = with(&cfg.bank.args, &["--out".into(), p(&bank)]);
-    if cfg.bank.args.first().is_some_and(|s| s == "stochastic") {
-        bank_args.push("--resume".into()); // continue an interrupted build (starts afresh without a checkpoint)
-    }
-    let plan = Plan {
-        bank: parse_stage("bank", "bank", &bank_args, out)?,
-        injections: parse_stage("injections", "inject", &with(&cfg.injections.args, &["--out".into(), p(&inj)]), out)?,
-        scan: parse_stage(
-            "scan",
-            "scan",
-            &with(
-                &[
-                    "--bank".into(),
-                    p(&bank),
-                    "--injections".into(),
-                    p(&inj),
-                    "--out".into(),
-                    p(&run),
-                    "--resume".into(),
-                ],
-                &cfg.scan.args,
-            ),
-            out,
-        )?,
-        report: parse_stage("report", "report", &with(&[p(&run), "--out".into(), p(&report)], &cfg.report.args), out)?,
+/// The typed campaign of an argument-list configuration: each stage's arguments parsed as its
+/// command would parse them, then turned into that command's typed settings.
+fn campaign_of(cfg: &Config, out: Output) -> Result<Campaign> {
+    // placeholders for the paths a campaign sets itself (the stage commands require them)
+    let with = |args: &[String], more: &[&str]| {
+        args.iter().cloned().chain(more.iter().map(|s| s.to_string())).collect::<Vec<_>>()
     };
-    let bank_approximant = match &plan.bank.command {
-        super::Command::Bank(b) => b.check().context("the bank stage")?,
-        _ => bail!("the bank stage must be a bank builder (grid or stochastic)"),
+    let refuse = |stage: &str, what: &str| {
+        anyhow::anyhow!("the {stage} stage: {what} is not available in a campaign (the campaign sets it)")
     };
-    match &plan.injections.command {
-        super::Command::Inject(i) => i.build_set().map(|_| ()).context("the injections stage")?,
+    let bank_cli = parse_stage("bank", "bank", &with(&cfg.bank.args, &["--out", "bank.ffb"]), out)?;
+    let bank = match bank_cli.command {
+        super::Command::Bank(b) => match b.what {
+            super::bank::BankWhat::Grid(g) => {
+                let (spec, settings) = g.spec().context("the bank stage")?;
+                BankStage::Grid { spec, settings }
+            }
+            super::bank::BankWhat::Stochastic(s) => {
+                if s.checkpoint.is_some() || s.no_checkpoint || s.resume || s.extend.is_some() {
+                    return Err(refuse("bank", "--checkpoint, --no-checkpoint, --resume or --extend"));
+                }
+                if s.threads.is_some() {
+                    return Err(refuse("bank", "--threads (give it to the whole campaign through RAYON_NUM_THREADS)"));
+                }
+                BankStage::Stochastic {
+                    config: s.config().context("the bank stage")?,
+                    cache_budget_bytes: super::bank::cache_bytes(s.cache_mb).context("the bank stage")?,
+                    batch_size: super::bank::batch_size(s.batch_size).context("the bank stage")?,
+                    checkpoint_every_templates: s.checkpoint_every,
+                    checkpoint_every_s: fitfactor::input::at_least("--checkpoint-seconds", s.checkpoint_seconds, 0.0)
+                        .context("the bank stage")?,
+                }
+            }
+            _ => bail!("the bank stage must be a bank builder (grid or stochastic)"),
+        },
+        _ => unreachable!("parsed as bank"),
+    };
+    let inj_cli = parse_stage("injections", "inject", &with(&cfg.injections.args, &["--out", "injections.ffi"]), out)?;
+    let injections = match &inj_cli.command {
+        super::Command::Inject(i) => InjectionStage::of(&i.build_set().context("the injections stage")?),
         _ => unreachable!("parsed as inject"),
-    }
-    match &plan.scan.command {
-        super::Command::Scan(s) => s.check(bank_approximant).context("the scan stage")?,
+    };
+    let fixed = |args: &[&str], given: &[String]| {
+        args.iter().map(|s| s.to_string()).chain(given.iter().cloned()).collect::<Vec<_>>()
+    };
+    let scan_args = fixed(&["--bank", "bank.ffb", "--injections", "injections.ffi", "--out", "run"], &cfg.scan.args);
+    let scan_cli = parse_stage("scan", "scan", &scan_args, out)?;
+    let scan = match &scan_cli.command {
+        super::Command::Scan(s) => {
+            if s.resume
+                || s.max_time.is_some()
+                || s.max_injections.is_some()
+                || s.shard != "0/1"
+                || s.checkpoint_exit_code != 0
+            {
+                return Err(refuse(
+                    "scan",
+                    "--resume, --max-time, --max-injections, --shard or --checkpoint-exit-code",
+                ));
+            }
+            s.check(Some(bank.approximant())).context("the scan stage")?;
+            s.settings(bank.approximant()).context("the scan stage")?.0
+        }
         _ => unreachable!("parsed as scan"),
-    }
-    Ok(plan)
+    };
+    let report_cli = parse_stage("report", "report", &fixed(&["run"], &cfg.report.args), out)?;
+    let report = match &report_cli.command {
+        super::Command::Report(r) => {
+            if r.out.is_some() {
+                return Err(refuse("report", "--out"));
+            }
+            r.options(false)
+        }
+        _ => unreachable!("parsed as report"),
+    };
+    let campaign =
+        Campaign { name: cfg.name.clone(), description: cfg.description.clone(), bank, injections, scan, report };
+    campaign.validate()?;
+    Ok(campaign)
 }
 
-/// Run one parsed stage in this process; an interrupted stage (its work checkpointed) ends the
-/// campaign with that stage's exit code.
-fn run_stage(name: &str, cli: super::Cli, quiet: bool) -> Result<Option<i32>> {
-    if !quiet {
-        eprintln!("== {name}");
+/// The campaign a configuration text describes: the argument-list form (a `[bank]` table with
+/// `args`) or the typed form.
+fn parse_config(text: &str, out: Output) -> Result<Campaign> {
+    let value: toml::Table = toml::from_str(text).context("parsing the campaign configuration")?;
+    let argument_form = value.get("bank").and_then(|b| b.as_table()).is_some_and(|b| b.contains_key("args"));
+    if argument_form {
+        let cfg: Config = toml::from_str(text).context("parsing the campaign configuration")?;
+        campaign_of(&cfg, out)
+    } else {
+        let campaign: Campaign = toml::from_str(text).context("parsing the campaign configuration (typed form)")?;
+        campaign.validate()?;
+        Ok(campaign)
     }
-    let code = super::run(cli).with_context(|| format!("the {name} stage failed; rerun the campaign to resume"))?;
-    let interrupted = super::interrupt_flag().load(std::sync::atomic::Ordering::SeqCst);
-    if code != 0 || interrupted {
-        let code = if code != 0 { code } else { 130 };
-        if !quiet {
-            eprintln!("interrupted in the {name} stage (its work is checkpointed): rerun the campaign to resume");
-        }
-        return Ok(Some(code));
-    }
-    Ok(None)
 }
 
 pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
@@ -159,41 +187,75 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
         }
         (None, None) => bail!("give a configuration file or --preset NAME"),
     };
-    let cfg: Config = toml::from_str(&text).context("parsing the campaign configuration")?;
-    let dir = c.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&cfg.name));
+    let campaign = parse_config(&text, out)?;
+    if c.print_config {
+        print!("{}", campaign.to_toml()?);
+        return Ok(0);
+    }
+    let dir = c.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&campaign.name));
     let quiet = out.quiet || out.json;
-    let plan = plan(&cfg, &dir, out)?;
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    if !quiet && !campaign.description.is_empty() {
+        eprintln!("campaign {}: {}", campaign.name, campaign.description);
+    }
     let start = std::time::Instant::now();
-    let (bank, inj, run, report) = stage_outputs(&dir);
-    if !out.quiet && !cfg.description.is_empty() {
-        eprintln!("campaign {}: {}", cfg.name, cfg.description);
-    }
-    let stages = [
-        ("bank", plan.bank, !bank.exists()),
-        ("injections", plan.injections, !inj.exists()),
-        ("scan", plan.scan, !run.join(fitfactor::campaign::scan::RESULTS_FILE).exists()),
-        ("report", plan.report, !report.join(fitfactor::report::INDEX_HTML).exists()),
-    ];
-    for (name, cli, needed) in stages {
-        if needed {
-            if let Some(code) = run_stage(name, cli, quiet)? {
-                return Ok(code);
-            }
+    let events = |e: &CampaignEvent| {
+        if quiet {
+            return;
         }
+        match e {
+            CampaignEvent::Started(stage) => eprintln!("== {stage}"),
+            CampaignEvent::BankWritten { templates } => eprintln!("bank: {templates} templates"),
+            CampaignEvent::InjectionsWritten { injections } => eprintln!("injections: {injections}"),
+            CampaignEvent::ScanFinished { summary, wall_time_s } => eprintln!(
+                "scan: {} recovered, {} skipped, effective FF {:.4}, in {wall_time_s:.0} s",
+                summary.n_recovered, summary.n_skipped, summary.effective_ff
+            ),
+            CampaignEvent::ReportWritten { index_html } => eprintln!("report: {}", index_html.display()),
+        }
+    };
+    let bar = (!quiet).then(|| {
+        let b = indicatif::ProgressBar::new(0);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} injections  {msg}  ETA {eta}")
+                .expect("static template"),
+        );
+        b
+    });
+    let scan_progress = bar.clone().map(|b| -> std::sync::Arc<dyn Observer<ScanProgress>> {
+        std::sync::Arc::new(move |p: &ScanProgress| {
+            b.set_length(p.total as u64);
+            b.set_position(p.done as u64);
+            b.set_message(format!("{:.0} pairs/s", p.pairs_per_s));
+        })
+    });
+    let control = CampaignControl {
+        stop: super::interrupt_flag(),
+        force: out.force,
+        events: Some(&events),
+        bank_progress: None,
+        scan_progress,
+    };
+    let end = run_campaign(&campaign, &dir, &control);
+    if let Some(b) = &bar {
+        b.finish_and_clear();
     }
+    let index_html = match end.with_context(|| format!("campaign {} in {}", campaign.name, dir.display()))? {
+        CampaignEnd::Finished { index_html } => index_html,
+        CampaignEnd::Interrupted(stage) => {
+            if !quiet {
+                eprintln!("interrupted in the {stage} stage (its work is checkpointed): rerun the campaign to resume");
+            }
+            return Ok(130);
+        }
+    };
     let wall = start.elapsed().as_secs_f64();
     if out.json {
         println!(
             "{}",
-            serde_json::json!({"campaign": cfg.name, "out": dir, "report": report.join(fitfactor::report::INDEX_HTML), "wall_time_s": wall})
+            serde_json::json!({"campaign": campaign.name, "out": dir, "report": index_html, "wall_time_s": wall})
         );
     } else if !out.quiet {
-        println!(
-            "campaign {} done in {wall:.0} s: report at {}",
-            cfg.name,
-            report.join(fitfactor::report::INDEX_HTML).display()
-        );
+        println!("campaign {} done in {wall:.0} s: report at {}", campaign.name, index_html.display());
     }
     Ok(0)
 }
@@ -214,5 +276,21 @@ mod tests {
             assert!(matches!(c.injections.args.first().map(String::as_str), Some("grid" | "random")), "{name}");
             assert!(c.scan.args.iter().any(|a| a == "--f-lower"), "{name}");
         }
+    }
+
+    /// Every preset becomes a valid typed campaign whose TOML (the form a campaign records and
+    /// reads back) round-trips exactly; a scan option the campaign sets itself is refused by name.
+    #[test]
+    fn presets_become_typed_campaigns_that_round_trip() {
+        let out = Output { quiet: true, json: false, force: false };
+        for (name, text) in PRESETS {
+            let campaign = parse_config(text, out).unwrap_or_else(|e| panic!("{name}: {e:#}"));
+            assert_eq!(&campaign.name, name);
+            let typed = campaign.to_toml().unwrap();
+            assert_eq!(parse_config(&typed, out).unwrap(), campaign, "{name}: {typed}");
+        }
+        let text = PRESETS[0].1.replace("\"--refine\"]", "\"--refine\", \"--max-time\", \"10\"]");
+        let e = format!("{:#}", parse_config(&text, out).unwrap_err());
+        assert!(e.contains("scan stage") && e.contains("--max-time"), "{e}");
     }
 }

@@ -49,19 +49,26 @@ fn parse_colormap(s: &str) -> Result<Colormap, String> {
     s.parse()
 }
 
+impl ReportCmd {
+    /// The report's typed options.
+    pub fn options(&self, force: bool) -> ReportOptions {
+        ReportOptions {
+            colormap: self.colormap,
+            ff_min: self.ff_min,
+            chi_colormap: self.chi_colormap,
+            chi_eff: match self.chi_eff {
+                ChiEffArg::Seed => ChiEffKind::Seed,
+                ChiEffArg::Standard => ChiEffKind::MassWeighted,
+            },
+            mass_bins: self.mass_bins.clone(),
+            compare: self.compare.clone(),
+            force,
+        }
+    }
+}
+
 pub fn run(c: ReportCmd, out: Output) -> Result<()> {
-    let opts = ReportOptions {
-        colormap: c.colormap,
-        ff_min: c.ff_min,
-        chi_colormap: c.chi_colormap,
-        chi_eff: match c.chi_eff {
-            ChiEffArg::Seed => ChiEffKind::Seed,
-            ChiEffArg::Standard => ChiEffKind::MassWeighted,
-        },
-        mass_bins: c.mass_bins,
-        compare: c.compare,
-        force: out.force,
-    };
+    let opts = c.options(out.force);
     let rep = generate_from_run(&c.run, c.out.as_deref(), &opts)
         .with_context(|| format!("writing the report of {}", c.run.display()))?;
     let t = &rep.tables;

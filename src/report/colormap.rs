@@ -177,8 +177,9 @@ pub enum ColormapKind {
     RdBu,
 }
 
-/// A colour map: a base map, possibly reversed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// A colour map: a base map, possibly reversed (in files: its name, e.g. `viridis_r`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(into = "String", try_from = "String")]
 pub struct Colormap {
     pub kind: ColormapKind,
     pub reversed: bool,
@@ -283,6 +284,19 @@ fn even(anchors: &[[u8; 3]], t: f64) -> (u8, u8, u8) {
     let x = t * n as f64;
     let k = (x.floor() as usize).min(n - 1);
     lerp(anchors[k], anchors[k + 1], x - k as f64)
+}
+
+impl From<Colormap> for String {
+    fn from(c: Colormap) -> Self {
+        c.name()
+    }
+}
+
+impl TryFrom<String> for Colormap {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
+    }
 }
 
 #[cfg(test)]

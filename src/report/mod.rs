@@ -53,7 +53,8 @@ pub enum ReportError {
 }
 
 /// Which χ_eff of the best templates the χ_eff maps show.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum ChiEffKind {
     /// The seed's Eq. chi_eff, (m₁χ₁ + m₂χ₂)/M − (38η/113)(χ₁ + χ₂) (Fig. spin_and_ecc).
     Seed,
@@ -62,7 +63,8 @@ pub enum ChiEffKind {
 }
 
 /// Settings of a report.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct ReportOptions {
     /// Colour map of the FF maps (and of the per-e0 line colours).
     pub colormap: Colormap,
@@ -77,7 +79,9 @@ pub struct ReportOptions {
     /// non-spinning bank's run beside an aligned-spin one).
     pub compare: Option<PathBuf>,
     /// Write into an output directory that holds files a report does not write (they are left
-    /// alone); without it such a directory is refused.
+    /// alone); without it such a directory is refused. (How to run, not what to report: not part
+    /// of a campaign's recorded configuration.)
+    #[serde(skip)]
     pub force: bool,
 }
 
