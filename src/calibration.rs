@@ -2,12 +2,12 @@
 //! the data flow, not inside the model): the attachment-point optimisation of Huerta et al. 2017
 //! reproduced offline (their §II.E): for each (M, q), the
 //! zero-eccentricity ax IMR waveform is attached at a range of radii r* and the r* with the best
-//! overlap against a quasi-circular IMR reference is kept — the t*_opt map. The seed used
+//! overlap against a quasi-circular IMR reference is kept — the t*_opt map. The paper used
 //! SEOBNRv2 and r* ∈ [5M, 8M] with 200 samples; the reference here is IMRPhenomD (ZDHP, 15 Hz),
 //! and only the radii where the attachment is feasible are scanned (see [`crate::waveform::ax::imr`]).
 //!
 //! The same machinery gives the zero-eccentricity validation grid (ax IMR vs IMRPhenomD over
-//! m₁, m₂ ∈ [5, 50] M☉, seed Fig. nice_fig).
+//! m₁, m₂ ∈ [5, 50] M☉, Huerta et al. 2017 Fig. nice_fig).
 
 use num_complex::Complex64;
 
@@ -29,7 +29,7 @@ pub struct ReferenceSettings {
     pub f_lower_hz: f64,
     pub sample_rate_hz: f64,
     pub reference: Approximant,
-    /// Quasi-circular add-ons of the ax inspiral (the seed's 6PN model by default).
+    /// Quasi-circular add-ons of the ax inspiral (the paper's 6PN model by default).
     pub qc_corrections: QuasiCircularCorrections,
     /// Form of the gIRS amplitude.
     pub amplitude_form: GirsAmplitude,
@@ -98,7 +98,7 @@ pub fn optimise_attachment(
     let duration = insp.hplus.duration_s() + DEFAULT_RINGDOWN_M * insp.total_mass_s();
     let (mf, grid, reference) = reference_filter(psd, m1, m2, duration, s)?;
     let mut sf = mf.with_signal_band(&reference)?;
-    // (r, overlap, ḣ jump): the seed's t*_opt is the best overlap among attachments with h and ḣ
+    // (r, overlap, ḣ jump): the paper's t*_opt is the best overlap among attachments with h and ḣ
     // continuous; where no radius keeps the ḣ jump under MAX_HDOT_JUMP the most continuous wins.
     let mut candidates: Vec<(f64, f64, f64)> = Vec::new();
     for &r in radii {

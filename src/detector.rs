@@ -1,12 +1,12 @@
 //! Detector response: antenna patterns and the strain a detector records.
 //!
-//! Seed Eqs. f+/fx (after Sathyaprakash & Schutz, Living Rev. Rel. 12, 2 (2009), Eq. 48), with
+//! Huerta et al. 2017 Eqs. f+/fx (after Sathyaprakash & Schutz, Living Rev. Rel. 12, 2 (2009), Eq. 48), with
 //! (θ, ϕ) the direction angles of the source in the detector frame and ψ the polarisation angle:
 //!
 //! F₊ = −½(1 + cos²θ) cos2ϕ cos2ψ − cosθ sin2ϕ sin2ψ,
 //! F× = ½(1 + cos²θ) cos2ϕ sin2ψ − cosθ **sin2ϕ** cos2ψ.
 //!
-//! The seed prints cos2ϕ in the last term of F×; that is a typo: only with sin2ϕ is F₊² + F×²
+//! The paper prints cos2ϕ in the last term of F×; that is a typo: only with sin2ϕ is F₊² + F×²
 //! independent of ψ, as it must be (a rotation of the polarisation basis cannot change the total
 //! response). The test below checks that invariance.
 
@@ -18,7 +18,7 @@ pub struct AntennaPattern {
 }
 
 impl Default for AntennaPattern {
-    /// Optimally oriented, as in the seed paper: F₊ = 1, F× = 0.
+    /// Optimally oriented, as in Huerta et al. 2017: F₊ = 1, F× = 0.
     fn default() -> Self {
         Self::OPTIMAL
     }
@@ -28,7 +28,7 @@ impl AntennaPattern {
     /// F₊ = 1, F× = 0.
     pub const OPTIMAL: Self = Self { f_plus: 1.0, f_cross: 0.0 };
 
-    /// Seed Eqs. f+ and fx (with the sin2ϕ correction above). Angles in radians.
+    /// Huerta et al. 2017 Eqs. f+ and fx (with the sin2ϕ correction above). Angles in radians.
     pub fn from_angles(theta_rad: f64, varphi_rad: f64, psi_rad: f64) -> Self {
         let c = theta_rad.cos();
         let a = 0.5 * (1.0 + c * c);
@@ -37,7 +37,7 @@ impl AntennaPattern {
         Self { f_plus: -a * c2p * c2s - c * s2p * s2s, f_cross: a * c2p * s2s - c * s2p * c2s }
     }
 
-    /// Seed Eq. strain: H = F₊ h₊ + F× h×, sample by sample (time or frequency domain alike).
+    /// Huerta et al. 2017 Eq. strain: H = F₊ h₊ + F× h×, sample by sample (time or frequency domain alike).
     pub fn strain<T>(&self, h_plus: &[T], h_cross: &[T]) -> Vec<T>
     where
         T: Copy + std::ops::Mul<f64, Output = T> + std::ops::Add<Output = T>,

@@ -1,5 +1,5 @@
 //! The ax model against its checks: the e0 = 0 inspiral with the 3.5PN add-on against TaylorT4, and the eccentric behaviour the
-//! seed reports (overlaps with the quasi-circular twin, residual eccentricity near merger).
+//! paper reports (overlaps with the quasi-circular twin, residual eccentricity near merger).
 //!
 //! The IMR comparison over m1, m2 ∈ [5, 50] is `fitfactor ax-validate`, quoted
 //! from `results/ax_vs_phenomd.csv`; here one cheap point guards the merger's normalisation.
@@ -37,9 +37,9 @@ fn ax_params(m1: f64, m2: f64, e0: f64, f_ecc_hz: f64) -> AxParams {
     p
 }
 
-/// Acceptance 3 (seed Fig. overlap_with_t4): the e0 = 0 inspiral with Eq. def_35pn only agrees
+/// Acceptance 3 (Huerta et al. 2017 Fig. overlap_with_t4): the e0 = 0 inspiral with Eq. def_35pn only agrees
 /// with TaylorT4 3.5PN (this crate's, itself tested against LAL's fixture in tests/taylort4.rs)
-/// to ≥ 0.99. The seed's 6PN add-ons move the phasing away from TaylorT4 (printed, not asserted).
+/// to ≥ 0.99. The paper's 6PN add-ons move the phasing away from TaylorT4 (printed, not asserted).
 #[test]
 fn zero_eccentricity_inspiral_matches_taylort4() {
     for (m1, m2) in [(1.4, 1.4), (5.0, 5.0), (10.0, 1.4)] {
@@ -62,10 +62,10 @@ fn zero_eccentricity_inspiral_matches_taylort4() {
     }
 }
 
-/// Acceptance 4, why it fails (a finding, pinned): the seed's 6PN add-ons (Eq. dxdtT4_byho) move
+/// Acceptance 4, why it fails (a finding, pinned): the paper's 6PN add-ons (Eq. dxdtT4_byho) move
 /// the e0 = 0 inspiral away from TaylorT4 3.5PN before any merger is attached. Both inspirals
 /// are stopped at the same radius r_end (the same GW frequency: the conservative orbit is the
-/// same); the seed attached its merger somewhere in r ∈ [5, 8] M. At (5, 5) M☉ the overlap is
+/// same); the paper attached its merger somewhere in r ∈ [5, 8] M. At (5, 5) M☉ the overlap is
 /// 0.966 at r = 8 M (f_GW ≈ 286 Hz, where TaylorT4 3.5PN tracks equal-mass NR and the ax 3.5PN
 /// IMR model overlaps IMRPhenomD at 0.99) and 0.937 at 6 M. The printed gIRS merger can only be
 /// attached inside r ≈ 4.5 M (see `imr.rs`), after the inspiral has drifted further, so the
@@ -112,8 +112,8 @@ fn join(first: &AxInspiral, cont: &AxInspiral) -> (TimeSeries, TimeSeries) {
     (hp, hc)
 }
 
-/// Acceptance 4, why it fails (a finding, pinned): even a correct continuation from the seed's
-/// attachment window on leaves the seed's 6PN inspiral well below 0.95 (a merger whose errors
+/// Acceptance 4, why it fails (a finding, pinned): even a correct continuation from the paper's
+/// attachment window on leaves the paper's 6PN inspiral well below 0.95 (a merger whose errors
 /// cancel part of the inspiral's is not covered). The 6PN inspiral is joined at r* in the window
 /// [5, 8] M to the 3.5PN inspiral's own continuation (h, frequency continuous) and compared with
 /// the whole 3.5PN inspiral: the part after r* is then exact, so what is lost is the 6PN
@@ -158,7 +158,7 @@ fn six_pn_inspiral_joined_to_the_exact_continuation_stays_below_0_93() {
 }
 
 /// Acceptance 5: overlaps of eccentric ax IMR signals (e0 at 14 Hz, f_lower 15 Hz) with their
-/// quasi-circular twins near the seed's values ((5,5) e0 = 0.1 → ~0.75, (8.75,1.25) → ~0.6,
+/// quasi-circular twins near the paper's values ((5,5) e0 = 0.1 → ~0.75, (8.75,1.25) → ~0.6,
 /// ±0.1), and falling with e0.
 #[test]
 fn eccentric_signals_lose_overlap_with_their_circular_twin_as_in_the_seed() {
@@ -184,10 +184,10 @@ fn eccentric_signals_lose_overlap_with_their_circular_twin_as_in_the_seed() {
     }
 }
 
-/// Acceptance 5: e0 = 0.4 at 15 Hz circularises to e ≤ 0.1 by the ISCO frequency of seed Eq.
-/// final_gwf (seed Fig. mer_ecc_15hz_3pn) — measured: true up to M = 80 M☉; at (50, 50) 15 Hz
+/// Acceptance 5: e0 = 0.4 at 15 Hz circularises to e ≤ 0.1 by the ISCO frequency of Huerta et al. 2017 Eq.
+/// final_gwf (Huerta et al. 2017 Fig. mer_ecc_15hz_3pn) — measured: true up to M = 80 M☉; at (50, 50) 15 Hz
 /// is already x ≈ 0.08 and e_ISCO = 0.121 (0.121 with the published e-dot too), at the edge of
-/// what the seed's figure shows. The e0 = 0.4 signal is about half as long as its twin at low
+/// what the paper's figure shows. The e0 = 0.4 signal is about half as long as its twin at low
 /// mass ((5, 5): 0.51); at high mass far less (it starts close to merger).
 #[test]
 fn high_initial_eccentricity_circularises_before_merger() {
@@ -209,7 +209,7 @@ fn high_initial_eccentricity_circularises_before_merger() {
 
 /// The merger's normalisation: with the energy-balance amplitude and a continuous ḣ the ax IMR
 /// waveform's σ stays within 15 % of IMRPhenomD's at M = 60 M☉, where the merger dominates the
-/// SNR (the seed's printed amplitude, attached where the old map put it, gave 4.4×).
+/// SNR (the paper's printed amplitude, attached where the old map put it, gave 4.4×).
 #[test]
 fn imr_signal_strength_is_that_of_a_quasi_circular_imr_model() {
     let w = ax_waveform(&ax_params(30.0, 30.0, 0.0, 15.0), &AxImrOptions::default()).unwrap();

@@ -9,7 +9,7 @@ use fitfactor::error::Bound;
 use fitfactor::filter::{Band, MatchedFilter, NoiseWeighting, PeakRefinement};
 use fitfactor::psd::ZdhpPsd;
 use fitfactor::waveform::quasicircular::{lal_nonzero_bins, model_end_frequency_hz, FdGrid, QuasiCircularGenerator};
-use fitfactor::waveform::{chi_eff_mass_weighted, chi_eff_seed, Approximant, BinaryParams};
+use fitfactor::waveform::{chi_eff_mass_weighted, chi_pn, Approximant, BinaryParams};
 use fitfactor::WaveformError;
 use fixtures::{fd_cases, FdCase};
 use num_complex::Complex64;
@@ -305,24 +305,24 @@ fn generator_refuses_wrong_buffer_lengths() {
 
 #[test]
 fn chi_eff_helpers_on_known_values() {
-    // equal masses, equal spins: χ_eff = χ; seed: χ (1 − 76η/113) with η = 1/4 → χ · 94/113
+    // equal masses, equal spins: χ_eff = χ; Huerta et al. 2017 (χ_PN): χ (1 − 76η/113) with η = 1/4 → χ · 94/113
     assert!((chi_eff_mass_weighted(10.0, 10.0, 0.5, 0.5) - 0.5).abs() < 1e-15);
-    assert!((chi_eff_seed(10.0, 10.0, 0.5, 0.5) - 0.5 * 94.0 / 113.0).abs() < 1e-15);
+    assert!((chi_pn(10.0, 10.0, 0.5, 0.5) - 0.5 * 94.0 / 113.0).abs() < 1e-15);
     // GW150914-like: (36, 29, 0.3, −0.2): χ_eff = (10.8 − 5.8)/65 = 1/13
     let m = chi_eff_mass_weighted(36.0, 29.0, 0.3, -0.2);
     assert!((m - 1.0 / 13.0).abs() < 1e-15, "{m}");
     let eta = 36.0 * 29.0 / 65.0f64.powi(2);
-    let seed = chi_eff_seed(36.0, 29.0, 0.3, -0.2);
-    assert!((seed - (1.0 / 13.0 - 38.0 * eta / 113.0 * 0.1)).abs() < 1e-15, "{seed}");
-    // seed χ_eff is χ_PN of 1107.1267 Eq. 5.9: ½[(χ1 + χ2)(1 − 76η/113) + δ(χ1 − χ2)]
+    let reduced = chi_pn(36.0, 29.0, 0.3, -0.2);
+    assert!((reduced - (1.0 / 13.0 - 38.0 * eta / 113.0 * 0.1)).abs() < 1e-15, "{reduced}");
+    // the paper's χ_eff is χ_PN of 1107.1267 Eq. 5.9: ½[(χ1 + χ2)(1 − 76η/113) + δ(χ1 − χ2)]
     let (m1, m2, s1, s2) = (8.75, 1.25, 0.7, -0.4);
     let eta = m1 * m2 / (m1 + m2) / (m1 + m2);
     let delta = (m1 - m2) / (m1 + m2);
-    let chi_pn = 0.5 * ((s1 + s2) * (1.0 - 76.0 * eta / 113.0) + delta * (s1 - s2));
-    assert!((chi_eff_seed(m1, m2, s1, s2) - chi_pn).abs() < 1e-15);
+    let want = 0.5 * ((s1 + s2) * (1.0 - 76.0 * eta / 113.0) + delta * (s1 - s2));
+    assert!((chi_pn(m1, m2, s1, s2) - want).abs() < 1e-15);
     // non-spinning: both zero; symmetric under relabelling
-    assert_eq!(chi_eff_seed(5.0, 3.0, 0.0, 0.0), 0.0);
-    assert!((chi_eff_seed(m1, m2, s1, s2) - chi_eff_seed(m2, m1, s2, s1)).abs() < 1e-15);
+    assert_eq!(chi_pn(5.0, 3.0, 0.0, 0.0), 0.0);
+    assert!((chi_pn(m1, m2, s1, s2) - chi_pn(m2, m1, s2, s1)).abs() < 1e-15);
     let p = BinaryParams::new(36.0, 29.0).with_spins(0.3, -0.2);
     assert_eq!(p.chi_eff(), m);
 }

@@ -38,7 +38,7 @@ fn jitter(i: usize, salt: usize) -> f64 {
 }
 
 /// Hand-made, plausible FF: ≈ 0.99 at e0 = 0, falling with e0, faster for light and asymmetric
-/// systems; tuned so the 10+10 BBH and the 10 M☉ q = 8 NSBH land near the seed's 0.90/0.81 and
+/// systems; tuned so the 10+10 BBH and the 10 M☉ q = 8 NSBH land near the paper's 0.90/0.81 and
 /// 0.86/0.73. NOT a physics result.
 fn model_ff(m1: f64, m2: f64, e0: f64, i: usize) -> f64 {
     let (q, m) = (m1 / m2, m1 + m2);
@@ -58,7 +58,7 @@ pub fn example_results() -> ScanResults {
             }
         }
     }
-    // GW150914-like, GW151226-like and the seed's 10 M☉, q = 8 NSBH ((10, 10) is on the grid).
+    // GW150914-like, GW151226-like and the paper's 10 M☉, q = 8 NSBH ((10, 10) is on the grid).
     masses.extend([(36.0, 29.0), (14.2, 7.5), (round(80.0 / 9.0, 4), round(10.0 / 9.0, 4))]);
     let mut results = Vec::new();
     for &e0 in &[0.0, 0.1, 0.2] {
@@ -93,7 +93,7 @@ pub fn example_results() -> ScanResults {
                     template_index: (i * 37) % 4800,
                     template,
                     chi_eff: fitfactor::waveform::chi_eff_mass_weighted(template.mass1, template.mass2, chi, chi),
-                    chi_eff_seed: fitfactor::waveform::chi_eff_seed(template.mass1, template.mass2, chi, chi),
+                    chi_pn: fitfactor::waveform::chi_pn(template.mass1, template.mass2, chi, chi),
                     t_c_s: round(0.002 * jitter(i, 3), 6),
                     phi_c_rad: round(3.0 * jitter(i, 4), 4),
                     sigma_signal: round(8.0 * (mchirp / 8.7).powf(5.0 / 6.0), 4),
@@ -288,17 +288,17 @@ fn report_of_the_example_run_has_the_right_numbers_and_files() {
     assert_eq!(gw2.rows[1].injection_index, r.injection_index);
     assert_eq!(gw2.rows[1].fitting_factor, Some(ff_of(r)));
 
-    // The seed's quoted FFs next to this run's.
-    assert_eq!(t.seed_comparison.len(), 4);
+    // The paper's quoted FFs next to this run's.
+    assert_eq!(t.paper_comparison.len(), 4);
     for (system, m1, m2, e0, seed) in [
         ("BBH 10+10", 10.0, 10.0, 0.1, 0.90),
         ("BBH 10+10", 10.0, 10.0, 0.2, 0.81),
         ("NSBH M=10 q=8", 80.0 / 9.0, 10.0 / 9.0, 0.1, 0.86),
         ("NSBH M=10 q=8", 80.0 / 9.0, 10.0 / 9.0, 0.2, 0.73),
     ] {
-        let c = t.seed_comparison.iter().find(|c| c.system == system && c.e0 == e0).unwrap();
+        let c = t.paper_comparison.iter().find(|c| c.system == system && c.e0 == e0).unwrap();
         let r = record(&res, m1, m2, e0);
-        assert_eq!(c.seed_ff, seed);
+        assert_eq!(c.paper_ff, seed);
         let row = c.row.as_ref().unwrap();
         assert_eq!(row.injection_index, r.injection_index);
         assert!(row.distance_msun < 1e-3);
@@ -531,10 +531,10 @@ fn comparison_with_another_run_gives_the_known_gains() {
         let chi: Vec<f64> = records_at(&here, m.e0)
             .iter()
             .filter(|r| in_mass_bin(r, m.mtotal_min, m.mtotal_max))
-            .filter_map(|r| r.recovery().map(|x| x.reported_chi_eff_seed().abs()))
+            .filter_map(|r| r.recovery().map(|x| x.reported_chi_pn().abs()))
             .collect();
         let expected = (!chi.is_empty()).then(|| chi.iter().sum::<f64>() / chi.len() as f64);
-        assert_eq!(m.chi_eff_seed_abs_mean, expected, "mean |χ_eff| of e0 = {} from {} M☉", m.e0, m.mtotal_min);
+        assert_eq!(m.chi_pn_abs_mean, expected, "mean |χ_eff| of e0 = {} from {} M☉", m.e0, m.mtotal_min);
     }
     // A different injection set: matched by parameters, the same numbers; a system that occurs
     // twice there is ambiguous and left out.

@@ -24,7 +24,7 @@ fn ax_inspiral_end_radius_and_add_ons_are_selectable() {
     let default_end = ax_duration_s(&["--inspiral-only"]).unwrap();
     let at_8m = ax_duration_s(&["--inspiral-only", "--r-end", "8"]).unwrap();
     assert!(at_8m < default_end, "stopping at r = 8 M ({at_8m} s) must end before r = 4.9 M ({default_end} s)");
-    // The seed's 6PN add-ons speed up an equal-mass inspiral (+10 % in ẋ at x = 0.15), so the
+    // The paper's 6PN add-ons speed up an equal-mass inspiral (+10 % in ẋ at x = 0.15), so the
     // 3.5PN-only inspiral to the same radius lasts longer.
     let at_8m_35 = ax_duration_s(&["--inspiral-only", "--r-end", "8", "--qc-corrections", "3.5pn"]).unwrap();
     assert!(at_8m_35 > at_8m, "3.5PN {at_8m_35} s vs 6PN {at_8m} s");

@@ -296,7 +296,7 @@ pub struct Checkpoint {
 
 impl Checkpoint {
     /// The accept/reject record of every proposal so far, recovered without a single match: the
-    /// proposals are redrawn from the seed, and the templates are exactly the accepted ones, in
+    /// proposals are redrawn from the paper, and the templates are exactly the accepted ones, in
     /// order. Also checks that the redrawn generator ends in the checkpoint's state.
     pub fn replay_outcomes(&self) -> Result<Vec<bool>, String> {
         let f_lower = self.config.settings.f_lower_hz;
@@ -323,7 +323,7 @@ impl Checkpoint {
 
     /// The state of a build of `config` right after the last template of `bank` (a finished
     /// stochastic bank of the same settings) was kept, recovered without a single match: the
-    /// proposals are redrawn from the seed up to the one that is the bank's last template. Its
+    /// proposals are redrawn from the paper up to the one that is the bank's last template. Its
     /// stopping criterion is that point itself, so that [`build`] resuming from it under
     /// `config`'s criteria replays the record under them (cutting the bank back where they stop
     /// earlier) and otherwise goes on: the result is the bank a fresh build with `config` gives.
@@ -349,7 +349,7 @@ impl Checkpoint {
         let tau_box = config.region.chirp_time_box(f_lower);
         let mut rng = Xoshiro256StarStar::seed_from_u64(config.seed);
         // A finished build makes at most sbank-threshold-many proposals per template on average;
-        // far beyond that the templates cannot be this seed's proposals.
+        // far beyond that the templates cannot be this paper's proposals.
         let limit = 1_000_000u64.max(10_000 * bank.templates.len() as u64);
         let mut proposals = 0u64;
         for t in &bank.templates {

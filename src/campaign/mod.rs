@@ -1,5 +1,5 @@
 //! Campaigns: every injection of a set against a quasi-circular bank, each yielding its fitting
-//! factor (seed Eq. ff), the best template and its χ_eff (seed Eq. chi_eff), t_c, φ_c and σ — with
+//! factor (Huerta et al. 2017 Eq. ff), the best template and its χ_eff (Huerta et al. 2017 Eq. chi_eff), t_c, φ_c and σ — with
 //! checkpoints that survive any interruption, deterministic shards, and exact merges.
 //!
 //! - [`scan`]: the engine ([`scan::run_scan`]).

@@ -9,7 +9,7 @@ use super::{RunIdentity, Shard, Template};
 use crate::error::{Bound, FormatError, WaveformError};
 use crate::io::csv::CsvWriter;
 use crate::io::native;
-use crate::waveform::{chi_eff_mass_weighted, chi_eff_seed};
+use crate::waveform::{chi_eff_mass_weighted, chi_pn};
 
 /// Native file kind and schema version of a results file. Version 2 added the analysis grid's
 /// frequency spacing to each recovery and typed skip reasons; version 1 files are still read.
@@ -19,15 +19,16 @@ pub const SCHEMA_VERSION: u32 = 2;
 /// The best template found for one injection.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Recovery {
-    /// Seed Eq. ff: max over bank templates of the overlap maximised over t_c, φ_c.
+    /// Huerta et al. 2017 Eq. ff: max over bank templates of the overlap maximised over t_c, φ_c.
     pub fitting_factor: f64,
     /// Index of the best template in the bank.
     pub template_index: usize,
     pub template: Template,
     /// χ_eff = (m₁χ₁ + m₂χ₂)/M of the best template.
     pub chi_eff: f64,
-    /// The seed's χ_eff (Eq. chi_eff, with the −38η/113 term) of the best template.
-    pub chi_eff_seed: f64,
+    /// The paper's χ_eff (Eq. chi_eff, with the −38η/113 term) of the best template.
+    #[serde(rename = "chi_eff_seed")] // the key of earlier versions
+    pub chi_pn: f64,
     /// Time shift of the best template, s.
     pub t_c_s: f64,
     /// Phase rotation of the best template, rad.
@@ -71,10 +72,10 @@ impl Recovery {
         chi_eff_mass_weighted(t.mass1, t.mass2, t.spin1z, t.spin2z)
     }
 
-    /// The seed's χ_eff (Eq. chi_eff) of [`Self::reported_template`].
-    pub fn reported_chi_eff_seed(&self) -> f64 {
+    /// The paper's χ_eff (Eq. chi_eff) of [`Self::reported_template`].
+    pub fn reported_chi_pn(&self) -> f64 {
         let t = self.reported_template();
-        chi_eff_seed(t.mass1, t.mass2, t.spin1z, t.spin2z)
+        chi_pn(t.mass1, t.mass2, t.spin1z, t.spin2z)
     }
 }
 
@@ -196,7 +197,7 @@ pub struct ScanResults {
 
 /// Columns of `results.csv`.
 pub const CSV_HEADER: &str = "injection_index,mass1,mass2,eccentricity,mean_per_ano,status,fitting_factor,\
-template_index,template_mass1,template_mass2,template_spin1z,template_spin2z,chi_eff,chi_eff_seed,tc,phic,sigma,\
+template_index,template_mass1,template_mass2,template_spin1z,template_spin2z,chi_eff,chi_pn,tc,phic,sigma,\
 runner_up_overlap,n_candidates,mchirp_window,widened,fitting_factor_refined,skip_reason,delta_f";
 
 impl ScanResults {
@@ -237,7 +238,7 @@ impl ScanResults {
                     format!("{:?}", x.template.spin1z),
                     format!("{:?}", x.template.spin2z),
                     format!("{:?}", x.chi_eff),
-                    format!("{:?}", x.chi_eff_seed),
+                    format!("{:?}", x.chi_pn),
                     format!("{:?}", x.t_c_s),
                     format!("{:?}", x.phi_c_rad),
                     format!("{:?}", x.sigma_signal),
@@ -371,7 +372,7 @@ mod v1 {
         template_index: usize,
         template: Template,
         chi_eff: f64,
-        chi_eff_seed: f64,
+        chi_pn: f64,
         t_c_s: f64,
         phi_c_rad: f64,
         sigma_signal: f64,
@@ -427,7 +428,7 @@ mod v1 {
                             template_index: x.template_index,
                             template: x.template,
                             chi_eff: x.chi_eff,
-                            chi_eff_seed: x.chi_eff_seed,
+                            chi_pn: x.chi_pn,
                             t_c_s: x.t_c_s,
                             phi_c_rad: x.phi_c_rad,
                             sigma_signal: x.sigma_signal,

@@ -23,7 +23,7 @@ use crate::progress::{Observer, ScanProgress};
 use crate::psd::PsdModel;
 use crate::waveform::conditioning::{analysis_grid, duration_estimate_s, newtonian_chirp_time_s, strain_band};
 use crate::waveform::quasicircular::{FdGrid, QuasiCircularGenerator};
-use crate::waveform::{chi_eff_mass_weighted, chi_eff_seed, Approximant, BinaryParams};
+use crate::waveform::{chi_eff_mass_weighted, chi_pn, Approximant, BinaryParams};
 
 /// Faults that stop a scan (as opposed to a skipped injection, which is recorded).
 #[derive(Debug, thiserror::Error)]
@@ -317,7 +317,7 @@ impl<'a> Engine<'a> {
             template_index: best_index,
             template: t,
             chi_eff: chi_eff_mass_weighted(t.mass1, t.mass2, t.spin1z, t.spin2z),
-            chi_eff_seed: chi_eff_seed(t.mass1, t.mass2, t.spin1z, t.spin2z),
+            chi_pn: chi_pn(t.mass1, t.mass2, t.spin1z, t.spin2z),
             t_c_s: best.t_c_s,
             phi_c_rad: best.phi_c_rad,
             sigma_signal: sf.sigma_sq_signal().sqrt(),

@@ -16,9 +16,9 @@ use super::{mass_pairs, Output, PsdArgs};
 /// Model variants of the ax waveform used by the calibration commands.
 #[derive(Args, Debug)]
 pub struct AxModelArgs {
-    /// Quasi-circular add-ons of the inspiral: `6pn` (seed Eq. dxdtT4_byho, the IMR model),
+    /// Quasi-circular add-ons of the inspiral: `6pn` (Huerta et al. 2017 Eq. dxdtT4_byho, the IMR model),
     /// `3.5pn` (Eq. def_35pn only), or the diagnostics `4.5pn-complete` (3.5PN + the complete
-    /// comparable-mass 4PN and 4.5PN terms, Blanchet et al. 2023) and `6pn-complete4.5` (the seed's
+    /// comparable-mass 4PN and 4.5PN terms, Blanchet et al. 2023) and `6pn-complete4.5` (the paper's
     /// 5–6PN terms on top of those).
     #[arg(long, default_value = "6pn")]
     pub qc_corrections: String,
@@ -33,7 +33,7 @@ impl AxModelArgs {
         let qc_corrections = parse_qc_corrections(&self.qc_corrections)?;
         let amplitude_form = match self.girs_amplitude.as_str() {
             "energy-balance" => GirsAmplitude::EnergyBalance,
-            "seed-printed" => GirsAmplitude::SeedPrinted,
+            "seed-printed" => GirsAmplitude::PaperPrinted,
             other => anyhow::bail!("--girs-amplitude {other}: expected energy-balance or seed-printed"),
         };
         Ok(ReferenceSettings { qc_corrections, amplitude_form, ..ReferenceSettings::default() })
@@ -57,10 +57,10 @@ pub struct RadiusScanArgs {
     /// Smallest attachment radius scanned, M (the ax inspiral's end radius floor is 3M).
     #[arg(long, default_value_t = 3.05)]
     pub r_min: f64,
-    /// Largest attachment radius scanned, M (the seed's window ends at 8M).
+    /// Largest attachment radius scanned, M (the paper's window ends at 8M).
     #[arg(long, default_value_t = 8.0)]
     pub r_max: f64,
-    /// Number of radii (the seed used 200).
+    /// Number of radii (the paper used 200).
     #[arg(long, default_value_t = 50)]
     pub n_r: usize,
 }

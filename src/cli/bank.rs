@@ -355,7 +355,7 @@ pub struct StochasticCmd {
     #[arg(long)]
     pub resume: bool,
     /// Continue a finished stochastic bank (same arguments, new stopping criteria): its build is
-    /// recovered from the seed without a match and goes on, giving the bank a fresh build with
+    /// recovered from the paper without a match and goes on, giving the bank a fresh build with
     /// these criteria gives. Writes the checkpoint first; with --resume and an existing
     /// checkpoint, that checkpoint is continued instead.
     #[arg(long, value_name = "BANK", conflicts_with = "no_checkpoint")]

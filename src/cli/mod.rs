@@ -60,15 +60,15 @@ pub enum Command {
     Bank(bank::BankCmd),
     /// Scale a scan out: a Slurm job array + merge, or an HTCondor DAG.
     Submit(submit::SubmitCmd),
-    /// HTML/Markdown report of a finished scan: FF and chi_eff maps, per-e0 tables, the seed's statements.
+    /// HTML/Markdown report of a finished scan: FF and chi_eff maps, per-e0 tables, the paper's statements.
     Report(report::ReportCmd),
     /// Rebuild the ax model's attachment-point (t*_opt) map against IMRPhenomD.
     AxAttachMap(ax::AttachMapCmd),
     /// The ax model at zero eccentricity against IMRPhenomD over a mass grid.
     AxValidate(ax::ValidateCmd),
-    /// Residual eccentricity at the ISCO over (m1, m2) for e0 at 15 Hz (seed Fig. mer_ecc_15hz_3pn).
+    /// Residual eccentricity at the ISCO over (m1, m2) for e0 at 15 Hz (Huerta et al. 2017 Fig. mer_ecc_15hz_3pn).
     EccMap(model_maps::EccMapCmd),
-    /// GW cycles to the ISCO of the 3.5PN and 6PN radiative orders over (m1, m2) (seed Fig. cycles_15hz).
+    /// GW cycles to the ISCO of the 3.5PN and 6PN radiative orders over (m1, m2) (Huerta et al. 2017 Fig. cycles_15hz).
     Cycles(model_maps::CyclesCmd),
     /// Bank → injections → scan → report from a configuration or a shipped preset (resumable).
     Campaign(campaign_run::CampaignCmd),

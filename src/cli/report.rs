@@ -11,8 +11,10 @@ use super::Output;
 /// Which χ_eff the χ_eff maps show.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ChiEffArg {
-    /// The seed's Eq. chi_eff, with the −38η(χ₁+χ₂)/113 term (Fig. spin_and_ecc).
-    Seed,
+    /// Huerta et al. 2017's Eq. chi_eff, with the −38η(χ₁+χ₂)/113 term (Fig. spin_and_ecc): the
+    /// reduced spin χ_PN of Ajith 2011 (`seed`, the name of earlier versions, is accepted).
+    #[value(name = "chi-pn", alias = "seed")]
+    ChiPn,
     /// The mass-weighted (m₁χ₁ + m₂χ₂)/M.
     Standard,
 }
@@ -34,7 +36,7 @@ pub struct ReportCmd {
     #[arg(long, default_value = "rdbu", value_parser = parse_colormap)]
     pub chi_colormap: Colormap,
     /// Which χ_eff of the best templates to map.
-    #[arg(long, value_enum, default_value = "seed")]
+    #[arg(long, value_enum, default_value = "chi-pn")]
     pub chi_eff: ChiEffArg,
     /// Total-mass bin edges in M☉, increasing, comma-separated (the last bin is open).
     #[arg(long, value_delimiter = ',', default_value = "0,15,30,45,70,100")]
@@ -57,7 +59,7 @@ impl ReportCmd {
             ff_min: self.ff_min,
             chi_colormap: self.chi_colormap,
             chi_eff: match self.chi_eff {
-                ChiEffArg::Seed => ChiEffKind::Seed,
+                ChiEffArg::ChiPn => ChiEffKind::ChiPn,
                 ChiEffArg::Standard => ChiEffKind::MassWeighted,
             },
             mass_bins: self.mass_bins.clone(),
@@ -109,8 +111,8 @@ pub fn run(c: ReportCmd, out: Output) -> Result<()> {
                 "effective_ff": t.overall.effective_ff,
                 "per_e0": per_e0,
                 "systems": systems,
-                "seed_comparison": t.seed_comparison.iter().map(|c| serde_json::json!({"system": c.system,
-                    "e0": c.e0, "seed_ff": c.seed_ff, "ff": c.row.as_ref().and_then(|r| r.fitting_factor),
+                "seed_comparison": t.paper_comparison.iter().map(|c| serde_json::json!({"system": c.system,
+                    "e0": c.e0, "seed_ff": c.paper_ff, "ff": c.row.as_ref().and_then(|r| r.fitting_factor),
                     "difference": c.difference})).collect::<Vec<_>>(),
             })
         );

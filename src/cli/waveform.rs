@@ -92,13 +92,13 @@ pub struct WaveformCmd {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// ax: the eccentricity evolution, `corrected` (Variant C, default) or `published` (Variant P,
-    /// the ax code lineage that produced the seed's figures).
+    /// the ax code lineage that produced the paper's figures).
     #[arg(long, default_value = "corrected")]
     pub ecc_variant: String,
     /// ax: the inspiral alone (no merger-ringdown, no e ≤ 0.05 condition at attachment).
     #[arg(long)]
     pub inspiral_only: bool,
-    /// ax: quasi-circular add-ons of the inspiral, `6pn` (seed Eq. dxdtT4_byho, the default),
+    /// ax: quasi-circular add-ons of the inspiral, `6pn` (Huerta et al. 2017 Eq. dxdtT4_byho, the default),
     /// `3.5pn` (Eq. def_35pn only), or the diagnostics `4.5pn-complete` and `6pn-complete4.5`
     /// (as for `ax-validate`); default 6pn.
     #[arg(long)]

@@ -1,13 +1,13 @@
 //! The noise-weighted matched filter: inner products, σ², SNR, and the overlap maximised over the
-//! time and phase of coalescence (seed §"Data analysis toolkit", Eqs. inn_pro, snr, nor_ov, over).
+//! time and phase of coalescence (Huerta et al. 2017 §"Data analysis toolkit", Eqs. inn_pro, snr, nor_ov, over).
 //!
 //! Conventions (PyCBC's):
 //! - (a|b) = 4 Re Σ_k ã*(f_k) b̃(f_k)/S_n(f_k) Δf over the band bins [k_lower, k_upper),
-//!   k_lower = ⌊f_lower/Δf⌋, k_upper = ⌊f_upper/Δf⌋ (PyCBC's `get_cutoff_indices`), which is seed
+//!   k_lower = ⌊f_lower/Δf⌋, k_upper = ⌊f_upper/Δf⌋ (PyCBC's `get_cutoff_indices`), which is Huerta et al. 2017
 //!   Eq. inn_pro, 2∫(ã*b̃ + ãb̃*)/S_n df, as a Riemann sum.
 //! - The complex correlation z(t) = 4 Δf Σ_k ã*_k b̃_k e^{2πi f_k t}/S_k. The template `a` moved to
 //!   ã(f) e^{−2πi f t_c + iφ_c} has (a_{t_c,φ_c}|b) = Re[e^{−iφ_c} z(t_c)], so the overlap maximised
-//!   over φ_c is |z(t_c)|/(σ_a σ_b), reached at φ_c = arg z(t_c) (seed Eq. over).
+//!   over φ_c is |z(t_c)|/(σ_a σ_b), reached at φ_c = arg z(t_c) (Huerta et al. 2017 Eq. over).
 //!
 //! [`SignalFilter`] holds one signal, whitened and normalised once, with its FFT plan and scratch, so
 //! each template costs one pointwise product and one inverse FFT and allocates nothing. The inverse
@@ -151,7 +151,7 @@ impl NoiseWeighting {
         Ok(acc * (4.0 * self.delta_f_hz))
     }
 
-    /// (a|b), seed Eq. inn_pro, for full one-sided series.
+    /// (a|b), Huerta et al. 2017 Eq. inn_pro, for full one-sided series.
     pub fn inner_product(&self, a: &[Complex64], b: &[Complex64]) -> Result<f64, FilterError> {
         Ok(self.complex_inner_product_band(self.band_view(a)?, self.band_view(b)?)?.re)
     }
@@ -173,7 +173,7 @@ impl NoiseWeighting {
         Ok(self.sigma_sq(a)?.sqrt())
     }
 
-    /// Matched-filter SNR of data `s` with template `h` at zero lag and phase, seed Eq. snr:
+    /// Matched-filter SNR of data `s` with template `h` at zero lag and phase, Huerta et al. 2017 Eq. snr:
     /// ρ = (s|h)/√(h|h).
     pub fn snr(&self, data: &[Complex64], template: &[Complex64]) -> Result<f64, FilterError> {
         let sigma_sq = self.nonzero_sigma_sq(self.band_view(template)?, "template")?;
@@ -253,7 +253,7 @@ pub enum PeakRefinement {
     Exact,
 }
 
-/// The result of maximising the normalised overlap over t_c and φ_c (seed Eq. over).
+/// The result of maximising the normalised overlap over t_c and φ_c (Huerta et al. 2017 Eq. over).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Overlap {
     /// max over t_c, φ_c of (â_{t_c,φ_c}|b̂), in [0, 1].

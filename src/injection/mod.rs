@@ -3,8 +3,8 @@
 //!
 //! Parameter names follow PyCBC's injection files (`pycbc_create_injections`): mass1, mass2,
 //! eccentricity, mean_per_ano, coa_phase, inclination, polarization, and the sky position. Here the
-//! sky position is given in the detector frame (θ, ϕ) of seed Eqs. f+/fx, as `theta_det`, `phi_det`;
-//! with none given the signal is optimally oriented (F₊ = 1, F× = 0), as in the seed paper.
+//! sky position is given in the detector frame (θ, ϕ) of Huerta et al. 2017 Eqs. f+/fx, as `theta_det`, `phi_det`;
+//! with none given the signal is optimally oriented (F₊ = 1, F× = 0), as in Huerta et al. 2017.
 
 use std::path::Path;
 
@@ -46,7 +46,7 @@ pub struct Injection {
     pub coa_phase: f64,
     pub inclination: f64,
     pub polarization: f64,
-    /// Detector-frame polar angle θ of the source (seed Eq. f+); `None` with `phi_det`: optimal.
+    /// Detector-frame polar angle θ of the source (Huerta et al. 2017 Eq. f+); `None` with `phi_det`: optimal.
     pub theta_det: Option<f64>,
     /// Detector-frame azimuth ϕ of the source.
     pub phi_det: Option<f64>,
@@ -100,7 +100,7 @@ impl Injection {
         Ok(())
     }
 
-    /// F₊, F× for this injection (seed Eqs. f+/fx; optimal when no sky position is given).
+    /// F₊, F× for this injection (Huerta et al. 2017 Eqs. f+/fx; optimal when no sky position is given).
     pub fn antenna(&self) -> AntennaPattern {
         match (self.theta_det, self.phi_det) {
             (Some(t), Some(p)) => AntennaPattern::from_angles(t, p, self.polarization),
@@ -161,7 +161,7 @@ pub struct InjectionMeta {
     pub approximant: String,
     /// Starting GW frequency of the signals, in Hz.
     pub f_lower_hz: f64,
-    /// GW frequency at which e₀ and l₀ are given, in Hz (14 Hz in the seed).
+    /// GW frequency at which e₀ and l₀ are given, in Hz (14 Hz in the paper).
     pub f_ecc_hz: f64,
     pub builder: InjectionBuilder,
 }
@@ -240,7 +240,7 @@ impl RandomSpec {
 }
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a counter-based stream, so injection i's parameters
-/// depend only on (seed, i) — the same set whatever the order or sharding of its generation.
+/// depend only on (Huerta et al. 2017, i) — the same set whatever the order or sharding of its generation.
 fn splitmix64(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);

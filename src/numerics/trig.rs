@@ -1,6 +1,6 @@
 //! sin and cos of many angles at once, written so that the compiler vectorises the loop (no
 //! branches, no library calls per element). Used for the polarisations' cos 2Φ, sin 2Φ at every
-//! sample (seed Eqs. `h_plus`, `h_cross`).
+//! sample (Huerta et al. 2017 Eqs. `h_plus`, `h_cross`).
 //!
 //! Method (textbook, e.g. Muller, *Elementary Functions*, 3rd ed., §11.1–11.2):
 //! - Quadrant: q = nearest integer to a·2/π, by adding and subtracting 1.5·2⁵² (exact for

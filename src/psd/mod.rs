@@ -2,7 +2,7 @@
 //!
 //! - [`ZdhpPsd`]: LAL's analytic aLIGO Zero-Detuned High-Power model (`aLIGOZeroDetHighPower`).
 //! - [`TabulatedPsd`]: the LIGO-T0900288-v3 ZDHP design table shipped in `data/` (read as LAL's
-//!   `aLIGOZeroDetHighPowerGWINC` does), the LIGO-P1200087-v18 "mid aLIGO" curves of the seed
+//!   `aLIGOZeroDetHighPowerGWINC` does), the LIGO-P1200087-v18 "mid aLIGO" curves of the paper
 //!   paper's Fig. nice_fig (right panel; the paper does not say whether the high or low curve, so
 //!   both are offered), and user PSD/ASD files.
 //!
@@ -66,7 +66,7 @@ pub trait PsdModel: Send + Sync {
 pub const ZDHP_TABLE_T0900288: &str = include_str!("../../data/LIGO-T0900288-v3-ZERO_DET_high_P.txt");
 
 /// LIGO-P1200087-v18 `aLIGO_MID_HIGH.txt` (ASD, 9–8000 Hz): the "mid aLIGO" (2016–17) high curve of
-/// the observing-scenarios paper (Living Rev. Rel. 19, 1 (2016)) that the seed's Fig. nice_fig (right
+/// the observing-scenarios paper (Living Rev. Rel. 19, 1 (2016)) that the paper's Fig. nice_fig (right
 /// panel) uses as an O2/O3 proxy, as shipped in the lalsuite wheel.
 pub const MID_HIGH_TABLE_P1200087: &str = include_str!("../../data/LIGO-P1200087-v18-aLIGO_MID_HIGH.txt");
 /// LIGO-P1200087-v18 `aLIGO_MID_LOW.txt` (ASD, 9–8000 Hz): the "mid aLIGO" low curve.

@@ -140,14 +140,14 @@ pub fn render_all(
 
     let chi = |r: &InjectionResult| {
         r.recovery().map(|x| match opts.chi_eff {
-            ChiEffKind::Seed => x.reported_chi_eff_seed(),
+            ChiEffKind::ChiPn => x.reported_chi_pn(),
             ChiEffKind::MassWeighted => x.reported_chi_eff(),
         })
     };
     let chi_max = res.iter().filter_map(chi).map(f64::abs).fold(0.0, f64::max);
     let chi_lim = ((chi_max / 0.05).ceil() * 0.05).clamp(0.05, 1.0);
     let (chi_name, chi_def) = match opts.chi_eff {
-        ChiEffKind::Seed => ("χ_eff (seed Eq. chi_eff)", "the seed's Eq. chi_eff, (m₁χ₁ + m₂χ₂)/M − 38η(χ₁ + χ₂)/113"),
+        ChiEffKind::ChiPn => ("χ_eff (seed Eq. chi_eff)", "the seed's Eq. chi_eff, (m₁χ₁ + m₂χ₂)/M − 38η(χ₁ + χ₂)/113"),
         ChiEffKind::MassWeighted => ("χ_eff = (m₁χ₁ + m₂χ₂)/M", "the mass-weighted (m₁χ₁ + m₂χ₂)/M"),
     };
     let fig = MapFigure {
@@ -173,7 +173,7 @@ pub fn render_all(
         ),
     )?);
 
-    // FF against e0 for the systems the seed discusses.
+    // FF against e0 for the systems the paper discusses.
     let mut series = Vec::new();
     let mut y_lo: f64 = 1.0;
     for ((spec, table), color) in SYSTEMS.iter().zip(&tables.systems).zip(SYSTEM_COLORS) {
@@ -196,12 +196,12 @@ pub fn render_all(
                 marker: MarkerShape::Dot,
             });
         }
-        if !spec.seed_ff.is_empty() {
-            y_lo = spec.seed_ff.iter().map(|p| p.1).fold(y_lo, f64::min);
+        if !spec.paper_ff.is_empty() {
+            y_lo = spec.paper_ff.iter().map(|p| p.1).fold(y_lo, f64::min);
             series.push(Series {
                 label: format!("{} — seed's quoted FF", spec.name),
                 color,
-                points: spec.seed_ff.to_vec(),
+                points: spec.paper_ff.to_vec(),
                 line: false,
                 width: 1,
                 marker: MarkerShape::Diamond,

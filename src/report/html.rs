@@ -40,7 +40,7 @@ fn e0s(x: Option<f64>) -> String {
     x.map_or_else(|| "none".to_string(), fmt_e0)
 }
 
-/// The statements the seed paper makes in words, for this run.
+/// The statements Huerta et al. 2017 makes in words, for this run.
 pub fn findings(t: &Tables) -> Vec<String> {
     let mut out = Vec::new();
     let present: Vec<String> = t.per_e0.iter().map(|g| g.e0_label.clone()).collect();
@@ -100,7 +100,7 @@ pub fn findings(t: &Tables) -> Vec<String> {
             largest.join("; "),
         ));
     }
-    for c in &t.seed_comparison {
+    for c in &t.paper_comparison {
         out.push(match (&c.row, c.row.as_ref().and_then(|r| r.fitting_factor)) {
             (Some(r), Some(f)) => format!(
                 "{} at e0 = {}: FF = {f:.3} here (injection ({} + {}) M☉{}), seed {:.2} (Δ = {:+.3}).",
@@ -109,19 +109,19 @@ pub fn findings(t: &Tables) -> Vec<String> {
                 mass(r.injection_mass1),
                 mass(r.injection_mass2),
                 if r.near { "" } else { ", not near" },
-                c.seed_ff,
-                f - c.seed_ff
+                c.paper_ff,
+                f - c.paper_ff
             ),
             (Some(_), None) => {
                 format!(
                     "{} at e0 = {}: the nearest injection was skipped; seed {:.2}.",
                     c.system,
                     fmt_e0(c.e0),
-                    c.seed_ff
+                    c.paper_ff
                 )
             }
             (None, _) => {
-                format!("{} at e0 = {}: no injection at this e0; seed {:.2}.", c.system, fmt_e0(c.e0), c.seed_ff)
+                format!("{} at e0 = {}: no injection at this e0; seed {:.2}.", c.system, fmt_e0(c.e0), c.paper_ff)
             }
         });
     }
@@ -227,13 +227,13 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
             .into(),
         headers: s(&["system", "e0", "seed FF", "this run FF", "Δ (run − seed)", "injection used"]),
         rows: t
-            .seed_comparison
+            .paper_comparison
             .iter()
             .map(|c| {
                 vec![
                     format!("{} ({} + {} M☉)", c.system, mass(c.target_mass1), mass(c.target_mass2)),
                     fmt_e0(c.e0),
-                    format!("{:.2}", c.seed_ff),
+                    format!("{:.2}", c.paper_ff),
                     opt(c.row.as_ref().and_then(|r| r.fitting_factor), 4),
                     c.difference.map_or_else(|| "—".into(), |d| format!("{d:+.4}")),
                     c.row.as_ref().map_or_else(
@@ -322,7 +322,7 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
                     opt(m.ff_mean, 4),
                     opt(m.signal_recovery_fraction, 4),
                     opt(m.effective_ff, 4),
-                    opt(m.chi_eff_seed_abs_mean, 3),
+                    opt(m.chi_pn_abs_mean, 3),
                 ]
             })
             .collect(),

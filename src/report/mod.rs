@@ -7,7 +7,7 @@
 //! [`Summary::of`](crate::campaign::results::Summary::of) for the signal recovery fraction and the
 //! effective FF) and the run's identity and `summary.json`.
 //!
-//! - [`tables`]: the numbers (per e0, per total-mass bin, the seed's GW150914-/GW151226-like
+//! - [`tables`]: the numbers (per e0, per total-mass bin, the paper's GW150914-/GW151226-like
 //!   statements and quoted FFs, distributions, skipped injections, metadata).
 //! - [`figures`]: which pictures, from those numbers and records; [`plots`] draws them.
 //! - [`html`]: the page and the Markdown.
@@ -56,8 +56,9 @@ pub enum ReportError {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ChiEffKind {
-    /// The seed's Eq. chi_eff, (m₁χ₁ + m₂χ₂)/M − (38η/113)(χ₁ + χ₂) (Fig. spin_and_ecc).
-    Seed,
+    /// Huerta et al. 2017's Eq. chi_eff, (m₁χ₁ + m₂χ₂)/M − (38η/113)(χ₁ + χ₂) (Fig. spin_and_ecc):
+    /// the reduced spin χ_PN of Ajith 2011 (arXiv:1107.1267, Eq. 5.9).
+    ChiPn,
     /// The mass-weighted (m₁χ₁ + m₂χ₂)/M.
     MassWeighted,
 }
@@ -91,7 +92,7 @@ impl Default for ReportOptions {
             colormap: Colormap::VIRIDIS,
             ff_min: None,
             chi_colormap: Colormap::RDBU,
-            chi_eff: ChiEffKind::Seed,
+            chi_eff: ChiEffKind::ChiPn,
             mass_bins: tables::DEFAULT_MASS_BINS.to_vec(),
             compare: None,
             force: false,

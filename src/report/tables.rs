@@ -1,6 +1,6 @@
 //! The report's numbers, computed from the result records alone (nothing is recomputed): groups by
 //! e0, per-e0 and per-mass-bin summaries (signal recovery fraction and effective FF through
-//! [`Summary::of`]), the systems the seed paper discusses in words, FF distributions and the skipped
+//! [`Summary::of`]), the systems Huerta et al. 2017 discusses in words, FF distributions and the skipped
 //! injections. Everything here is serialised to `tables.json`.
 
 use std::collections::HashMap;
@@ -13,7 +13,7 @@ use crate::campaign::results::{InjectionResult, Outcome, Summary};
 /// Schema tag of `tables.json`.
 pub const TABLES_SCHEMA: &str = "fitfactor-report-tables/4";
 
-/// The eccentricities at 14 Hz the seed paper discusses (Figs. nice_fig_v1–v3); the report uses
+/// The eccentricities at 14 Hz Huerta et al. 2017 discusses (Figs. nice_fig_v1–v3); the report uses
 /// those present in the run.
 pub const E0_LIST: [f64; 6] = [0.0, 0.05, 0.1, 0.15, 0.2, 0.3];
 
@@ -49,39 +49,39 @@ pub const COMPARISON_GAIN_THRESHOLD: f64 = 0.005;
 pub enum SystemKind {
     /// A detected event's masses: FF against e0 and the largest e0 with FF above the thresholds.
     Event,
-    /// A system for which the seed quotes FF values at e0 = 0.1 and 0.2.
+    /// A system for which the paper quotes FF values at e0 = 0.1 and 0.2.
     SeedQuoted,
 }
 
-/// A system the seed paper discusses in words.
+/// A system Huerta et al. 2017 discusses in words.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SystemSpec {
     pub name: &'static str,
     pub kind: SystemKind,
     pub mass1: f64,
     pub mass2: f64,
-    /// (e0, FF) the seed quotes.
-    pub seed_ff: &'static [(f64, f64)],
+    /// (e0, FF) the paper quotes.
+    pub paper_ff: &'static [(f64, f64)],
 }
 
-/// GW150914-like, GW151226-like (seed Fig. nice_fig_v1's stars), the equal-mass 10 + 10 M☉ BBH and
-/// the 10 M☉, q = 8 NSBH (8.89 + 1.11 M☉) whose FF the seed quotes at e0 = 0.1 and 0.2.
+/// GW150914-like, GW151226-like (Huerta et al. 2017 Fig. nice_fig_v1's stars), the equal-mass 10 + 10 M☉ BBH and
+/// the 10 M☉, q = 8 NSBH (8.89 + 1.11 M☉) whose FF the paper quotes at e0 = 0.1 and 0.2.
 pub const SYSTEMS: [SystemSpec; 4] = [
-    SystemSpec { name: "GW150914-like", kind: SystemKind::Event, mass1: 36.0, mass2: 29.0, seed_ff: &[] },
-    SystemSpec { name: "GW151226-like", kind: SystemKind::Event, mass1: 14.2, mass2: 7.5, seed_ff: &[] },
+    SystemSpec { name: "GW150914-like", kind: SystemKind::Event, mass1: 36.0, mass2: 29.0, paper_ff: &[] },
+    SystemSpec { name: "GW151226-like", kind: SystemKind::Event, mass1: 14.2, mass2: 7.5, paper_ff: &[] },
     SystemSpec {
         name: "BBH 10+10",
         kind: SystemKind::SeedQuoted,
         mass1: 10.0,
         mass2: 10.0,
-        seed_ff: &[(0.1, 0.90), (0.2, 0.81)],
+        paper_ff: &[(0.1, 0.90), (0.2, 0.81)],
     },
     SystemSpec {
         name: "NSBH M=10 q=8",
         kind: SystemKind::SeedQuoted,
         mass1: 80.0 / 9.0,
         mass2: 10.0 / 9.0,
-        seed_ff: &[(0.1, 0.86), (0.2, 0.73)],
+        paper_ff: &[(0.1, 0.86), (0.2, 0.73)],
     },
 ];
 
@@ -240,8 +240,8 @@ fn recovered_ff(results: &[&InjectionResult]) -> Vec<f64> {
     ff
 }
 
-fn chi_eff_seed_abs_mean(members: &[&InjectionResult]) -> Option<f64> {
-    let chi: Vec<f64> = members.iter().filter_map(|r| r.recovery()).map(|x| x.reported_chi_eff_seed().abs()).collect();
+fn chi_pn_abs_mean(members: &[&InjectionResult]) -> Option<f64> {
+    let chi: Vec<f64> = members.iter().filter_map(|r| r.recovery()).map(|x| x.reported_chi_pn().abs()).collect();
     mean(&chi)
 }
 
@@ -411,8 +411,9 @@ pub struct MassBinStats {
     pub ff_mean: Option<f64>,
     pub signal_recovery_fraction: Option<f64>,
     pub effective_ff: Option<f64>,
-    /// Mean |χ_eff| (seed Eq. chi_eff) of the reported best templates of the recovered injections.
-    pub chi_eff_seed_abs_mean: Option<f64>,
+    /// Mean |χ_eff| (Huerta et al. 2017 Eq. chi_eff) of the reported best templates of the recovered injections.
+    #[serde(rename = "chi_eff_seed_abs_mean")] // the key of earlier versions
+    pub chi_pn_abs_mean: Option<f64>,
 }
 
 /// One e0 group of a [`RunComparison`].
@@ -437,7 +438,7 @@ pub struct ComparisonRow {
     /// model's quasi-circular limit.
     pub gain_beyond_e0_zero_mean: Option<f64>,
     pub n_with_e0_zero: usize,
-    /// [`Self::gain_beyond_e0_zero_mean`] per total-mass bin (the seed finds aligned spins
+    /// [`Self::gain_beyond_e0_zero_mean`] per total-mass bin (the paper finds aligned spins
     /// helping eccentric signals only at low total mass).
     pub gain_beyond_e0_zero_by_mass: Vec<MassBinGain>,
 }
@@ -497,7 +498,7 @@ pub struct LargestE0 {
     pub e0: Option<f64>,
 }
 
-/// FF against e0 for one system the seed discusses.
+/// FF against e0 for one system the paper discusses.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SystemTable {
     pub name: String,
@@ -508,17 +509,18 @@ pub struct SystemTable {
     pub largest_e0_with_ff_at_least: Vec<LargestE0>,
 }
 
-/// One FF the seed quotes next to this run's.
+/// One FF the paper quotes next to this run's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SeedComparison {
+pub struct PaperComparison {
     pub system: String,
     pub target_mass1: f64,
     pub target_mass2: f64,
     pub e0: f64,
-    pub seed_ff: f64,
+    #[serde(rename = "seed_ff")] // the key of earlier versions
+    pub paper_ff: f64,
     /// `None` when the run has no injection at this e0.
     pub row: Option<SystemRow>,
-    /// This run's FF minus the seed's.
+    /// This run's FF minus the paper's.
     pub difference: Option<f64>,
 }
 
@@ -564,7 +566,8 @@ pub struct Tables {
     pub per_mass_bin: Vec<MassBinStats>,
     pub mass_bin_edges: Vec<f64>,
     pub systems: Vec<SystemTable>,
-    pub seed_comparison: Vec<SeedComparison>,
+    #[serde(rename = "seed_comparison")] // the key of earlier versions
+    pub paper_comparison: Vec<PaperComparison>,
     pub ff_distribution: Vec<Distribution>,
     pub skipped: Vec<SkippedRow>,
     /// Skips grouped by cause, most frequent first (empty for results that record reasons as
@@ -731,7 +734,7 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
                 ff_mean: s.ff_mean,
                 signal_recovery_fraction: s.signal_recovery_fraction,
                 effective_ff: s.effective_ff,
-                chi_eff_seed_abs_mean: chi_eff_seed_abs_mean(&cell),
+                chi_pn_abs_mean: chi_pn_abs_mean(&cell),
             });
         }
     }
@@ -754,17 +757,17 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
             }
         })
         .collect();
-    let mut seed_comparison = Vec::new();
+    let mut paper_comparison = Vec::new();
     for (spec, table) in SYSTEMS.iter().zip(&systems) {
-        for &(e0, seed_ff) in spec.seed_ff {
+        for &(e0, paper_ff) in spec.paper_ff {
             let row = table.rows.iter().find(|r| same(r.e0, e0)).cloned();
-            let difference = row.as_ref().and_then(|r| r.fitting_factor).map(|f| f - seed_ff);
-            seed_comparison.push(SeedComparison {
+            let difference = row.as_ref().and_then(|r| r.fitting_factor).map(|f| f - paper_ff);
+            paper_comparison.push(PaperComparison {
                 system: spec.name.into(),
                 target_mass1: spec.mass1,
                 target_mass2: spec.mass2,
                 e0,
-                seed_ff,
+                paper_ff,
                 row,
                 difference,
             });
@@ -852,7 +855,7 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
         per_mass_bin,
         mass_bin_edges: mass_bin_edges.to_vec(),
         systems,
-        seed_comparison,
+        paper_comparison,
         ff_distribution,
         skipped,
         skip_causes,

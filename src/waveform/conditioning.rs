@@ -1,6 +1,6 @@
 //! From any approximant to the filter's frequency grid: the one place where time-domain models are
 //! tapered and Fourier transformed, frequency-domain models are evaluated on the band bins, and the
-//! polarisations are combined into the detector strain H = F₊h₊ + F×h× (seed Eq. strain).
+//! polarisations are combined into the detector strain H = F₊h₊ + F×h× (Huerta et al. 2017 Eq. strain).
 
 use num_complex::Complex64;
 

@@ -3,7 +3,7 @@
 //! - [`ax`]: the eccentric IMR "ax" model of Huerta et al. 2017 (3PN eccentric inspiral with
 //!   hereditary terms and quasi-circular 3.5PN/6PN add-ons; time domain, in-house).
 //! - [`params`]: binary parameters in LAL/PyCBC names and units, approximant names, derived masses
-//!   and spins (χ_eff, the seed paper's reduced spin).
+//!   and spins (χ_eff, Huerta et al. 2017's reduced spin).
 //! - [`quasicircular`]: IMRPhenomD, IMRPhenomXAS and TaylorF2 (frequency domain, aligned spins) from
 //!   the waveformrs crate, on the matched filter's grid, with LAL's `ChooseFDWaveform` values.
 //! - [`taylort4`]: TaylorT4 3.5PN, non-spinning, time domain (in-house; the ax model's e → 0 reference).
@@ -13,4 +13,4 @@ pub mod params;
 pub mod quasicircular;
 pub mod taylort4;
 
-pub use params::{chi_eff_mass_weighted, chi_eff_seed, Approximant, BinaryParams};
+pub use params::{chi_eff_mass_weighted, chi_pn, Approximant, BinaryParams};

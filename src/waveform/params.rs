@@ -33,7 +33,7 @@ pub const APPROXIMANTS: [Approximant; 5] =
     [Approximant::IMRPhenomD, Approximant::IMRPhenomXAS, Approximant::TaylorF2, Approximant::TaylorT4, Approximant::Ax];
 
 impl Approximant {
-    /// LAL's name (`XLALSimInspiralGetStringFromApproximant`); the seed paper's "ax" for [`Self::Ax`],
+    /// LAL's name (`XLALSimInspiralGetStringFromApproximant`); Huerta et al. 2017's "ax" for [`Self::Ax`],
     /// which LAL does not have.
     pub fn name(self) -> &'static str {
         match self {
@@ -349,13 +349,13 @@ pub fn chi_eff_mass_weighted(m1: f64, m2: f64, s1z: f64, s2z: f64) -> f64 {
     (m1 * s1z + m2 * s2z) / (m1 + m2)
 }
 
-/// The seed paper's "χ_eff" (Huerta et al. 2017, Eq. `chi_eff`):
+/// Huerta et al. 2017's "χ_eff" (Huerta et al. 2017, Eq. `chi_eff`):
 /// χ = (m₁χ₁ + m₂χ₂)/M − (38η/113)(χ₁ + χ₂).
 ///
 /// This is *not* the standard χ_eff: it is the reduced spin χ_PN of Ajith 2011 (arXiv:1107.1267,
 /// Eq. 5.9), χ_PN = ½[(χ₁ + χ₂)(1 − 76η/113) + δ(χ₁ − χ₂)], the spin combination of IMRPhenomD's fits
-/// (quasicircular-models.md §3.2). Use it to compare with the seed's Fig. `spin_and_ecc`.
-pub fn chi_eff_seed(m1: f64, m2: f64, s1z: f64, s2z: f64) -> f64 {
+/// (quasicircular-models.md §3.2). Use it to compare with the paper's Fig. `spin_and_ecc`.
+pub fn chi_pn(m1: f64, m2: f64, s1z: f64, s2z: f64) -> f64 {
     chi_eff_mass_weighted(m1, m2, s1z, s2z) - 38.0 * eta(m1, m2) / 113.0 * (s1z + s2z)
 }
 

@@ -131,9 +131,9 @@ pub enum A7Eta2 {
     /// flux and 2PN energy (reference §5.1). Use this.
     #[default]
     Lal,
-    /// 91945/1512: the digit transposition printed in the seed paper's Eq. `def_35pn`. Only for
+    /// 91945/1512: the digit transposition printed in Huerta et al. 2017's Eq. `def_35pn`. Only for
     /// comparison with the paper (1 − match ≈ 1e−7, reference §8).
-    SeedPaperTypo,
+    PaperTypo,
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -146,7 +146,7 @@ pub enum A7Eta2 {
 ///
 /// Values from arXiv:0907.0700 Eq. 3.6 with the 2005 errata, as LAL's
 /// `XLALSimInspiralTaylorT4wdot_{2,3,4,5,6,6PNLog,7}PNCoeff` (reference §5.1). Through 3PN they are
-/// the seed paper's Eq. `dxdtT4` (written there in x = v², where the logarithm reads
+/// Huerta et al. 2017's Eq. `dxdtT4` (written there in x = v², where the logarithm reads
 /// −(856/105) ln(16x)); a₇ is its Eq. `def_35pn` with the η² coefficient corrected to 91495/1512.
 /// Terms above the chosen [`PnOrder`] are zero, as in `XLALSimInspiralTaylorT4Setup`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -177,7 +177,7 @@ impl TaylorT4Coefficients {
         Self::with_a7_eta2(eta, order, A7Eta2::Lal)
     }
 
-    /// As [`Self::new`], choosing the η² coefficient of a₇ (LAL's or the seed paper's typo).
+    /// As [`Self::new`], choosing the η² coefficient of a₇ (LAL's or Huerta et al. 2017's typo).
     pub fn with_a7_eta2(eta: f64, order: PnOrder, a7_eta2: A7Eta2) -> Self {
         let eta2 = eta * eta;
         let eta3 = eta2 * eta;
@@ -201,13 +201,13 @@ impl TaylorT4Coefficients {
                 - 5605.0 / 2592.0 * eta3,
         );
         let a6_log = on(6, -1712.0 / 105.0);
-        // a₇ (`wdot_7PNCoeff`). LAL and the reference use 91495/1512 = 731960/12096 for η²; the seed
+        // a₇ (`wdot_7PNCoeff`). LAL and the reference use 91495/1512 = 731960/12096 for η²; the paper
         // paper's Eq. `def_35pn` prints 91945/1512, a digit transposition (reference §5.1).
         let a7 = on(
             7,
             match a7_eta2 {
                 A7Eta2::Lal => (PI / 12096.0) * (-13245.0 + 717350.0 * eta + 731960.0 * eta2),
-                A7Eta2::SeedPaperTypo => PI * (-4415.0 / 4032.0 + 358675.0 / 6048.0 * eta + 91945.0 / 1512.0 * eta2),
+                A7Eta2::PaperTypo => PI * (-4415.0 / 4032.0 + 358675.0 / 6048.0 * eta + 91945.0 / 1512.0 * eta2),
             },
         );
         Self { eta, order, a2, a3, a4, a5, a6, a6_log, a7 }
@@ -227,7 +227,7 @@ impl TaylorT4Coefficients {
     }
 
     /// The bracket as a function of x = v² (B(√x); its 3PN log is −(856/105) ln(16x) − … as in the
-    /// seed paper's Eq. `dxdtT4`).
+    /// Huerta et al. 2017's Eq. `dxdtT4`).
     #[inline]
     pub fn bracket_x(&self, x: f64) -> f64 {
         self.bracket(x.sqrt())
@@ -240,7 +240,7 @@ impl TaylorT4Coefficients {
         32.0 / 5.0 * self.eta * v3 * v3 * v3 * self.bracket(v)
     }
 
-    /// M dx/dt = (64/5) η x⁵ B(√x): seed paper Eqs. `dxdtT4` + `def_35pn` (with 91495/1512).
+    /// M dx/dt = (64/5) η x⁵ B(√x): Huerta et al. 2017 Eqs. `dxdtT4` + `def_35pn` (with 91495/1512).
     #[inline]
     pub fn dx_dt_geometric(&self, x: f64) -> f64 {
         let x2 = x * x;
@@ -254,7 +254,7 @@ impl TaylorT4Coefficients {
     }
 }
 
-/// M dφ/dt = v³ = x^{3/2} for the orbital phase φ: seed paper Eq. `mphidot` (e → 0).
+/// M dφ/dt = v³ = x^{3/2} for the orbital phase φ: Huerta et al. 2017 Eq. `mphidot` (e → 0).
 #[inline]
 pub fn dphi_dt_geometric(v: f64) -> f64 {
     v * v * v
@@ -1247,14 +1247,14 @@ mod tests {
     }
 
     #[test]
-    fn a7_matches_both_forms_and_seed_typo_differs() {
+    fn a7_matches_both_forms_and_paper_typo_differs() {
         for eta in [0.01, 0.1, 2.0 / 9.0, 0.25] {
             let a = TaylorT4Coefficients::new(eta, PnOrder::ThreePointFivePn);
             let form1 = PI * (-4415.0 / 4032.0 + 358675.0 / 6048.0 * eta + 91495.0 / 1512.0 * eta * eta);
             let form2 = (PI / 12096.0) * (-13245.0 + 717350.0 * eta + 731960.0 * eta * eta);
             assert!(rel(a.a7, form1) < 1e-14, "η = {eta}: {} vs {form1}", a.a7);
             assert!(rel(a.a7, form2) < 1e-15, "η = {eta}: {} vs {form2}", a.a7);
-            let seed = TaylorT4Coefficients::with_a7_eta2(eta, PnOrder::ThreePointFivePn, A7Eta2::SeedPaperTypo);
+            let seed = TaylorT4Coefficients::with_a7_eta2(eta, PnOrder::ThreePointFivePn, A7Eta2::PaperTypo);
             let diff = seed.a7 - a.a7;
             assert!(rel(diff, PI * 450.0 / 1512.0 * eta * eta) < 1e-9, "η = {eta}: {diff}");
             assert_eq!(seed.a6, a.a6);
@@ -1270,14 +1270,14 @@ mod tests {
         assert!(rel(a.a4, 34103.0 / 18144.0 + 13661.0 / 2016.0 * eta + 59.0 / 18.0 * eta * eta) < 1e-15);
         assert!(rel(a.a5, -(4159.0 / 672.0) * PI - 189.0 / 8.0 * PI * eta) < 1e-15);
         assert_eq!(a.a6_log, -1712.0 / 105.0);
-        // The seed paper's ln(16x) form at x = v²: a₆ + a₆ℓ ln v = … − (856/105) ln(16 v²).
+        // Huerta et al. 2017's ln(16x) form at x = v²: a₆ + a₆ℓ ln v = … − (856/105) ln(16 v²).
         let v: f64 = 0.3;
-        let seed_a6 = 16447322263.0 / 139708800.0 - 1712.0 * EULER_GAMMA / 105.0 + 16.0 * PI * PI / 3.0
+        let paper_a6 = 16447322263.0 / 139708800.0 - 1712.0 * EULER_GAMMA / 105.0 + 16.0 * PI * PI / 3.0
             - 856.0 / 105.0 * (16.0 * v * v).ln()
             + (-56198689.0 / 217728.0 + 451.0 * PI * PI / 48.0) * eta
             + 541.0 / 896.0 * eta * eta
             - 5605.0 / 2592.0 * eta * eta * eta;
-        assert!(rel(a.a6 + a.a6_log * v.ln(), seed_a6) < 1e-13);
+        assert!(rel(a.a6 + a.a6_log * v.ln(), paper_a6) < 1e-13);
 
         let expect_nonzero = |c: &TaylorT4Coefficients| {
             [c.a2 != 0.0, c.a3 != 0.0, c.a4 != 0.0, c.a5 != 0.0, c.a6 != 0.0, c.a6_log != 0.0, c.a7 != 0.0]

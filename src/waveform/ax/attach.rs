@@ -26,11 +26,11 @@
 //!
 //! Frequency matching needs ω_min < ω_inspiral(t*) < ω_QNM with ω_min = ω_QNM(1 − C)
 //! ([`GirsParameters::omega_min`], ≈ 0.170/M at q = 1): a GW frequency at or below it — which
-//! includes every circular orbit outside r ≈ 5.2 M, so the seed's window r* ∈ [5M, 8M] mostly —
+//! includes every circular orbit outside r ≈ 5.2 M, so the paper's window r* ∈ [5M, 8M] mostly —
 //! is refused with [`WaveformError::OutOfRange`]. The caller chooses j* (e.g. the first sample
 //! whose GW frequency exceeds `omega_min` by a margin).
 //!
-//! Times: the inspiral sample j is at t = j dt (the seed's t = 0 at the start of the inspiral,
+//! Times: the inspiral sample j is at t = j dt (the paper's t = 0 at the start of the inspiral,
 //! "at 15 Hz"), so t* = j* dt; the merger samples of [`stitch`] are at t* + k dt, k ≥ 1.
 
 use num_complex::Complex64;
@@ -42,13 +42,13 @@ use crate::error::WaveformError;
 const MODEL: &str = "ax IMR attachment";
 
 /// Largest eccentricity at the attachment point for which the quasi-circular gIRS merger is
-/// attached (seed §II.E: "if and only if ... e_transition ≤ 0.05").
+/// attached (Huerta et al. 2017 §II.E: "if and only if ... e_transition ≤ 0.05").
 pub const MAX_ATTACHMENT_ECCENTRICITY: f64 = 0.05;
 
 /// The merger's free parameters fixed by the attachment, and the matching diagnostics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Attachment {
-    /// Δt in M: the merger is h_gIRS(t + Δt) (seed: t → t + Δt).
+    /// Δt in M: the merger is h_gIRS(t + Δt) (Huerta et al. 2017: t → t + Δt).
     pub time_shift_m: f64,
     /// Φ₀ in rad, wrapped to (−π, π]: Φ_gIRS → Φ_gIRS + Φ₀.
     pub phase0_rad: f64,
@@ -67,13 +67,13 @@ pub struct Attachment {
     /// |h_merger(t*) − h_inspiral(t*)|/|h_inspiral(t*)|, evaluated through [`girs_waveform`]
     /// (round-off by construction).
     pub h_jump_rel: f64,
-    /// |ḣ_merger(t*) − ḣ_inspiral(t*)|/|ḣ_inspiral(t*)|: the part of the seed's ḣ condition the
+    /// |ḣ_merger(t*) − ḣ_inspiral(t*)|/|ḣ_inspiral(t*)|: the part of the paper's ḣ condition the
     /// model cannot meet (amplitude rate), see the module documentation.
     pub hdot_jump_rel: f64,
 }
 
 /// Refuses to attach the quasi-circular merger when the eccentricity at the attachment point
-/// exceeds 0.05 (seed: "e_transition ≤ 0.05"). The error says by how much; negative or NaN
+/// exceeds 0.05 (Huerta et al. 2017: "e_transition ≤ 0.05"). The error says by how much; negative or NaN
 /// eccentricities are refused too.
 pub fn check_attachment_eccentricity(e_at_attach: f64) -> Result<(), WaveformError> {
     const P: &str = "eccentricity at attachment";

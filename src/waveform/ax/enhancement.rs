@@ -2,13 +2,13 @@
 //! model: φ(e), φ̃(e), ψ(e), ζ(e), κ(e), ψ̃(e), ζ̃(e), κ̃(e), the closed forms F(e), F_e(e) and the
 //! combinations ψ_n, ζ_n, φ_e, ψ_e, ζ_e, κ_e that enter M ẋ_HT and M ė_HT.
 //!
-//! Sources: the seed's closed-form fits, Eqs. `ke_an`, `kj_an`, `psi_e`, `zed_e`, `k_e`, `psi_t`,
+//! Sources: the paper's closed-form fits, Eqs. `ke_an`, `kj_an`, `psi_e`, `zed_e`, `k_e`, `psi_t`,
 //! `zed_t`, `kappa_t` (ax-model-equations.md §3.8, eq:fit_*), the closed forms and combinations of
 //! ax-model-equations.md §3.8 (eq:fn_*), and, as an independent check of φ and φ̃, their
-//! Bessel-series definitions (seed Eqs. `ke`, `kj`; [`phi_bessel`], [`phi_tilde_bessel`]).
+//! Bessel-series definitions (Huerta et al. 2017 Eqs. `ke`, `kj`; [`phi_bessel`], [`phi_tilde_bessel`]).
 //!
 //! The fits are the production path: φ, φ̃ agree with the Bessel sums to ~1e-12 relative up to
-//! e ≈ 0.5 and to ~1e-8 at e = 0.7 (reference §7.1; the seed's "twelfth significant figure" holds
+//! e ≈ 0.5 and to ~1e-8 at e = 0.7 (reference §7.1; the paper's "twelfth significant figure" holds
 //! only up to ≈ 0.5); ψ … κ̃ are 0.1%-level fits (reference §5 item 7). Do not use beyond e = 0.7.
 //!
 //! # Removing the 0/0 at e → 0
@@ -50,10 +50,10 @@ const fn diff_over_y<const N: usize>(a: &[f64], b: &[f64]) -> [f64; N] {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The seed fits (numerator polynomials in y = e²)
+// The paper fits (numerator polynomials in y = e²)
 // ---------------------------------------------------------------------------------------------
 
-/// Numerator of φ(e) = N(e²)/(1−e²)⁵: seed Eq. `ke_an`; ax-model-equations.md eq:fit_phi.
+/// Numerator of φ(e) = N(e²)/(1−e²)⁵: Huerta et al. 2017 Eq. `ke_an`; ax-model-equations.md eq:fit_phi.
 const N_PHI: [f64; 7] = [
     1.0,
     18970894028.0 / 2649026657.0,
@@ -63,7 +63,7 @@ const N_PHI: [f64; 7] = [
     -5034498.0 / 7491716851.0,
     428340.0 / 9958749469.0,
 ];
-/// Numerator of φ̃(e) = N(e²)/(1−e²)^{7/2}: seed Eq. `kj_an`; eq:fit_phit.
+/// Numerator of φ̃(e) = N(e²)/(1−e²)^{7/2}: Huerta et al. 2017 Eq. `kj_an`; eq:fit_phit.
 const N_PHIT: [f64; 6] = [
     1.0,
     413137256.0 / 136292703.0,
@@ -72,17 +72,17 @@ const N_PHIT: [f64; 6] = [
     -4679700.0 / 6316712563.0,
     -328675.0 / 8674876481.0,
 ];
-/// Numerator of ψ(e) = N(e²)/(1−e²)⁶: seed Eq. `psi_e`; eq:fit_psi.
+/// Numerator of ψ(e) = N(e²)/(1−e²)⁶: Huerta et al. 2017 Eq. `psi_e`; eq:fit_psi.
 const N_PSI: [f64; 4] = [1.0, -185.0 / 21.0, -3733.0 / 99.0, -1423.0 / 104.0];
-/// Numerator of ζ(e) = N(e²)/(1−e²)⁶: seed Eq. `zed_e`; eq:fit_zeta.
+/// Numerator of ζ(e) = N(e²)/(1−e²)⁶: Huerta et al. 2017 Eq. `zed_e`; eq:fit_zeta.
 const N_ZETA: [f64; 4] = [1.0, 2095.0 / 143.0, 1590.0 / 59.0, 977.0 / 113.0];
-/// Numerator of κ(e) = N(e²)/(1−e²)⁷: seed Eq. `k_e`; eq:fit_kappa.
+/// Numerator of κ(e) = N(e²)/(1−e²)⁷: Huerta et al. 2017 Eq. `k_e`; eq:fit_kappa.
 const N_KAPPA: [f64; 6] = [1.0, 1497.0 / 79.0, 7021.0 / 143.0, 997.0 / 98.0, 463.0 / 51.0, -3829.0 / 120.0];
-/// Numerator of ψ̃(e) = N(e²)/(1−e²)^{9/2}: seed Eq. `psi_t`; eq:fit_psit.
+/// Numerator of ψ̃(e) = N(e²)/(1−e²)^{9/2}: Huerta et al. 2017 Eq. `psi_t`; eq:fit_psit.
 const N_PSIT: [f64; 6] = [1.0, -2022.0 / 305.0, -249.0 / 26.0, -193.0 / 239.0, 23.0 / 43.0, -102.0 / 463.0];
-/// Numerator of ζ̃(e) = N(e²)/(1−e²)^{9/2}: seed Eq. `zed_t`; eq:fit_zetat.
+/// Numerator of ζ̃(e) = N(e²)/(1−e²)^{9/2}: Huerta et al. 2017 Eq. `zed_t`; eq:fit_zetat.
 const N_ZETAT: [f64; 5] = [1.0, 1563.0 / 194.0, 1142.0 / 193.0, 123.0 / 281.0, -27.0 / 328.0];
-/// Numerator of κ̃(e) = N(e²)/(1−e²)⁵: seed Eq. `kappa_t`; eq:fit_kappat.
+/// Numerator of κ̃(e) = N(e²)/(1−e²)⁵: Huerta et al. 2017 Eq. `kappa_t`; eq:fit_kappat.
 const N_KAPPAT: [f64; 6] = [1.0, 1789.0 / 167.0, 5391.0 / 340.0, 2150.0 / 219.0, -1007.0 / 320.0, 2588.0 / 189.0];
 /// Numerator of F(e) = N(e²)/(1−e²)^{13/2}: ax-model-equations.md eq:fn_F.
 const N_F: [f64; 5] = [1.0, 85.0 / 6.0, 5171.0 / 192.0, 1751.0 / 192.0, 297.0 / 1024.0];
@@ -98,49 +98,49 @@ const D_ZETA: [f64; 5] = diff_over_y::<5>(&N_ZETA, &N_ZETAT);
 /// [N_κ − (1−y)N_κ̃]/y (the polynomial part of (Sκ − κ̃)/e², see [`kappa_e_fit`]).
 const D_KAPPA: [f64; 6] = diff_over_y::<6>(&N_KAPPA, &N_KAPPAT);
 
-/// φ(e), seed fit Eq. `ke_an` (eq:fit_phi). Valid for e ∈ [0, 0.7].
+/// φ(e), paper's fit Eq. `ke_an` (eq:fit_phi). Valid for e ∈ [0, 0.7].
 pub fn phi_fit(e: f64) -> f64 {
     let y = e * e;
     horner(&N_PHI, y) / (1.0 - y).powi(5)
 }
 
-/// φ̃(e), seed fit Eq. `kj_an` (eq:fit_phit).
+/// φ̃(e), paper's fit Eq. `kj_an` (eq:fit_phit).
 pub fn phi_tilde_fit(e: f64) -> f64 {
     let y = e * e;
     horner(&N_PHIT, y) / ((1.0 - y).powi(3) * (1.0 - y).sqrt())
 }
 
-/// ψ(e), seed fit Eq. `psi_e` (eq:fit_psi).
+/// ψ(e), paper's fit Eq. `psi_e` (eq:fit_psi).
 pub fn psi_fit(e: f64) -> f64 {
     let y = e * e;
     horner(&N_PSI, y) / (1.0 - y).powi(6)
 }
 
-/// ζ(e), seed fit Eq. `zed_e` (eq:fit_zeta).
+/// ζ(e), paper's fit Eq. `zed_e` (eq:fit_zeta).
 pub fn zeta_fit(e: f64) -> f64 {
     let y = e * e;
     horner(&N_ZETA, y) / (1.0 - y).powi(6)
 }
 
-/// κ(e), seed fit Eq. `k_e` (eq:fit_kappa).
+/// κ(e), paper's fit Eq. `k_e` (eq:fit_kappa).
 pub fn kappa_fit(e: f64) -> f64 {
     let y = e * e;
     horner(&N_KAPPA, y) / (1.0 - y).powi(7)
 }
 
-/// ψ̃(e), seed fit Eq. `psi_t` (eq:fit_psit).
+/// ψ̃(e), paper's fit Eq. `psi_t` (eq:fit_psit).
 pub fn psi_tilde_fit(e: f64) -> f64 {
     let y = e * e;
     horner(&N_PSIT, y) / ((1.0 - y).powi(4) * (1.0 - y).sqrt())
 }
 
-/// ζ̃(e), seed fit Eq. `zed_t` (eq:fit_zetat).
+/// ζ̃(e), paper's fit Eq. `zed_t` (eq:fit_zetat).
 pub fn zeta_tilde_fit(e: f64) -> f64 {
     let y = e * e;
     horner(&N_ZETAT, y) / ((1.0 - y).powi(4) * (1.0 - y).sqrt())
 }
 
-/// κ̃(e), seed fit Eq. `kappa_t` (eq:fit_kappat).
+/// κ̃(e), paper's fit Eq. `kappa_t` (eq:fit_kappat).
 pub fn kappa_tilde_fit(e: f64) -> f64 {
     let y = e * e;
     horner(&N_KAPPAT, y) / (1.0 - y).powi(5)
@@ -175,7 +175,7 @@ pub fn e2_varphi_e_fit(e: f64) -> f64 {
     e * e * varphi_e_fit(e)
 }
 
-/// φ_e = (192/985)(S/e²)(Sφ − φ̃) (seed Eq. `another_phi`; eq:fn_varphie), from the fits, without
+/// φ_e = (192/985)(S/e²)(Sφ − φ̃) (Huerta et al. 2017 Eq. `another_phi`; eq:fn_varphie), from the fits, without
 /// the 0/0 at e → 0 (module docs); φ_e(0) = 192/985 · D(0) = 1.0000000000 with the fits.
 pub fn varphi_e_fit(e: f64) -> f64 {
     let y = e * e;
@@ -272,7 +272,7 @@ pub fn hereditary_e_functions_literal(e: f64) -> [f64; 4] {
 // Bundles used by the fluxes
 // ---------------------------------------------------------------------------------------------
 
-/// The enhancement values M ẋ_HT needs (seed Eq. `her`; ax-model-equations.md §3.2).
+/// The enhancement values M ẋ_HT needs (Huerta et al. 2017 Eq. `her`; ax-model-equations.md §3.2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct XDotEnhancement {
     /// φ(e) (1.5PN tail).
@@ -290,7 +290,7 @@ pub struct XDotEnhancement {
 }
 
 impl XDotEnhancement {
-    /// From the seed fits (production).
+    /// From the paper fits (production).
     pub fn from_fits(e: f64) -> Self {
         let y = e * e;
         let (phi, psi, zeta) = (phi_fit(e), psi_fit(e), zeta_fit(e));
@@ -310,7 +310,7 @@ impl XDotEnhancement {
     }
 }
 
-/// The enhancement values M ė_HT needs (seed Eq. `ecc_ev_ht`; ax-model-equations.md §3.6).
+/// The enhancement values M ė_HT needs (Huerta et al. 2017 Eq. `ecc_ev_ht`; ax-model-equations.md §3.6).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EDotEnhancement {
     /// φ_e(e) (1.5PN).
@@ -326,7 +326,7 @@ pub struct EDotEnhancement {
 }
 
 impl EDotEnhancement {
-    /// From the seed fits (production). Note the fits give ψ_e(0) = 1.0000715, ζ_e(0) = 0.99680,
+    /// From the paper fits (production). Note the fits give ψ_e(0) = 1.0000715, ζ_e(0) = 0.99680,
     /// κ_e(0) = 0.99359 instead of 1 (reference §3.8); this is the published model.
     pub fn from_fits(e: f64) -> Self {
         Self {
@@ -392,7 +392,7 @@ fn bessel_j_sequence(n_max: usize, z: f64, out: &mut Vec<f64>) {
     }
 }
 
-/// Sums the Bessel series of seed Eq. `ke` (φ) and `kj` (φ̃) together: (φ, φ̃).
+/// Sums the Bessel series of Huerta et al. 2017 Eq. `ke` (φ) and `kj` (φ̃) together: (φ, φ̃).
 ///
 /// Precision: the sums cancel like 1/e⁴ at small e (relative error ~ ε/e²), so use e ≳ 0.05;
 /// truncated when a term falls below 1e-18 of the sum for five successive p.
@@ -431,12 +431,12 @@ pub fn phi_and_phi_tilde_bessel(e: f64) -> (f64, f64) {
     (phi, phit)
 }
 
-/// φ(e) from its Bessel series, seed Eq. `ke` (reference §3.8).
+/// φ(e) from its Bessel series, Huerta et al. 2017 Eq. `ke` (reference §3.8).
 pub fn phi_bessel(e: f64) -> f64 {
     phi_and_phi_tilde_bessel(e).0
 }
 
-/// φ̃(e) from its Bessel series, seed Eq. `kj` (reference §3.8).
+/// φ̃(e) from its Bessel series, Huerta et al. 2017 Eq. `kj` (reference §3.8).
 pub fn phi_tilde_bessel(e: f64) -> f64 {
     phi_and_phi_tilde_bessel(e).1
 }

@@ -1,27 +1,27 @@
-//! The full IMR ax waveform (seed Eq. `full_waveform`): the eccentric inspiral up to the
+//! The full IMR ax waveform (Huerta et al. 2017 Eq. `full_waveform`): the eccentric inspiral up to the
 //! attachment time t*, then the quasi-circular gIRS merger-ringdown, attached only if the residual
-//! eccentricity there is ≤ 0.05 (seed §II.E).
+//! eccentricity there is ≤ 0.05 (Huerta et al. 2017 §II.E).
 //!
-//! **Attachment point.** The seed picks t*_opt per (M, q) by maximising the overlap with SEOBNRv2
+//! **Attachment point.** The paper picks t*_opt per (M, q) by maximising the overlap with SEOBNRv2
 //! over r* ∈ [5M, 8M], with h and ḣ continuous at t*. Here the map is rebuilt against IMRPhenomD
 //! (calibrated to SEOBNRv2–NR hybrids; spot checks against LAL's SEOBNRv2 give the same picture,
 //! `benches/studies/ax_vs_seobnrv2.py`) by `fitfactor ax-attach-map`, committed as
 //! `data/ax_attachment_map.csv`, and interpolated bilinearly in (M, q) at run time. Only radii
-//! where ḣ is continuous to [`MAX_HDOT_JUMP`] compete (the seed's second condition); outside the
+//! where ḣ is continuous to [`MAX_HDOT_JUMP`] compete (the paper's second condition); outside the
 //! map the most nearly continuous point is used ([`continuous_attachment_radius`]).
 //!
 //! **Findings, not bugs.** (i) The gIRS frequency ω(t) = ω_QNM(1 − f̂) never falls below
 //! ω_QNM(1 − C), C = (c/2)(1 + 1/κ)^{1+κ} ≈ 0.68 (≈ 0.17/M for q = 1), so with h and ḣ
 //! continuous (which fixes ω(t* + Δt) = ω_inspiral(t*)) the merger can only be attached where the
-//! inspiral's GW frequency exceeds that, i.e. inside r ≈ 4.2–4.5 M: the seed's window is
+//! inspiral's GW frequency exceeds that, i.e. inside r ≈ 4.2–4.5 M: the paper's window is
 //! infeasible as its equations are printed. (ii) The amplitude is the energy-balance form with the
 //! square root ([`super::merger::GirsAmplitude`]); the printed Eq. `amp` overshoots the SNR.
 //! (iii) Against IMRPhenomD the e0 = 0 IMR model reaches a mean overlap of 0.78 over
-//! m1, m2 ∈ [5, 50] (`results/ax_vs_phenomd.csv`), below the seed's ~0.95 against SEOBNRv2: the
+//! m1, m2 ∈ [5, 50] (`results/ax_vs_phenomd.csv`), below the paper's ~0.95 against SEOBNRv2: the
 //! 6PN add-ons of Eq. dxdtT4_byho speed up comparable-mass inspirals (+10 % in ẋ at x = 0.15 for
 //! η = 1/4), so the inspiral alone already overlaps TaylorT4/PhenomD/SEOBNRv2 at only ≈ 0.91 at
 //! (5, 5); the 3.5PN variant gives 0.95–0.99 there but fails at q ≳ 4, where the 6PN terms help.
-//! (iv) A correct merger where the seed attached it comes to about the seed's mean (~0.95), not its
+//! (iv) A correct merger where the paper attached it comes to about the paper's mean (~0.95), not its
 //! minimum (~0.90): the 6PN inspiral joined at r* ∈ [5, 8] M to the exact IMRPhenomD (SEOBNRv2) merger,
 //! h and frequency continuous, gives at best a mean of 0.946 (0.947) and a minimum of 0.848
 //! (0.850) over the same grid
@@ -29,7 +29,7 @@
 //! that cap already, at high mass the gIRS attachment inside r ≈ 4.5 M is what loses. With the
 //! complete 4PN/4.5PN a₄, a_{9/2} (the `SixPnWithComplete4p5Pn` diagnostic) the cap is 0.998 /
 //! 0.984, but that inspiral with the gIRS merger gives 0.889 / 0.773: the merger as printed is
-//! the second ingredient that keeps the model from the seed's figure.
+//! the second ingredient that keeps the model from the paper's figure.
 //!
 //! **Inclination.** The gIRS merger is a (2,2) mode: after t* the polarisations are
 //! h₊ = ½(1 + cos²ι) Re h, h× = −cos ι Im h of the face-on h = h₊ − i h×. Before t* the inspiral's
@@ -56,7 +56,7 @@ const ATTACHMENT_MAP: &str = include_str!("../../../data/ax_attachment_map.csv")
 /// Inspiral end radius r/M used when searching for the earliest feasible attachment.
 pub const SEARCH_R_END_M: f64 = 3.05;
 
-/// Largest relative jump of ḣ accepted at an attachment point (the seed requires ḣ continuous;
+/// Largest relative jump of ḣ accepted at an attachment point (the paper requires ḣ continuous;
 /// with the frequency matched exactly the residual is the amplitude-rate mismatch,
 /// [`AttachmentInfo::hdot_jump_rel`]). Points above it are left out of the t*_opt search: they
 /// attach on the gIRS model's early tail, where the merger amplitude then grows far more than
@@ -72,7 +72,7 @@ pub struct AxImrOptions {
     pub ringdown_m: f64,
     /// Return the inspiral alone (no attachment, no eccentricity condition).
     pub inspiral_only: bool,
-    /// Form of the gIRS amplitude (energy balance by default; the seed's printed Eq. `amp` for
+    /// Form of the gIRS amplitude (energy balance by default; the paper's printed Eq. `amp` for
     /// comparison).
     pub amplitude_form: GirsAmplitude,
 }
@@ -263,7 +263,7 @@ fn innermost_radius(insp: &AxInspiral) -> f64 {
     (insp.len() - tail..insp.len()).filter_map(|k| insp.sample(k)).map(|s| s.r_over_m).fold(f64::INFINITY, f64::min)
 }
 
-/// The attachment point where h and ḣ are most nearly continuous (the seed's two conditions): of
+/// The attachment point where h and ḣ are most nearly continuous (the paper's two conditions): of
 /// all inspiral samples from the earliest feasible one on, the one with the smallest
 /// [`AttachmentInfo::hdot_jump_rel`]; its r/M.
 pub fn continuous_attachment_radius(insp: &AxInspiral, amplitude_form: GirsAmplitude) -> Result<f64, WaveformError> {

@@ -1,10 +1,10 @@
 //! The ax-model inspiral: integration of (x, e, l, φ) and the polarisations h₊, h×.
 //!
-//! # Model (seed §II "Waveform model construction"; ax-model-equations.md §1, §4.2)
+//! # Model (Huerta et al. 2017 §II "Waveform model construction"; ax-model-equations.md §1, §4.2)
 //! State (x, e, l, φ) in geometric units (M = 1, time t/M):
 //! M ẋ and M ė from [`RadiationReaction`] (eccentric 3PN + hereditary + the quasi-circular
 //! add-ons), M l̇ = Mn(x, e), M φ̇ = M φ̇(x, e, u) with u from the 3PN Kepler equation at every
-//! time. At e = 0 the evolution is exactly seed Eq. `dxdtT4` + `def_35pn` (+ a₄ … a₆ for
+//! time. At e = 0 the evolution is exactly Huerta et al. 2017 Eq. `dxdtT4` + `def_35pn` (+ a₄ … a₆ for
 //! [`QuasiCircularCorrections::SixPn`]) with M φ̇ = x^{3/2}.
 //!
 //! # Initial conditions
@@ -13,11 +13,11 @@
 //! f_ecc to f_lower (backwards in time if f_lower < f_ecc), and the waveform starts at f_lower.
 //!
 //! # Time and phase conventions
-//! **t = 0 at f_lower** — the seed's convention ("for the inspiral evolution, h^inspiral(t), we
+//! **t = 0 at f_lower** — the paper's convention ("for the inspiral evolution, h^inspiral(t), we
 //! define t = 0 at 15 Hz", §II.E, with f_lower = 15 Hz its default). Sample k is at t_k = k Δt
 //! (`epoch_s` = 0); the last sample is the first one at which r ≤ `r_end_m` (or the last valid
 //! one if the PN evolution broke down first, see [`StopReason`]). The orbital phase is φ = 0 at
-//! t = 0 and `coa_phase_rad` is the observer's azimuth χ of seed Eqs. `h_plus`, `h_cross`
+//! t = 0 and `coa_phase_rad` is the observer's azimuth χ of Huerta et al. 2017 Eqs. `h_plus`, `h_cross`
 //! (Φ = φ − χ), which for a face-on observer is the same as starting at φ(0) = −χ.
 //!
 //! # Numerical method (design and measured choices)
@@ -74,7 +74,7 @@ use crate::waveform::params::wrap_angle_rad;
 /// Model name carried by every error of this module.
 pub const MODEL: &str = "ax";
 
-/// Largest initial eccentricity accepted (the seed validates e₀ ≤ 0.4; the enhancement-function
+/// Largest initial eccentricity accepted (the paper validates e₀ ≤ 0.4; the enhancement-function
 /// fits hold to 0.7, reference §5 item 7).
 pub const MAX_ECCENTRICITY: f64 = 0.6;
 /// Lowest f_ecc and f_lower, Hz: below 1 Hz the evolution from f_ecc spans more than 10⁵ years
@@ -86,14 +86,14 @@ pub const MIN_DISTANCE_MPC: f64 = 1e-10;
 /// Largest eccentricity the backward evolution from f_ecc down to f_lower may reach (the fits'
 /// range, reference §5 item 7).
 pub const MAX_EVOLVED_ECCENTRICITY: f64 = 0.7;
-/// Eccentricity above which a warning says the seed did not validate the model (seed §II.C/D).
-pub const SEED_VALIDATED_ECCENTRICITY: f64 = 0.4;
-/// Largest mass ratio accepted (the seed's SEOBNRv2 comparison reaches q = 15, seed §III.A).
+/// Eccentricity above which a warning says the paper did not validate the model (Huerta et al. 2017 §II.C/D).
+pub const PAPER_VALIDATED_ECCENTRICITY: f64 = 0.4;
+/// Largest mass ratio accepted (the paper's SEOBNRv2 comparison reaches q = 15, Huerta et al. 2017 §III.A).
 pub const MAX_MASS_RATIO: f64 = 15.0;
-/// Mass ratio above which a warning is issued (gIRS is calibrated to q ≤ 10, seed §II.E).
+/// Mass ratio above which a warning is issued (gIRS is calibrated to q ≤ 10, Huerta et al. 2017 §II.E).
 pub const WARN_MASS_RATIO: f64 = 10.0;
 /// Default end radius r/M of the integration: a little inside 5M, so that an attachment anywhere
-/// in the seed's window r ∈ [5M, 8M] (seed §II.E) is possible.
+/// in the paper's window r ∈ [5M, 8M] (Huerta et al. 2017 §II.E) is possible.
 pub const DEFAULT_R_END: f64 = 4.9;
 /// Default relative tolerance of the slow ODE.
 pub const DEFAULT_RTOL: f64 = 1e-10;
@@ -115,7 +115,7 @@ pub struct AxParams {
     pub mass1_msun: f64,
     /// Mass of body 2 in M☉.
     pub mass2_msun: f64,
-    /// Time eccentricity e₀ = e_t (MH gauge) at `f_ecc_hz`, in [0, 0.6] (seed-validated ≤ 0.4).
+    /// Time eccentricity e₀ = e_t (MH gauge) at `f_ecc_hz`, in [0, 0.6] (Huerta et al. 2017-validated ≤ 0.4).
     pub eccentricity: f64,
     /// Gravitational-wave frequency (2 × mean orbital frequency) at which e₀ and l₀ are given, Hz.
     pub f_ecc_hz: f64,
@@ -127,14 +127,14 @@ pub struct AxParams {
     pub sample_rate_hz: f64,
     /// Distance R, Mpc.
     pub distance_mpc: f64,
-    /// Inclination ι of seed Eqs. `h_plus`, `h_cross`, rad (0 = face-on).
+    /// Inclination ι of Huerta et al. 2017 Eqs. `h_plus`, `h_cross`, rad (0 = face-on).
     pub inclination_rad: f64,
-    /// Observer azimuth χ of seed Eqs. `h_plus`, `h_cross` (Φ = φ − χ), rad; with φ(0) = 0 this is
+    /// Observer azimuth χ of Huerta et al. 2017 Eqs. `h_plus`, `h_cross` (Φ = φ − χ), rad; with φ(0) = 0 this is
     /// the same as an initial orbital phase −χ.
     pub coa_phase_rad: f64,
     /// ė/ẋ variant (reference §3.3, §3.5).
     pub edot_variant: EdotVariant,
-    /// Quasi-circular add-ons (seed Eqs. `def_35pn`, `dxdtT4_byho`).
+    /// Quasi-circular add-ons (Huerta et al. 2017 Eqs. `def_35pn`, `dxdtT4_byho`).
     pub qc_corrections: QuasiCircularCorrections,
     /// Relative tolerance of the adaptive slow-variable integration (absolute 1 rad·rtol for l, λ).
     pub rtol: f64,
@@ -180,7 +180,7 @@ impl AxParams {
     }
 }
 
-/// The seed's ISCO estimate f_ISCO = (1/(π M_s))[(1+e)/(6+2e)]^{3/2} in Hz (seed Eq. `final_gwf`),
+/// The paper's ISCO estimate f_ISCO = (1/(π M_s))[(1+e)/(6+2e)]^{3/2} in Hz (Huerta et al. 2017 Eq. `final_gwf`),
 /// M_s = M·GM☉/c³.
 pub fn isco_frequency_hz(total_mass_msun: f64, e: f64) -> f64 {
     ((1.0 + e) / (6.0 + 2.0 * e)).powf(1.5) / (PI * total_mass_msun * MTSUN_SI)
@@ -382,8 +382,8 @@ impl AxInspiral {
         self.first_index_at_radius(r_over_m).and_then(|k| self.sample(k)).map(|s| s.e)
     }
 
-    /// Eccentricity where the gravitational-wave frequency reaches the seed's ISCO estimate
-    /// (seed Eq. `final_gwf`, Fig. `mer_ecc_15hz_3pn`): the first time with
+    /// Eccentricity where the gravitational-wave frequency reaches the paper's ISCO estimate
+    /// (Huerta et al. 2017 Eq. `final_gwf`, Fig. `mer_ecc_15hz_3pn`): the first time with
     /// x ≥ (1+e)/(6+2e), found by bisection on the dense output. None if not reached.
     pub fn eccentricity_at_isco(&self) -> Option<f64> {
         let g = |t: f64| self.dense.eval(t).map(|y| y[0] - (1.0 + y[1]) / (6.0 + 2.0 * y[1]));
@@ -463,9 +463,9 @@ pub fn validate_params(p: &AxParams) -> Result<Vec<String>, WaveformError> {
     }
     WaveformError::check_min(MODEL, "eccentricity", p.eccentricity, 0.0, false)?;
     WaveformError::check_max(MODEL, "eccentricity", p.eccentricity, MAX_ECCENTRICITY, false)?;
-    if p.eccentricity > SEED_VALIDATED_ECCENTRICITY {
+    if p.eccentricity > PAPER_VALIDATED_ECCENTRICITY {
         warnings.push(format!(
-            "e0 = {} > {SEED_VALIDATED_ECCENTRICITY}: beyond the eccentricities the seed validated",
+            "e0 = {} > {PAPER_VALIDATED_ECCENTRICITY}: beyond the eccentricities the seed validated",
             p.eccentricity
         ));
     }
@@ -595,7 +595,7 @@ fn evolve_between(
 ///
 /// # Errors
 /// `OutOfRange` for masses ≤ 0, a mass ratio > 15, e₀ outside [0, 0.6], f_ecc or f_lower ≤ 0 or
-/// ≥ the seed's f_ISCO(e₀) (Eq. `final_gwf`), an eccentricity above 0.7 when evolving back from
+/// ≥ the paper's f_ISCO(e₀) (Eq. `final_gwf`), an eccentricity above 0.7 when evolving back from
 /// f_ecc to a lower f_lower (or f_lower ≥ f_ISCO at the evolved e), non-positive sample rate,
 /// distance, x₀, rtol outside [1e-15, 1e-3], r_end ≤ 3M, a periastron at f_lower inside r_end, or
 /// a waveform longer than 2²⁷ samples;
@@ -664,9 +664,9 @@ fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, Wavefo
         p.r_end_m,
         true,
     )?;
-    if e_low > SEED_VALIDATED_ECCENTRICITY && p.eccentricity <= SEED_VALIDATED_ECCENTRICITY {
+    if e_low > PAPER_VALIDATED_ECCENTRICITY && p.eccentricity <= PAPER_VALIDATED_ECCENTRICITY {
         warnings.push(format!(
-            "eccentricity at f_lower = {e_low:.4} > {SEED_VALIDATED_ECCENTRICITY}: beyond the seed's validated range"
+            "eccentricity at f_lower = {e_low:.4} > {PAPER_VALIDATED_ECCENTRICITY}: beyond the seed's validated range"
         ));
     }
 
@@ -763,7 +763,7 @@ fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, Wavefo
     })
 }
 
-/// Observer geometry of seed Eqs. `h_plus`, `h_cross` (reference §4.1).
+/// Observer geometry of Huerta et al. 2017 Eqs. `h_plus`, `h_cross` (reference §4.1).
 #[derive(Debug, Clone, Copy)]
 struct Observer {
     /// η G M/(c² R) (strain).
@@ -1417,7 +1417,7 @@ mod tests {
         }
     }
 
-    /// Brief item 1: e0 = 0 is TaylorT4 3.5PN (seed Eqs. dxdtT4 + def_35pn, 91495/1512, M φ̇ =
+    /// Brief item 1: e0 = 0 is TaylorT4 3.5PN (Huerta et al. 2017 Eqs. dxdtT4 + def_35pn, 91495/1512, M φ̇ =
     /// x^{3/2}): the orbit agrees with the independent TaylorT4 module (LAL-style fixed-step RK4)
     /// sample by sample.
     #[test]
@@ -1558,7 +1558,7 @@ mod tests {
         assert!(coarse.warnings.iter().any(|w| w.contains("aliased")));
     }
 
-    /// Brief item 4: e0 = 0.4 at 15 Hz circularises (seed Fig. `mer_ecc_15hz_3pn`), and the
+    /// Brief item 4: e0 = 0.4 at 15 Hz circularises (Huerta et al. 2017 Fig. `mer_ecc_15hz_3pn`), and the
     /// signal is about half as long as its e0 = 0 twin.
     #[test]
     fn eccentricity_at_6m_and_length_ratio() {
@@ -1708,7 +1708,7 @@ mod tests {
         p.mass1_msun = 60.0; // q = 12: allowed with a warning
         let w = ax_inspiral(&p).unwrap();
         assert!(w.warnings.iter().any(|s| s.contains("mass ratio")), "{:?}", w.warnings);
-        // Frequencies above the seed's ISCO estimate (M = 20: f_ISCO(e = 0.1) ≈ 230 Hz).
+        // Frequencies above the paper's ISCO estimate (M = 20: f_ISCO(e = 0.1) ≈ 230 Hz).
         let mut p = ok.clone();
         p.f_ecc_hz = 300.0;
         let (v, lim) = oor(&p, "f_ecc_hz", Bound::Above);

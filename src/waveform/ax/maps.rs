@@ -1,14 +1,14 @@
-//! Model maps the seed shows as figures, computed from the ax inspiral alone:
-//! the residual eccentricity at the ISCO frequency for an e₀ given at 15 Hz (seed Fig.
+//! Model maps the paper shows as figures, computed from the ax inspiral alone:
+//! the residual eccentricity at the ISCO frequency for an e₀ given at 15 Hz (Huerta et al. 2017 Fig.
 //! `mer_ecc_15hz_3pn`) and the number of GW cycles from f_lower to the ISCO of the radiative
-//! orders (seed Fig. `cycles_15hz`). `fitfactor ecc-map` and `fitfactor cycles` tabulate and draw
+//! orders (Huerta et al. 2017 Fig. `cycles_15hz`). `fitfactor ecc-map` and `fitfactor cycles` tabulate and draw
 //! them.
 
 use super::inspiral::{ax_inspiral, AxParams};
 use super::radiation::QuasiCircularCorrections;
 use crate::error::WaveformError;
 
-/// Eccentricity e_t where the GW frequency first reaches the seed's ISCO estimate (Eq.
+/// Eccentricity e_t where the GW frequency first reaches the paper's ISCO estimate (Eq.
 /// `final_gwf`), for e₀ at `f_ecc_hz` = f_lower = `f_hz`.
 pub fn residual_eccentricity_at_isco(m1: f64, m2: f64, e0: f64, f_hz: f64) -> Result<f64, WaveformError> {
     let mut p = AxParams::new(m1, m2, e0);
@@ -22,7 +22,7 @@ pub fn residual_eccentricity_at_isco(m1: f64, m2: f64, e0: f64, f_hz: f64) -> Re
 }
 
 /// Number of GW cycles N = Δφ/π (φ the orbital phase) of the e₀ = 0 inspiral from f_lower to
-/// x = 1/6 (the test-mass ISCO, seed Eq. `final_gwf` at e = 0), with the given quasi-circular
+/// x = 1/6 (the test-mass ISCO, Huerta et al. 2017 Eq. `final_gwf` at e = 0), with the given quasi-circular
 /// add-ons; resolved to one sample.
 pub fn cycles_to_isco(m1: f64, m2: f64, f_lower_hz: f64, qc: QuasiCircularCorrections) -> Result<f64, WaveformError> {
     let mut p = AxParams::new(m1, m2, 0.0);
@@ -44,7 +44,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn maps_behave_as_the_seed_shows() {
+    fn maps_behave_as_the_paper_shows() {
         // circularisation: more residual eccentricity at higher mass (fewer cycles in band)
         let lo = residual_eccentricity_at_isco(5.0, 5.0, 0.4, 15.0).unwrap();
         let hi = residual_eccentricity_at_isco(30.0, 30.0, 0.4, 15.0).unwrap();

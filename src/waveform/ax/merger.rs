@@ -10,7 +10,7 @@
 //!
 //! * Geometric units with the binary's total mass M = 1: t in M, ω in 1/M, b in M.
 //! * **ω(t) is the gravitational-wave angular frequency** of the face-on strain h = h₊ − i h×
-//!   (the (2,2) mode), ω = −d arg h/dt, i.e. *twice* the orbital frequency. The seed calls ω(t)
+//!   (the (2,2) mode), ω = −d arg h/dt, i.e. *twice* the orbital frequency. The paper calls ω(t)
 //!   "the orbital frequency evolution" (and labels Fig. `irs_generic` "MΩ(t)"), but (i) ω → ω_QNM
 //!   as t → ∞ and Eq. `omqnm` is Echeverria's fit of the ℓ = m = 2 quasinormal *wave* frequency
 //!   (1 − 0.63 = 0.37 ≈ 0.3737, Schwarzschild's Mω₂₂₀), and (ii) Eqs. `m_model`/`int_phase` put
@@ -21,18 +21,18 @@
 //! * **Sign**: h = A e^{−iΦ} with A > 0, ω > 0, so arg h decreases in time, as for the inspiral
 //!   h₊ − i h× ∝ e^{−2iφ}.
 //! * **ω_QNM is used in units of 1/M** (total mass). Echeverria's fit is M_f ω in units of the
-//!   remnant mass M_f, but the seed gives no final-mass fit and works in units of M throughout
+//!   remnant mass M_f, but the paper gives no final-mass fit and works in units of M throughout
 //!   (b, c, κ, α were fitted in that setting), so the model as published rings down at
 //!   Mω_QNM = fit value. Against Kerr this is low by the factor M_f/M (≈ 0.95 at q = 1); that is
 //!   part of the model, not corrected here. Measured effect (a diagnostic build, not kept): with
 //!   IMRPhenomD's non-spinning remnant fits instead (final spin `FinalSpin0815`, ω_QNM divided by
 //!   1 − E_rad of `EradRational0815`), the e0 = 0 IMR overlap with IMRPhenomD (`ax-validate
 //!   --optimise`, m1, m2 ∈ {5, 10, 20, 30, 50}, 15 pairs) moves from mean 0.796 / min 0.631 to
-//!   0.806 / 0.640 with the seed's 6PN inspiral, and from 0.909 / 0.598 to 0.915 / 0.597 with the
+//!   0.806 / 0.640 with the paper's 6PN inspiral, and from 0.909 / 0.598 to 0.915 / 0.597 with the
 //!   complete 4.5PN one. The changes sit at comparable high masses, up to +0.06 (6PN: 30 + 30
 //!   0.631 → 0.687, 50 + 50 0.832 → 0.881, but 20 + 20 0.716 → 0.691; complete 4.5PN: 30 + 30
 //!   0.899 → 0.925, 50 + 50 0.936 → 0.947); low masses change by < 0.01. The remnant is not what
-//!   keeps the model from the seed's overlaps.
+//!   keeps the model from the paper's overlaps.
 //! * ω(t → −∞) is **not** 0: f̂ → C = (c/2)(1 + 1/κ)^{1+κ} < 1, so ω ranges over
 //!   (ω_QNM(1 − C), ω_QNM) — about (0.170, 0.529) at η = 1/4, (0.158, 0.424) at q = 10. The
 //!   attachment is only possible inside that interval ([`GirsParameters::omega_min`]); in the PN
@@ -41,20 +41,20 @@
 //!   the factor (1 + 1/κ)^{1+κ} is that normalisation). The fiducial t₀ of Eq. `int_phase` is
 //!   taken as 0, so Φ_gIRS(0) = 0; any other t₀ is absorbed in the phase offset Φ₀.
 //!
-//! # Known problem of the seed's remnant-spin fit (Eq. `fin_s`)
+//! # Known problem of the paper's remnant-spin fit (Eq. `fin_s`)
 //!
 //! As printed, ŝ_fin(1/4) = 0.621 598…, while NR gives ≈ 0.686 for equal masses (and the fit
 //! gives 0.576 vs NR ≈ 0.623 at q = 2, 0.451 vs ≈ 0.472 at q = 4, 0.256 vs ≈ 0.260 at q = 10);
-//! the seed's claim "better than 0.02%" cannot hold for the printed coefficients. Dropping the η⁴ term would give 0.687 at
+//! the paper's claim "better than 0.02%" cannot hold for the printed coefficients. Dropping the η⁴ term would give 0.687 at
 //! η = 1/4, so that term is the likely culprit, but the intended coefficients cannot be recovered.
 //! [`GirsParameters::new`] implements the printed formula (the published model, and what other
-//! implementations of the seed reproduce); [`GirsParameters::with_final_spin`] takes a remnant
+//! implementations of the paper reproduce); [`GirsParameters::with_final_spin`] takes a remnant
 //! spin from elsewhere.
 //!
 //! # Validity
 //!
 //! The fits Eqs. `for_b`–`alpha` were calibrated on NR for q ∈ [2.5, 10] plus one SEOBNRv2
-//! waveform at q = 1000; the seed validates the IMR model against SEOBNRv2 up to q = 15 (and
+//! waveform at q = 1000; the paper validates the IMR model against SEOBNRv2 up to q = 15 (and
 //! eccentric NR at q ≤ 2). Here η ∈ [η(q = 15), 1/4] = [15/256, 1/4] is accepted; smaller η is an
 //! [`WaveformError::OutOfRange`].
 
@@ -67,7 +67,7 @@ use crate::error::WaveformError;
 /// Model name carried by every error of this module.
 const MODEL: &str = "ax gIRS merger";
 
-/// Largest mass ratio q = m1/m2 accepted (the seed's validation range against SEOBNRv2).
+/// Largest mass ratio q = m1/m2 accepted (the paper's validation range against SEOBNRv2).
 pub const MASS_RATIO_MAX: f64 = 15.0;
 
 /// Smallest symmetric mass ratio accepted, η(q = 15) = 15/256.
@@ -77,45 +77,45 @@ pub const ETA_MIN: f64 = MASS_RATIO_MAX / ((1.0 + MASS_RATIO_MAX) * (1.0 + MASS_
 /// m1 m2/M²) are clamped to it.
 pub const ETA_MAX: f64 = 0.25;
 
-/// Remnant spin, seed Eq. `fin_s`: ŝ_fin = 2√3 η − (390/79)η² + (2379/287)η³ − (4621/276)η⁴.
+/// Remnant spin, Huerta et al. 2017 Eq. `fin_s`: ŝ_fin = 2√3 η − (390/79)η² + (2379/287)η³ − (4621/276)η⁴.
 /// See the module documentation for its disagreement with NR at comparable masses.
 pub fn final_spin(eta: f64) -> f64 {
     let e2 = eta * eta;
     2.0 * 3.0_f64.sqrt() * eta - 390.0 / 79.0 * e2 + 2379.0 / 287.0 * e2 * eta - 4621.0 / 276.0 * e2 * e2
 }
 
-/// Quasinormal-mode GW angular frequency, seed Eq. `omqnm`: ω_QNM = 1 − 0.63(1 − ŝ_fin)^{0.3}
+/// Quasinormal-mode GW angular frequency, Huerta et al. 2017 Eq. `omqnm`: ω_QNM = 1 − 0.63(1 − ŝ_fin)^{0.3}
 /// (Echeverria 1989; in units of 1/M here, see the module documentation).
 pub fn omega_qnm(s_fin: f64) -> f64 {
     1.0 - 0.63 * (1.0 - s_fin).powf(0.3)
 }
 
-/// Quality factor, seed Eq. `q_eche`: Q = 2/(1 − ŝ_fin)^{0.45} (Echeverria 1989).
+/// Quality factor, Huerta et al. 2017 Eq. `q_eche`: Q = 2/(1 − ŝ_fin)^{0.45} (Echeverria 1989).
 pub fn quality_factor(s_fin: f64) -> f64 {
     2.0 / (1.0 - s_fin).powf(0.45)
 }
 
-/// Seed Eq. `for_b`: b(η) = 16014/979 − (29132/1343)η², in M.
+/// Huerta et al. 2017 Eq. `for_b`: b(η) = 16014/979 − (29132/1343)η², in M.
 pub fn b_of_eta(eta: f64) -> f64 {
     16014.0 / 979.0 - 29132.0 / 1343.0 * eta * eta
 }
 
-/// Seed Eq. `for_c`: c(η) = 206/903 + (180/1141)√η + (424/1205)η²/ln η.
+/// Huerta et al. 2017 Eq. `for_c`: c(η) = 206/903 + (180/1141)√η + (424/1205)η²/ln η.
 pub fn c_of_eta(eta: f64) -> f64 {
     206.0 / 903.0 + 180.0 / 1141.0 * eta.sqrt() + 424.0 / 1205.0 * eta * eta / eta.ln()
 }
 
-/// Seed Eq. `for_kappa`: κ(η) = 713/1056 − (23/193)η.
+/// Huerta et al. 2017 Eq. `for_kappa`: κ(η) = 713/1056 − (23/193)η.
 pub fn kappa_of_eta(eta: f64) -> f64 {
     713.0 / 1056.0 - 23.0 / 193.0 * eta
 }
 
-/// Seed Eq. `alpha`: α = (16313/562 + (21345/124)η)/Q².
+/// Huerta et al. 2017 Eq. `alpha`: α = (16313/562 + (21345/124)η)/Q².
 pub fn alpha_of(eta: f64, q_factor: f64) -> f64 {
     (16313.0 / 562.0 + 21345.0 / 124.0 * eta) / (q_factor * q_factor)
 }
 
-/// The gIRS parameters of one mass ratio (seed Eqs. `fin_s`, `omqnm`, `for_b`, `for_c`,
+/// The gIRS parameters of one mass ratio (Huerta et al. 2017 Eqs. `fin_s`, `omqnm`, `for_b`, `for_c`,
 /// `for_kappa`, `alpha`, `q_eche`), plus the derived constant `fhat_max`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GirsParameters {
@@ -147,7 +147,7 @@ pub struct GirsParameters {
 /// al. 2011, PRD 84, 084009; East et al. 2013, PRD 87, 043004, App. A): the implicit source loses
 /// rotational energy at the rate −dE/dt = (dE/dω)|ω̇| with dE/dω ∝ 1/[1 + α(f̂² − f̂⁴)], and the
 /// radiated flux is (r²/16π)|ḣ|² ≈ (r²/16π)ω²|h|², so |h| = (A₀/ω)·sqrt(|ḟ̂|/[1 + α(f̂² − f̂⁴)]).
-/// The seed's Eq. `amp` prints the bracket without the square root. That cannot be right
+/// The paper's Eq. `amp` prints the bracket without the square root. That cannot be right
 /// dimensionally for a flux balance, and it makes the merger amplitude grow by a factor 10–15
 /// from the earliest feasible attachment point to the peak (NR: ≈ 1.3–1.5), giving ax IMR
 /// waveforms with up to 4× the SNR of IMRPhenomD at M = 60 M☉. The square-root form is also what
@@ -158,12 +158,12 @@ pub enum GirsAmplitude {
     /// A = (A₀/ω)·sqrt(|ḟ̂|/[1 + α(f̂² − f̂⁴)]) (energy balance). The default.
     #[default]
     EnergyBalance,
-    /// A = (A₀/ω)·|ḟ̂|/[1 + α(f̂² − f̂⁴)], seed Eq. `amp` as printed (kept for comparison).
-    SeedPrinted,
+    /// A = (A₀/ω)·|ḟ̂|/[1 + α(f̂² − f̂⁴)], Huerta et al. 2017 Eq. `amp` as printed (kept for comparison).
+    PaperPrinted,
 }
 
 impl GirsParameters {
-    /// Parameters from the seed's fits for a symmetric mass ratio η ∈ [15/256, 1/4].
+    /// Parameters from the paper's fits for a symmetric mass ratio η ∈ [15/256, 1/4].
     pub fn new(eta: f64) -> Result<Self, WaveformError> {
         let eta = check_eta(eta)?;
         Self::with_final_spin(eta, final_spin(eta))
@@ -232,14 +232,14 @@ impl GirsParameters {
         }
     }
 
-    /// f̂(t), seed Eq. `fhat`: f̂ = (c/2)(1 + 1/κ)^{1+κ}[1 − (1 + e^{−2t/b}/κ)^{−κ}]
+    /// f̂(t), Huerta et al. 2017 Eq. `fhat`: f̂ = (c/2)(1 + 1/κ)^{1+κ}[1 − (1 + e^{−2t/b}/κ)^{−κ}]
     /// = C(1 − z^κ).
     pub fn fhat(&self, t: f64) -> f64 {
         let s = self.state(t);
         -self.fhat_max * (-self.kappa * s.ln_1py).exp_m1()
     }
 
-    /// ḟ̂ = df̂/dt, seed Eq. `fdot`, evaluated analytically from Eq. `fhat`:
+    /// ḟ̂ = df̂/dt, Huerta et al. 2017 Eq. `fdot`, evaluated analytically from Eq. `fhat`:
     /// ḟ̂ = −(c/b)(1 + 1/κ)^{1+κ} e^{−2t/b}(1 + e^{−2t/b}/κ)^{−(1+κ)} = −(2Cκ/b) w z^κ (< 0).
     pub fn fhat_dot(&self, t: f64) -> f64 {
         let s = self.state(t);
@@ -255,7 +255,7 @@ impl GirsParameters {
             * (s.z - self.kappa * s.w)
     }
 
-    /// GW angular frequency, seed Eq. `ome`: ω(t) = ω_QNM(1 − f̂(t)), in 1/M.
+    /// GW angular frequency, Huerta et al. 2017 Eq. `ome`: ω(t) = ω_QNM(1 − f̂(t)), in 1/M.
     pub fn omega(&self, t: f64) -> f64 {
         self.omega_qnm * (1.0 - self.fhat(t))
     }
@@ -291,7 +291,7 @@ impl GirsParameters {
         self
     }
 
-    /// Amplitude, seed Eq. `amp` in the form [`GirsParameters::amplitude_form`]:
+    /// Amplitude, Huerta et al. 2017 Eq. `amp` in the form [`GirsParameters::amplitude_form`]:
     /// A(t) = (A₀/ω)·B^p with B = |ḟ̂|/[1 + α(f̂² − f̂⁴)], p = 1/2 (energy balance) or 1 (as printed).
     pub fn amplitude(&self, t: f64, a0: f64) -> f64 {
         let f = self.fhat(t);
@@ -299,7 +299,7 @@ impl GirsParameters {
         let bracket = self.fhat_dot(t).abs() / (1.0 + self.alpha * (f2 - f2 * f2));
         let shaped = match self.amplitude_form {
             GirsAmplitude::EnergyBalance => bracket.sqrt(),
-            GirsAmplitude::SeedPrinted => bracket,
+            GirsAmplitude::PaperPrinted => bracket,
         };
         a0 * shaped / (self.omega_qnm * (1.0 - f))
     }
@@ -318,7 +318,7 @@ impl GirsParameters {
         let bracket_rate = fdd_over_fd - self.alpha * (2.0 * f - 4.0 * f2 * f) * fd / d;
         let power = match self.amplitude_form {
             GirsAmplitude::EnergyBalance => 0.5,
-            GirsAmplitude::SeedPrinted => 1.0,
+            GirsAmplitude::PaperPrinted => 1.0,
         };
         power * bracket_rate - omega_rate
     }
@@ -328,7 +328,7 @@ impl GirsParameters {
         self.amplitude(t, a0) * self.amplitude_log_derivative(t)
     }
 
-    /// GW phase, seed Eq. `int_phase`, Φ_gIRS(t) = ∫₀^t ω dt', in closed form (fiducial t₀ = 0).
+    /// GW phase, Huerta et al. 2017 Eq. `int_phase`, Φ_gIRS(t) = ∫₀^t ω dt', in closed form (fiducial t₀ = 0).
     ///
     /// With y = e^{−2t/b}/κ and G(y) = ∫₀^y [1 − (1 + u)^{−κ}]/u du,
     /// ∫ f̂ dt = −C(b/2) G(y) + const, so Φ(t) = ω_QNM t + ω_QNM C (b/2)[G(y(t)) − G(1/κ)].
@@ -408,13 +408,13 @@ fn check_eta(eta: f64) -> Result<f64, WaveformError> {
     Ok(eta.min(ETA_MAX))
 }
 
-/// The merger waveform of seed Eqs. `m_model`, `int_phase` with the attachment's free
+/// The merger waveform of Huerta et al. 2017 Eqs. `m_model`, `int_phase` with the attachment's free
 /// parameters, on the grid t_k = t_start + k dt (k = 0 … n − 1, in M):
 ///
 /// h(t_k) = A(t_k + Δt) e^{−i[Φ_gIRS(t_k + Δt) + Φ₀]},
 ///
 /// with A of Eq. `amp` scaled by `a0`, Φ_gIRS of [`GirsParameters::phase`], Δt = `time_shift`
-/// (the seed's t → t + Δt) and Φ₀ = `phase0` (Φ_gIRS → Φ_gIRS + Φ₀).
+/// (the paper's t → t + Δt) and Φ₀ = `phase0` (Φ_gIRS → Φ_gIRS + Φ₀).
 pub fn girs_waveform(
     params: &GirsParameters,
     t_start: f64,
@@ -457,7 +457,7 @@ mod tests {
     fn all_params() -> Vec<GirsParameters> {
         let base: Vec<GirsParameters> =
             [1.0, 1.5, 2.5, 4.0, 6.5, 10.0, 15.0].iter().map(|&q| GirsParameters::new(eta_of_q(q)).unwrap()).collect();
-        let printed = base.iter().map(|p| p.with_amplitude_form(GirsAmplitude::SeedPrinted));
+        let printed = base.iter().map(|p| p.with_amplitude_form(GirsAmplitude::PaperPrinted));
         base.iter().copied().chain(printed).collect()
     }
 
@@ -465,7 +465,7 @@ mod tests {
     fn energy_balance_amplitude_is_the_square_root_form() {
         let p = GirsParameters::new(0.2).unwrap();
         assert_eq!(p.amplitude_form, GirsAmplitude::EnergyBalance);
-        let q = p.with_amplitude_form(GirsAmplitude::SeedPrinted);
+        let q = p.with_amplitude_form(GirsAmplitude::PaperPrinted);
         for &t in &[-80.0, -10.0, 0.0, 5.0, 30.0] {
             // (ω A_EB)² = ω A_printed for A₀ = 1: the flux ω²|h|² is ∝ |ḟ̂|/(1 + α(f̂² − f̂⁴)).
             let (w, a_eb, a_pr) = (p.omega(t), p.amplitude(t, 1.0), q.amplitude(t, 1.0));
@@ -476,7 +476,7 @@ mod tests {
             assert!((2.0 * eb_rate - pr_rate).abs() < 1e-12 * pr_rate.abs().max(1e-3), "t = {t}");
         }
         // The amplitude grows far less between ω = 1.01 ω_min and the peak of |h| in the
-        // energy-balance form: the seed-printed form is what made ax IMR signals up to 4x too loud.
+        // energy-balance form: the paper-printed form is what made ax IMR signals up to 4x too loud.
         let t0 = p.time_of_omega(1.01 * p.omega_min()).unwrap();
         let peak = |g: &GirsParameters| (0..4000).map(|k| g.amplitude(t0 + 0.05 * k as f64, 1.0)).fold(0.0, f64::max);
         let (growth_eb, growth_pr) = (peak(&p) / p.amplitude(t0, 1.0), peak(&q) / q.amplitude(t0, 1.0));
@@ -496,7 +496,7 @@ mod tests {
         assert!((p.s_fin - s_expect).abs() < 1e-15);
         assert!((p.s_fin - 0.621598).abs() < 1e-6, "s_fin = {}", p.s_fin);
         assert!((p.s_fin - 0.6864).abs() > 0.06, "printed fit unexpectedly agrees with NR");
-        // Reference values from the seed's fits evaluated in 30-digit arithmetic (mpmath).
+        // Reference values from the paper's fits evaluated in 30-digit arithmetic (mpmath).
         let close = |x: f64, y: f64| (x / y - 1.0).abs() < 1e-13;
         assert!(close(p.s_fin, 0.621_598_446_869_387_1), "s_fin = {}", p.s_fin);
         assert!(close(p.omega_qnm, 0.529_319_265_462_649_8), "omega_qnm = {}", p.omega_qnm);
@@ -544,7 +544,7 @@ mod tests {
             let late = 40.0 * p.b;
             assert!((p.omega(late) / p.omega_qnm - 1.0).abs() < 1e-15, "{p:?}");
             // |ḟ̂| ~ e^{−80} there; the energy-balance form takes its square root
-            let tiny = if p.amplitude_form == GirsAmplitude::SeedPrinted { 1e-30 } else { 1e-15 };
+            let tiny = if p.amplitude_form == GirsAmplitude::PaperPrinted { 1e-30 } else { 1e-15 };
             assert!(p.amplitude(late, 1.0) < tiny);
             // t → −∞: ω → ω_QNM(1 − C) (not 0), A → 0.
             let early = -400.0 * p.b;

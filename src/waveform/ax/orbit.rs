@@ -2,19 +2,19 @@
 //! 2010) in modified-harmonic (MH) coordinates, as functions of (x, e = e_t, η) and the eccentric
 //! anomaly u:
 //!
-//! - M l̇ = Mn(x, e): seed Eq. `conservative` (second line) / Eq. `xhi_of_n` with its typo fixed;
+//! - M l̇ = Mn(x, e): Huerta et al. 2017 Eq. `conservative` (second line) / Eq. `xhi_of_n` with its typo fixed;
 //!   ax-model-equations.md §2.1 (eq:n1–n3);
-//! - the 3PN Kepler equation l = u − e sin u + x²L₂ + x³L₃: seed Eq. `ecc_anom`; reference §2.2
+//! - the 3PN Kepler equation l = u − e sin u + x²L₂ + x³L₃: Huerta et al. 2017 Eq. `ecc_anom`; reference §2.2
 //!   (eq:L2, eq:L3KG, eq:L3KG_P), with V = v − u from e_φ (reference §2.2);
-//! - r/M(u): seed Eq. `radial`; reference §2.3 (eq:r1, eq:r2_*, eq:r3_*);
-//! - M φ̇(u): seed Eq. `conservative` (first line); reference §2.4 (eq:p0–p3_*);
+//! - r/M(u): Huerta et al. 2017 Eq. `radial`; reference §2.3 (eq:r1, eq:r2_*, eq:r3_*);
+//! - M φ̇(u): Huerta et al. 2017 Eq. `conservative` (first line); reference §2.4 (eq:p0–p3_*);
 //! - dr/dt = (∂r/∂u)·Mn/(∂l/∂u) at fixed (x, e): reference §2.5.
 //!
 //! Units: G = c = M = 1 (r in M, rates M d/dt, dr/dt dimensionless).
 //!
-//! # Typos of the seed fixed here (reference §8)
+//! # Typos of the paper fixed here (reference §8)
 //! - Eq. `xhi_of_n`: the x² bracket's `(51/4 − 13η/2) η e⁴` is `(51/4 − 13η/2) e⁴`.
-//! - Eq. `ldot`: the e → 0 mean motion is x^{3/2}[1 **−** 3x + …] (the seed prints +3x).
+//! - Eq. `ldot`: the e → 0 mean motion is x^{3/2}[1 **−** 3x + …] (the paper prints +3x).
 //!
 //! # Structure
 //! Every coefficient is a polynomial in e (with η- and π²η-dependent coefficients) times a power of
@@ -986,7 +986,7 @@ impl OrbitCoefficients {
         self.kepler_coefficients().parts(c, s, v)
     }
 
-    /// The 3PN Kepler equation l(u) and ∂l/∂u (seed Eq. `ecc_anom`; reference §2.2, §2.5).
+    /// The 3PN Kepler equation l(u) and ∂l/∂u (Huerta et al. 2017 Eq. `ecc_anom`; reference §2.2, §2.5).
     pub fn kepler_point(&self, u: f64) -> KeplerPoint {
         let (s, c) = u.sin_cos();
         let v = self.v_minus_u(c, s);
@@ -1178,7 +1178,7 @@ fn solve_kepler_lanes_body(starts: &LaneStarts<'_>, point: &mut KeplerPoint<F4>)
 // Pure functions (tests, one-off use)
 // ---------------------------------------------------------------------------------------------
 
-/// M n = M dl/dt at (x, e, η): seed Eq. `xhi_of_n` (typo fixed) = reference eq:n1–n3.
+/// M n = M dl/dt at (x, e, η): Huerta et al. 2017 Eq. `xhi_of_n` (typo fixed) = reference eq:n1–n3.
 pub fn mn(x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).mn
 }
@@ -1204,7 +1204,7 @@ pub fn true_anomaly(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     u + v_minus_u(u, x, e, eta)
 }
 
-/// Mean anomaly l(u) from the 3PN Kepler equation (seed Eq. `ecc_anom`; reference §2.2).
+/// Mean anomaly l(u) from the 3PN Kepler equation (Huerta et al. 2017 Eq. `ecc_anom`; reference §2.2).
 pub fn kepler_l(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).kepler_point(u).l
 }
@@ -1220,7 +1220,7 @@ pub fn kepler_u(l: f64, x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).solve_kepler(l).map_or(f64::NAN, |k| k.u)
 }
 
-/// r/M at eccentric anomaly u (seed Eq. `radial`; reference §2.3).
+/// r/M at eccentric anomaly u (Huerta et al. 2017 Eq. `radial`; reference §2.3).
 pub fn separation(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).separation(u.cos())
 }
@@ -1230,7 +1230,7 @@ pub fn dr_du(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).dr_du(u.sin())
 }
 
-/// M dφ/dt at eccentric anomaly u (seed Eq. `conservative`; reference §2.4).
+/// M dφ/dt at eccentric anomaly u (Huerta et al. 2017 Eq. `conservative`; reference §2.4).
 pub fn phi_dot(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).phi_dot(u.cos())
 }
@@ -1336,7 +1336,7 @@ mod tests {
         }
     }
 
-    /// Reference §6 item 4 (corrected −3x) and seed Eq. `ldot`.
+    /// Reference §6 item 4 (corrected −3x) and Huerta et al. 2017 Eq. `ldot`.
     #[test]
     fn mean_motion_circular_limit() {
         for &eta in &[0.25_f64, 0.1, 0.01] {

@@ -1,20 +1,20 @@
 //! Radiation reaction of the ax model: the orbit-averaged M ẋ(x, e) and M ė(x, e).
 //!
-//! - M ẋ = ẋ_0PN x⁵ + ẋ_1PN x⁶ + ẋ_2PN x⁷ + ẋ_3PN x⁸ + ẋ_HT: seed Eqs. `radiative`, `rad_terms`,
+//! - M ẋ = ẋ_0PN x⁵ + ẋ_1PN x⁶ + ẋ_2PN x⁷ + ẋ_3PN x⁸ + ẋ_HT: Huerta et al. 2017 Eqs. `radiative`, `rad_terms`,
 //!   `x_0` … `x_3`, `her`; ax-model-equations.md §3.1 (eq:X0–X3), §3.2 (eq:xdotHT), §3.3 (eq:DX3);
-//! - plus the quasi-circular add-ons with no e-dependence: the 3.5PN term of seed Eq. `def_35pn`
-//!   (with the η² coefficient 91495/1512, not the seed's 91945/1512, reference §3.4/§8; taken from
-//!   [`TaylorT4Coefficients`] so that it lives in one place) and the 4–6PN terms a₄ … a₆ of seed
+//! - plus the quasi-circular add-ons with no e-dependence: the 3.5PN term of Huerta et al. 2017 Eq. `def_35pn`
+//!   (with the η² coefficient 91495/1512, not the paper's 91945/1512, reference §3.4/§8; taken from
+//!   [`TaylorT4Coefficients`] so that it lives in one place) and the 4–6PN terms a₄ … a₆ of Huerta et al. 2017
 //!   Eq. `dxdtT4_byho` / App. C (reference §3.4);
-//! - M ė = ė_0PN x⁴ + ė_1PN x⁵ + ė_2PN x⁶ + ė_3PN x⁷ + ė_HT: seed Eqs. `ecc_ev`, `ecc_ev_ht`;
+//! - M ė = ė_0PN x⁴ + ė_1PN x⁵ + ė_2PN x⁶ + ė_3PN x⁷ + ė_HT: Huerta et al. 2017 Eqs. `ecc_ev`, `ecc_ev_ht`;
 //!   reference §3.5 (eq:E0, eq:E1, eq:B2P, eq:dB2, eq:B3P, eq:dB3), §3.6 (eq:edotHT).
 //!
 //! # The two variants (reference §3.3, §3.5)
-//! [`EdotVariant::Published`] (Variant P) is the ax lineage that produced the seed's figures: the
-//! seed's ẋ_3PN and the ė_2PN, ė_3PN of the ax/ESIGMA code (a naive ADM → MH conversion).
+//! [`EdotVariant::Published`] (Variant P) is the ax lineage that produced the paper's figures: the
+//! paper's ẋ_3PN and the ė_2PN, ė_3PN of the ax/ESIGMA code (a naive ADM → MH conversion).
 //! [`EdotVariant::Corrected`] (Variant C, the default) uses ė_2PN, ė_3PN with B₂ + δB₂, B₃ + δB₃
 //! (the full gauge transformation, which reproduces the harmonic-gauge ė of Damour–Gopakumar–Iyer
-//! and LAL's TaylorF2Ecc) and the seed's ẋ_3PN minus Δ₃, the propagation of the same error into ẋ.
+//! and LAL's TaylorF2Ecc) and the paper's ẋ_3PN minus Δ₃, the propagation of the same error into ẋ.
 //! Both enter only at O(e²); the e → 0 limit (TaylorT4) is common to both.
 //!
 //! # x₀
@@ -31,36 +31,36 @@ use crate::waveform::taylort4::{PnOrder, TaylorT4Coefficients};
 /// ζ(3) (reference §1).
 const ZETA3: f64 = 1.2020569031595942;
 /// Self-force binding-energy fit constants α₀ … α₃ of the 4–6PN terms (Barausse et al. 2012 as
-/// quoted by the seed, App. C; reference §3.4).
+/// quoted by the paper, App. C; reference §3.4).
 const ALPHA: [f64; 4] = [153.8803, -55.13, 588.0, -1144.0];
 
 /// Which ė_2PN, ė_3PN (and the matching ẋ_3PN) to use (reference §3.3, §3.5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
 pub enum EdotVariant {
-    /// Variant C: B₂ᴾ + δB₂, B₃ᴾ + δB₃ and ẋ_3PN = seed − Δ₃ (reference eq:dB2, eq:dB3, eq:DX3).
+    /// Variant C: B₂ᴾ + δB₂, B₃ᴾ + δB₃ and ẋ_3PN = printed − Δ₃ (reference eq:dB2, eq:dB3, eq:DX3).
     /// Gauge-consistent; reproduces TaylorF2Ecc's e → 0 coefficients. The default.
     #[default]
     Corrected,
-    /// Variant P: B₂ᴾ, B₃ᴾ and the seed's ẋ_3PN, the ax lineage that produced the seed's figures.
+    /// Variant P: B₂ᴾ, B₃ᴾ and the paper's ẋ_3PN, the ax lineage that produced the paper's figures.
     Published,
 }
 
-/// Which quasi-circular add-ons are appended to the eccentric 3PN M ẋ (seed Eq. `pre_hyb`).
+/// Which quasi-circular add-ons are appended to the eccentric 3PN M ẋ (Huerta et al. 2017 Eq. `pre_hyb`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
 pub enum QuasiCircularCorrections {
-    /// Seed Eq. `def_35pn` only: the 3.5PN term (with 91495/1512). Used for the seed's TaylorT4
+    /// Huerta et al. 2017 Eq. `def_35pn` only: the 3.5PN term (with 91495/1512). Used for the paper's TaylorT4
     /// comparison (its Fig. `overlap_with_t4`).
     ThreePointFivePn,
-    /// Seed Eq. `dxdtT4_byho`: `def_35pn` + a₄x⁴ + a_{9/2}x^{9/2} + a₅x⁵ + a_{11/2}x^{11/2} + a₆x⁶.
-    /// The seed's IMR model. The default.
+    /// Huerta et al. 2017 Eq. `dxdtT4_byho`: `def_35pn` + a₄x⁴ + a_{9/2}x^{9/2} + a₅x⁵ + a_{11/2}x^{11/2} + a₆x⁶.
+    /// The paper's IMR model. The default.
     #[default]
     SixPn,
     /// `def_35pn` + the complete comparable-mass 4PN and 4.5PN TaylorT4 terms
-    /// ([`a_coefficients_4_4p5pn_complete`]), nothing beyond. Not the seed's model: a diagnostic of
+    /// ([`a_coefficients_4_4p5pn_complete`]), nothing beyond. Not the paper's model: a diagnostic of
     /// its 4–4.5PN terms, whose η-dependence predates the 4PN flux.
     CompleteFourPointFivePn,
-    /// The seed's a₅, a_{11/2}, a₆ with the complete a₄, a_{9/2} in place of the seed's. Not the
-    /// seed's model (see [`Self::CompleteFourPointFivePn`]).
+    /// The paper's a₅, a_{11/2}, a₆ with the complete a₄, a_{9/2} in place of the paper's. Not the
+    /// paper's model (see [`Self::CompleteFourPointFivePn`]).
     SixPnWithComplete4p5Pn,
 }
 
@@ -68,14 +68,14 @@ pub enum QuasiCircularCorrections {
 // M ẋ: instantaneous coefficient functions (multiply x^{5+i})
 // ---------------------------------------------------------------------------------------------
 
-/// ẋ_0PN (multiplies x⁵): seed Eq. `x_0`; reference eq:X0 (Peters–Mathews).
+/// ẋ_0PN (multiplies x⁵): Huerta et al. 2017 Eq. `x_0`; reference eq:X0 (Peters–Mathews).
 pub fn x_dot_0pn(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
     let s = (1.0 - e2).sqrt();
     eta * (74.0 * e2 * e2 + 584.0 * e2 + 192.0) / (15.0 * s.powi(7))
 }
 
-/// ẋ_1PN (multiplies x⁶): seed Eq. `x_1`; reference eq:X1.
+/// ẋ_1PN (multiplies x⁶): Huerta et al. 2017 Eq. `x_1`; reference eq:X1.
 pub fn x_dot_1pn(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
     let (e4, e6) = (e2 * e2, e2 * e2 * e2);
@@ -86,7 +86,7 @@ pub fn x_dot_1pn(e: f64, eta: f64) -> f64 {
         / (420.0 * s.powi(9))
 }
 
-/// ẋ_2PN (multiplies x⁷): seed Eq. `x_2`; reference eq:X2 (its machine-readable form).
+/// ẋ_2PN (multiplies x⁷): Huerta et al. 2017 Eq. `x_2`; reference eq:X2 (its machine-readable form).
 pub fn x_dot_2pn(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
     let (e4, e6, e8) = (e2 * e2, e2 * e2 * e2, e2 * e2 * e2 * e2);
@@ -107,7 +107,7 @@ fn log_3pn(x: f64, e: f64, x0: f64) -> f64 {
     (x * (1.0 + om.sqrt()) / (x0 * 2.0 * om)).ln()
 }
 
-/// ẋ_3PN as printed in the seed (Variant P; multiplies x⁸): seed Eq. `x_3`; reference eq:X3.
+/// ẋ_3PN as printed in the paper (Variant P; multiplies x⁸): Huerta et al. 2017 Eq. `x_3`; reference eq:X3.
 pub fn x_dot_3pn_seed(x: f64, e: f64, eta: f64, x0: f64) -> f64 {
     let e2 = e * e;
     let (e4, e6, e8, e10) = (e2 * e2, e2 * e2 * e2, e2 * e2 * e2 * e2, e2 * e2 * e2 * e2 * e2);
@@ -167,7 +167,7 @@ pub fn x_dot_3pn_seed(x: f64, e: f64, eta: f64, x0: f64) -> f64 {
     eta * bracket / (598752000.0 * s.powi(13))
 }
 
-/// Δ₃ = ẋ_3PN^seed − ẋ_3PN^corrected = η(1+17η)e²(80 + 743e² + 27e⁴)/(15(1−e²)^{13/2})
+/// Δ₃ = ẋ_3PN^printed − ẋ_3PN^corrected = η(1+17η)e²(80 + 743e² + 27e⁴)/(15(1−e²)^{13/2})
 /// (reference eq:DX3).
 pub fn delta_x_dot_3pn(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
@@ -175,7 +175,7 @@ pub fn delta_x_dot_3pn(e: f64, eta: f64) -> f64 {
     e2 * eta * (17.0 * eta + 1.0) * (27.0 * e2 * e2 + 743.0 * e2 + 80.0) / (15.0 * om.powi(6) * om.sqrt())
 }
 
-/// ẋ_3PN of the chosen variant (multiplies x⁸): seed (P) or seed − Δ₃ (C).
+/// ẋ_3PN of the chosen variant (multiplies x⁸): as printed (P) or printed − Δ₃ (C).
 pub fn x_dot_3pn(x: f64, e: f64, eta: f64, variant: EdotVariant, x0: f64) -> f64 {
     let seed = x_dot_3pn_seed(x, e, eta, x0);
     match variant {
@@ -184,7 +184,7 @@ pub fn x_dot_3pn(x: f64, e: f64, eta: f64, variant: EdotVariant, x0: f64) -> f64
     }
 }
 
-/// The three hereditary contributions to M ẋ, seed Eq. `her` (reference eq:xdotHT): the x^{13/2}
+/// The three hereditary contributions to M ẋ, Huerta et al. 2017 Eq. `her` (reference eq:xdotHT): the x^{13/2}
 /// (1.5PN tail), x^{15/2} (2.5PN) and x⁸ (3PN) terms, each including its power of x.
 pub fn x_dot_hereditary_terms(x: f64, e: f64, eta: f64, enh: &XDotEnhancement, x0: f64) -> [f64; 3] {
     let om = 1.0 - e * e;
@@ -205,9 +205,9 @@ pub fn x_dot_hereditary_terms(x: f64, e: f64, eta: f64, enh: &XDotEnhancement, x
 // Quasi-circular add-ons
 // ---------------------------------------------------------------------------------------------
 
-/// The 3.5PN quasi-circular term of seed Eq. `def_35pn`, (64/5)η x⁵ · a₇ x^{7/2}, with a₇ =
+/// The 3.5PN quasi-circular term of Huerta et al. 2017 Eq. `def_35pn`, (64/5)η x⁵ · a₇ x^{7/2}, with a₇ =
 /// π(−4415/4032 + 358675/6048 η + 91495/1512 η²) from [`TaylorT4Coefficients`] (LAL's value; the
-/// seed prints 91945/1512).
+/// paper prints 91945/1512).
 pub fn x_dot_35pn(x: f64, eta: f64) -> f64 {
     let a7 = TaylorT4Coefficients::new(eta, PnOrder::ThreePointFivePn).a7;
     64.0 / 5.0 * eta * x.powi(8) * x.sqrt() * a7
@@ -217,7 +217,7 @@ pub fn x_dot_35pn(x: f64, eta: f64) -> f64 {
 /// a_{9/2}x^{9/2}] at (η, ln x): the re-expansion of −F/(dE/dx) with the 4.5PN flux of Blanchet,
 /// Faye, Henry, Larrouturou & Trestini (2023, arXiv:2304.11186, Eq. 6.11; ancillary file) and the
 /// 4PN energy (Blanchet, Living Rev. Rel. 17, 2 (2014), Eq. 233). Derived (and checked against
-/// the seed's a₄, a_{9/2}: their η⁰ parts agree exactly, and the seed's η-dependent parts are what
+/// the paper's a₄, a_{9/2}: their η⁰ parts agree exactly, and the paper's η-dependent parts are what
 /// the same re-expansion gives with the test-particle 4PN/4.5PN flux and the self-force energy of
 /// its α₀ with the 4PN log 448/15) by `benches/studies/ax_6pn_coefficients.py`.
 pub fn a_coefficients_4_4p5pn_complete(eta: f64, lx: f64) -> [f64; 2] {
@@ -245,7 +245,7 @@ pub fn a_coefficients_4_4p5pn_complete(eta: f64, lx: f64) -> [f64; 2] {
     [a4, a92]
 }
 
-/// a₄, a_{9/2}, a₅, a_{11/2}, a₆ of seed Eq. `dxdtT4_byho` / App. C at (η, ln x), transcribed from
+/// a₄, a_{9/2}, a₅, a_{11/2}, a₆ of Huerta et al. 2017 Eq. `dxdtT4_byho` / App. C at (η, ln x), transcribed from
 /// the machine form of reference §3.4 (log = natural log, γ = γ_E).
 pub fn a_coefficients_4_to_6pn(eta: f64, lx: f64) -> [f64; 5] {
     let (a0, a1, a2, a3) = (ALPHA[0], ALPHA[1], ALPHA[2], ALPHA[3]);
@@ -400,7 +400,7 @@ impl SixPnCoefficients {
         Self { c }
     }
 
-    /// (64/5)η x⁵ [a₄x⁴ + a_{9/2}x^{9/2} + a₅x⁵ + a_{11/2}x^{11/2} + a₆x⁶] (seed Eq. `dxdtT4_byho`).
+    /// (64/5)η x⁵ [a₄x⁴ + a_{9/2}x^{9/2} + a₅x⁵ + a_{11/2}x^{11/2} + a₆x⁶] (Huerta et al. 2017 Eq. `dxdtT4_byho`).
     pub fn x_dot(&self, x: f64, eta: f64) -> f64 {
         let lx = x.ln();
         let a = |k: usize| self.c[k][0] + lx * (self.c[k][1] + lx * self.c[k][2]);
@@ -411,7 +411,7 @@ impl SixPnCoefficients {
     }
 }
 
-/// The 4–6PN quasi-circular term of seed Eq. `dxdtT4_byho` alone.
+/// The 4–6PN quasi-circular term of Huerta et al. 2017 Eq. `dxdtT4_byho` alone.
 pub fn x_dot_4to6pn(x: f64, eta: f64) -> f64 {
     SixPnCoefficients::new(eta).x_dot(x, eta)
 }
@@ -553,7 +553,7 @@ pub fn e_dot_3pn(x: f64, e: f64, eta: f64, variant: EdotVariant, x0: f64) -> f64
     -e * eta * b3 / (om.powi(5) * om.sqrt())
 }
 
-/// The three hereditary contributions to M ė, seed Eq. `ecc_ev_ht` (reference eq:edotHT): the
+/// The three hereditary contributions to M ė, Huerta et al. 2017 Eq. `ecc_ev_ht` (reference eq:edotHT): the
 /// x^{11/2}, x^{13/2} and x⁷ terms, each including its power of x.
 pub fn e_dot_hereditary_terms(x: f64, e: f64, eta: f64, enh: &EDotEnhancement, x0: f64) -> [f64; 3] {
     let pref = 32.0 / 5.0 * e * eta * x.powi(4);
@@ -616,7 +616,7 @@ impl RadiationReaction {
         inst + ht[0] + ht[1] + ht[2]
     }
 
-    /// The quasi-circular add-ons (seed Eqs. `def_35pn`, `dxdtT4_byho`).
+    /// The quasi-circular add-ons (Huerta et al. 2017 Eqs. `def_35pn`, `dxdtT4_byho`).
     pub fn x_dot_quasi_circular(&self, x: f64) -> f64 {
         let t35 = 64.0 / 5.0 * self.eta * x.powi(8) * x.sqrt() * self.a7;
         match self.corrections {
@@ -662,7 +662,7 @@ mod tests {
 
     /// The complete 4–4.5PN coefficients: spot values from the sympy re-expansion in
     /// `benches/studies/ax_6pn_coefficients.py` (η = 1/4, x = 0.15: a₄ = −245.08, a_{9/2} = 734.24), and
-    /// the test-particle limit, where they must equal the seed's (whose η⁰ parts are verified).
+    /// the test-particle limit, where they must equal the paper's (whose η⁰ parts are verified).
     #[test]
     fn complete_four_point_five_pn_coefficients() {
         let [a4, a92] = a_coefficients_4_4p5pn_complete(0.25, 0.15f64.ln());
@@ -889,7 +889,7 @@ mod tests {
         }
     }
 
-    /// Brief item 1 / reference §6 item 1: at e → 0, M ẋ (instantaneous + hereditary) is seed Eq.
+    /// Brief item 1 / reference §6 item 1: at e → 0, M ẋ (instantaneous + hereditary) is Huerta et al. 2017 Eq.
     /// `dxdtT4` (TaylorT4 3PN), plus def_35pn with 91495/1512, plus a₄ … a₆ for SixPn.
     #[test]
     fn x_dot_reduces_to_taylort4() {
