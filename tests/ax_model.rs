@@ -37,7 +37,7 @@ fn ax_params(m1: f64, m2: f64, e0: f64, f_ecc_hz: f64) -> AxParams {
     p
 }
 
-/// Acceptance 3 (Huerta et al. 2017 Fig. overlap_with_t4): the e0 = 0 inspiral with Eq. def_35pn only agrees
+/// Huerta et al. 2017 Fig. overlap_with_t4: the e0 = 0 inspiral with Eq. def_35pn only agrees
 /// with TaylorT4 3.5PN (this crate's, itself tested against LAL's fixture in tests/taylort4.rs)
 /// to ≥ 0.99. The paper's 6PN add-ons move the phasing away from TaylorT4 (printed, not asserted).
 #[test]
@@ -62,7 +62,7 @@ fn zero_eccentricity_inspiral_matches_taylort4() {
     }
 }
 
-/// Acceptance 4, why it fails (a finding, pinned): the paper's 6PN add-ons (Eq. dxdtT4_byho) move
+/// A finding, pinned: the paper's 6PN add-ons (Eq. dxdtT4_byho) move
 /// the e0 = 0 inspiral away from TaylorT4 3.5PN before any merger is attached. Both inspirals
 /// are stopped at the same radius r_end (the same GW frequency: the conservative orbit is the
 /// same); the paper attached its merger somewhere in r ∈ [5, 8] M. At (5, 5) M☉ the overlap is
@@ -112,7 +112,7 @@ fn join(first: &AxInspiral, cont: &AxInspiral) -> (TimeSeries, TimeSeries) {
     (hp, hc)
 }
 
-/// Acceptance 4, why it fails (a finding, pinned): even a correct continuation from the paper's
+/// A finding, pinned: even a correct continuation from the paper's
 /// attachment window on leaves the paper's 6PN inspiral well below 0.95 (a merger whose errors
 /// cancel part of the inspiral's is not covered). The 6PN inspiral is joined at r* in the window
 /// [5, 8] M to the 3.5PN inspiral's own continuation (h, frequency continuous) and compared with
@@ -157,7 +157,7 @@ fn six_pn_inspiral_joined_to_the_exact_continuation_stays_below_0_93() {
     }
 }
 
-/// Acceptance 5: overlaps of eccentric ax IMR signals (e0 at 14 Hz, f_lower 15 Hz) with their
+/// Overlaps of eccentric ax IMR signals (e0 at 14 Hz, f_lower 15 Hz) with their
 /// quasi-circular twins near the paper's values ((5,5) e0 = 0.1 → ~0.75, (8.75,1.25) → ~0.6,
 /// ±0.1), and falling with e0.
 #[test]
@@ -184,7 +184,7 @@ fn eccentric_signals_lose_overlap_with_their_circular_twin_as_in_the_seed() {
     }
 }
 
-/// Acceptance 5: e0 = 0.4 at 15 Hz circularises to e ≤ 0.1 by the ISCO frequency of Huerta et al. 2017 Eq.
+/// An e0 = 0.4 at 15 Hz circularises to e ≤ 0.1 by the ISCO frequency of Huerta et al. 2017 Eq.
 /// final_gwf (Huerta et al. 2017 Fig. mer_ecc_15hz_3pn) — measured: true up to M = 80 M☉; at (50, 50) 15 Hz
 /// is already x ≈ 0.08 and e_ISCO = 0.121 (0.121 with the published e-dot too), at the edge of
 /// what the paper's figure shows. The e0 = 0.4 signal is about half as long as its twin at low

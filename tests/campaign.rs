@@ -187,7 +187,7 @@ fn two_hundred(approximant: &str, eccentricity_max: f64) -> InjectionSet {
     s
 }
 
-/// Acceptance 1, second half: on a 200-injection sample, `--exhaustive` and the pre-filtered scan
+/// On a 200-injection sample, `--exhaustive` and the pre-filtered scan
 /// give identical fitting factors (and best templates), with a window that does exclude templates.
 fn exhaustive_equals_prefiltered(bank: &[Template], inj: &InjectionSet, window: f64, name: &str) {
     let set =
@@ -274,7 +274,7 @@ fn exhaustive_equals_prefiltered_on_200_injections_with_a_wide_bank() {
     exhaustive_equals_prefiltered(&wide_bank(), &inj, 0.3, "wide");
 }
 
-/// Acceptance 5 on 50 injections: `--refine` never ends below the bank's FF, and on a quasi-circular
+/// On 50 injections: `--refine` never ends below the bank's FF, and on a quasi-circular
 /// set (IMRPhenomD signals, the templates' own model, between the example bank's templates) it
 /// reaches FF ≥ 0.999 on every injection.
 #[test]
@@ -312,7 +312,7 @@ fn refine_on_50_quasicircular_injections_reaches_0999() {
     eprintln!("50 quasi-circular injections: min FF_bank {worst_bank:.6}, min FF_refined {worst_refined:.6}");
 }
 
-/// Acceptance 5, first half, on 50 eccentric ax injections (e₀ ≤ 0.1 at 14 Hz): FF_refined ≥
+/// On 50 eccentric ax injections (e₀ ≤ 0.1 at 14 Hz): FF_refined ≥
 /// FF_bank on every recovered injection.
 #[test]
 fn refine_on_50_eccentric_injections_never_loses() {

@@ -64,7 +64,7 @@ fn mid_aligo_curves_match_lal() {
 
 #[test]
 fn table_and_analytic_model_differ_as_documented() {
-    // quasicircular-models.md §6.3: table/analytic = 2.858 at 10 Hz, 0.844 at 15 Hz, 1.044 at 100 Hz
+    // docs/equations.md §2.2: table/analytic = 2.858 at 10 Hz, 0.844 at 15 Hz, 1.044 at 100 Hz
     let table = PsdSpec::AligoZeroDetHighPowerTable.load().unwrap();
     for (f, ratio) in [(10.0, 2.858), (15.0, 0.844), (100.0, 1.044), (1000.0, 1.073)] {
         let r = table.psd(f).unwrap() / ZdhpPsd::sn(f);

@@ -16,10 +16,9 @@
 //! ~1e-3 low on the critically sampled lag grid; when the screen value lies within
 //! [`EXACT_MARGIN`] of the threshold the decision is taken on [`PeakRefinement::Exact`].
 //!
-//! **Cost and cache** (measured at 4096 Hz, Δf = 1/64 Hz, 130 k band bins, one core of the
-//! development machine): generating an IMRPhenomD template 3.7 ms, preparing a proposal as the
-//! signal 2.1 ms, one quadratic match 1.3 ms, one exact refinement 4.8 ms. Regenerating a template
-//! for every match would triple the cost of a match, so kept templates are cached in memory (single
+//! **Cost and cache.** Generating a template costs about as much as two matches (`cargo bench
+//! --bench templates` and `--bench filter` measure both), so regenerating a template for every
+//! match would triple the cost of a match, so kept templates are cached in memory (single
 //! precision, 1 MB each at these settings) up to a budget (`--cache-mb`, default 2 GiB) and
 //! regenerated beyond it; cached or not, a template enters a match through the same rounding, so the
 //! budget never changes a bank.

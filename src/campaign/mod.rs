@@ -34,12 +34,13 @@ impl Shard {
     pub const WHOLE: Shard = Shard { index: 0, count: 1 };
 
     /// Parse `K/N` (0 ≤ K < N).
-    pub fn parse(s: &str) -> Result<Self, String> {
-        let (k, n) = s.split_once('/').ok_or_else(|| format!("shard '{s}' is not of the form K/N"))?;
-        let index: usize = k.trim().parse().map_err(|_| format!("shard index '{k}' is not an integer"))?;
-        let count: usize = n.trim().parse().map_err(|_| format!("shard count '{n}' is not an integer"))?;
+    pub fn parse(s: &str) -> Result<Self, InputError> {
+        let bad = |message: String| InputError::invalid("--shard", s, message);
+        let (k, n) = s.split_once('/').ok_or_else(|| bad("not of the form K/N".into()))?;
+        let index: usize = k.trim().parse().map_err(|_| bad(format!("the shard index '{k}' is not an integer")))?;
+        let count: usize = n.trim().parse().map_err(|_| bad(format!("the shard count '{n}' is not an integer")))?;
         if count == 0 || index >= count {
-            return Err(format!("shard {index}/{count}: need 0 ≤ K < N"));
+            return Err(bad("need 0 ≤ K < N".into()));
         }
         Ok(Self { index, count })
     }

@@ -294,7 +294,7 @@ impl ScanCmd {
             refine: c.refine,
         };
         settings.validate()?;
-        let shard = Shard::parse(&c.shard).map_err(anyhow::Error::msg)?;
+        let shard = Shard::parse(&c.shard)?;
         Ok((settings, shard, max_time))
     }
 

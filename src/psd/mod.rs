@@ -7,7 +7,7 @@
 //!   both are offered), and user PSD/ASD files.
 //!
 //! The analytic model and the table are **not interchangeable**: the table/analytic ratio is 2.86
-//! at 10 Hz, 0.84 at 15 Hz and ≈ 1.07 above 100 Hz (quasicircular-models.md §6.3), which moves
+//! at 10 Hz, 0.84 at 15 Hz and ≈ 1.07 above 100 Hz (docs/equations.md §2.2), which moves
 //! mismatches by ~10 % relative. Runs record which one they used.
 
 mod table;

@@ -14,7 +14,7 @@ pub enum Interpolation {
     /// Linear in (ln f, ln S): the default for user files (straight lines on a log-log plot).
     LogLog,
     /// Linear in ln ASD against linear f, with LAL's row search: exactly what
-    /// `XLALSimNoisePSDFromFile` does (quasicircular-models.md §6.2), so the shipped T0900288
+    /// `XLALSimNoisePSDFromFile` does (docs/equations.md §2.2), so the shipped T0900288
     /// table reproduces `XLALSimNoisePSDaLIGOZeroDetHighPowerGWINC` bit for bit.
     LalLinearFrequencyLogAsd,
 }
@@ -116,7 +116,7 @@ impl TabulatedPsd {
         let n = self.f_hz.len();
         match self.interpolation {
             Interpolation::LalLinearFrequencyLogAsd => {
-                // First row i ≥ 1 with f_i ≥ f; beyond the end use i = n − 1 (§6.2).
+                // First row i ≥ 1 with f_i ≥ f; beyond the end use i = n − 1 (docs/equations.md §2.2).
                 let i = self.f_hz[1..].partition_point(|&fi| fi < f_hz) + 1;
                 let i = i.min(n - 1);
                 let x = (self.f_hz[i] - f_hz) / (self.f_hz[i] - self.f_hz[i - 1]);

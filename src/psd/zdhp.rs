@@ -20,7 +20,7 @@ const MIRROR_MASS_KG: f64 = 40.0;
 /// Temperature in K.
 const TEMPERATURE_K: f64 = 290.0;
 
-/// Suspension thermal noise (`XLALSimNoisePSDSuspTherm`), 1/Hz, §6.1 "Thermal part":
+/// Suspension thermal noise (`XLALSimNoisePSDSuspTherm`), 1/Hz, docs/equations.md §2.1 "Thermal part":
 /// S = 2 k_B T / (L² M Q (π f₀)³) (f₀/f)⁵, f₀ = 9 Hz, Q = 6e10.
 fn suspension_thermal(f_hz: f64) -> f64 {
     let (f0, q) = (9.0, 6e10);
@@ -29,7 +29,7 @@ fn suspension_thermal(f_hz: f64) -> f64 {
         * (f0 / f_hz).powi(5)
 }
 
-/// Mirror (coating) thermal noise (`XLALSimNoisePSDMirrorTherm`), 1/Hz, §6.1 "Thermal part":
+/// Mirror (coating) thermal noise (`XLALSimNoisePSDMirrorTherm`), 1/Hz, docs/equations.md §2.1 "Thermal part":
 /// S = 2 k_B T / (L² M Q (π f₀)³) (f₀/f), f₀ = 1e4 Hz, Q = 6e6.
 fn mirror_thermal(f_hz: f64) -> f64 {
     let (f0, q) = (1e4, 6e6);
@@ -38,7 +38,7 @@ fn mirror_thermal(f_hz: f64) -> f64 {
 }
 
 /// Quantum noise of the signal-recycled interferometer, 1/Hz (`XLALSimNoisePSDQuantum` with the
-/// ZDHP parameters of §6.1: I₀ = 125 W, λ = 1.064 µm, A = 37.5 ppm, A_BS = 0.002, T_ITM = 0.014,
+/// ZDHP parameters of docs/equations.md §2.1: I₀ = 125 W, λ = 1.064 µm, A = 37.5 ppm, A_BS = 0.002, T_ITM = 0.014,
 /// T_PRM = 0.027, T_SRM = 0.2, detuning 0, homodyne phase 116°, η_PD = 0.9).
 fn quantum_zdhp(f_hz: f64) -> f64 {
     use std::f64::consts::PI;
@@ -185,7 +185,7 @@ impl PsdModel for ZdhpPsd {
 mod tests {
     use super::*;
 
-    /// quasicircular-models.md §9.4 spot values of `XLALSimNoisePSDaLIGOZeroDetHighPower` (13 digits
+    /// docs/equations.md §2.1 spot values of `XLALSimNoisePSDaLIGOZeroDetHighPower` (13 digits
     /// printed there; the full-precision LAL comparison is in tests/psd.rs).
     #[test]
     fn reference_spot_values() {

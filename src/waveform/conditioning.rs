@@ -199,8 +199,8 @@ mod tests {
 
     #[test]
     fn chirp_time_of_a_binary_neutron_star() {
-        // 1.4 + 1.4 from 40 Hz: τ₀ ≈ 25 s (the TaylorT4 spot case of quasicircular-models.md
-        // §9.3 lasts 25.38 s, the Newtonian estimate a little more)
+        // 1.4 + 1.4 from 40 Hz: τ₀ ≈ 25 s (LAL's TaylorT4 waveform for this binary
+        // lasts 25.38 s, the Newtonian estimate a little more)
         let t = newtonian_chirp_time_s(1.4, 1.4, 40.0);
         assert!((t - 25.0).abs() < 1.5, "{t}");
     }

@@ -315,12 +315,12 @@ impl BinaryParams {
     }
 }
 
-/// Total mass M = m₁ + m₂ (quasicircular-models.md §1.2).
+/// Total mass M = m₁ + m₂ (docs/equations.md §5).
 pub fn total_mass(m1: f64, m2: f64) -> f64 {
     m1 + m2
 }
 
-/// Symmetric mass ratio η = m₁m₂/M² ∈ (0, 1/4] (quasicircular-models.md §1.2).
+/// Symmetric mass ratio η = m₁m₂/M² ∈ (0, 1/4] (docs/equations.md §5).
 pub fn eta(m1: f64, m2: f64) -> f64 {
     let m = m1 + m2;
     m1 * m2 / (m * m)
@@ -343,7 +343,7 @@ pub fn mass_ratio(m1: f64, m2: f64) -> f64 {
 }
 
 /// The standard effective spin χ_eff = (m₁χ₁ + m₂χ₂)/M (Ajith et al. 2011, arXiv:0909.2867, Eq. 1;
-/// quasicircular-models.md §3.2 "χ_eff = X₁χ₁ + X₂χ₂"): the mass-weighted aligned spin, conserved to
+/// docs/equations.md §5 "χ_eff = X₁χ₁ + X₂χ₂"): the mass-weighted aligned spin, conserved to
 /// 2PN.
 pub fn chi_eff_mass_weighted(m1: f64, m2: f64, s1z: f64, s2z: f64) -> f64 {
     (m1 * s1z + m2 * s2z) / (m1 + m2)
@@ -354,7 +354,7 @@ pub fn chi_eff_mass_weighted(m1: f64, m2: f64, s1z: f64, s2z: f64) -> f64 {
 ///
 /// This is *not* the standard χ_eff: it is the reduced spin χ_PN of Ajith 2011 (arXiv:1107.1267,
 /// Eq. 5.9), χ_PN = ½[(χ₁ + χ₂)(1 − 76η/113) + δ(χ₁ − χ₂)], the spin combination of IMRPhenomD's fits
-/// (quasicircular-models.md §3.2). Use it to compare with the paper's Fig. `spin_and_ecc`.
+/// (docs/equations.md §5). Use it to compare with the paper's Fig. `spin_and_ecc`.
 pub fn chi_pn(m1: f64, m2: f64, s1z: f64, s2z: f64) -> f64 {
     chi_eff_mass_weighted(m1, m2, s1z, s2z) - 38.0 * eta(m1, m2) / 113.0 * (s1z + s2z)
 }

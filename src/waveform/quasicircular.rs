@@ -4,16 +4,16 @@
 //!
 //! What ChooseFDWaveform does on a uniform grid f_k = kΔf, and how it is reproduced here:
 //!
-//! - **Polarisations** (quasicircular-models.md §1.3): h̃₊ = ½(1 + cos²ι) h̃, h̃× = −i cos ι h̃ from the
+//! - **Polarisations** (docs/equations.md §6): h̃₊ = ½(1 + cos²ι) h̃, h̃× = −i cos ι h̃ from the
 //!   face-on h̃ (waveformrs builds them the same way).
-//! - **Reference phase and time shift**: IMRPhenomD (§3.7) Φ = φ(Mf) − t₀(Mf − Mf_ref) − φ_ref − 2φ₀;
-//!   IMRPhenomXAS its `linb`/`phifRef`; TaylorF2 (§4.1) Ψ − 2φ₀ − Ψ_ref − π/4. None of these depends
+//! - **Reference phase and time shift**: IMRPhenomD (docs/equations.md §6) Φ = φ(Mf) − t₀(Mf − Mf_ref) − φ_ref − 2φ₀;
+//!   IMRPhenomXAS its `linb`/`phifRef`; TaylorF2 (docs/equations.md §6) Ψ − 2φ₀ − Ψ_ref − π/4. None of these depends
 //!   on Δf or f_max. The only grid dependence of waveformrs' `FrequencyGrid` path is `f_ref = 0`,
 //!   which waveformrs resolves to the *first frequency of the grid* (ChooseFDWaveformSequence's
 //!   rule), whereas ChooseFDWaveform resolves it to `f_min`: here `f_ref = 0` is replaced by
 //!   `f_lower` for IMRPhenomD and IMRPhenomXAS before waveformrs sees it (TaylorF2 keeps 0:
 //!   "phase at coalescence", the same on any grid). TaylorF2 alone has a Δf-dependent term, 2π t_c f
-//!   with t_c = −1/Δf (§4.1): on f_k that is 2πk, dropped (the series' epoch carries it:
+//!   with t_c = −1/Δf (docs/equations.md §6): on f_k that is 2πk, dropped (the series' epoch carries it:
 //!   [`QuasiCircularGenerator::generate_full`] sets epoch −1/Δf as LAL does), plus — because LAL
 //!   stores t_c as a `LIGOTimeGPS`, rounded to a nanosecond — a residual 2π ε f_k, |ε| ≤ 0.5 ns,
 //!   which is applied (it is 0 for power-of-two Δf; for Δf = 0.3 Hz it is 3e−10 s, a 6e−7 rad phase
@@ -21,10 +21,10 @@
 //! - **Zeroing**: waveformrs' IMRPhenomD and TaylorF2 evaluate the formulas at any frequency; LAL's
 //!   uniform-grid drivers zero outside their index ranges, which [`lal_nonzero_bins`] reproduces:
 //!   IMRPhenomD ⌊f_min/Δf⌋ ≤ k < ⌊f′_max/Δf⌋ with f′_max = min(f_max or f_cut, f_cut), f_cut =
-//!   0.2/M_s (upper index excluded, §3.7); IMRPhenomXAS ⌊f_min/Δf⌋ ≤ k ≤ ⌊f′_max/Δf⌋ with f_cut =
+//!   0.2/M_s (upper index excluded, docs/equations.md §6); IMRPhenomXAS ⌊f_min/Δf⌋ ≤ k ≤ ⌊f′_max/Δf⌋ with f_cut =
 //!   0.3/M_s (0.33/M_s for χ_eff > 0.99; upper index included); TaylorF2 ⌈f_min/Δf⌉ ≤ k <
 //!   ⌊f_end/Δf + 1⌋ with f_end = f_max, or the Schwarzschild ISCO 6^{−3/2}/(πM_s) when f_max = 0
-//!   (§4.3). Bins outside are exactly 0.
+//!   (docs/equations.md §6). Bins outside are exactly 0.
 //! - **Units**: masses in M☉ (converted to kg and back, as ChooseFDWaveform receives them),
 //!   distance in Mpc.
 //!
@@ -59,10 +59,10 @@ use crate::waveform::params::{chi_eff_mass_weighted, mass_ratio, Approximant, Bi
 /// Bins per precomputed `FrequencyGrid` block.
 pub const GRID_BLOCK: usize = 4096;
 
-/// IMRPhenomD: end of the waveform in Mf (`f_CUT`, `LALSimIMRPhenomD.h`; quasicircular-models.md §3.1).
+/// IMRPhenomD: end of the waveform in Mf (`f_CUT`, `LALSimIMRPhenomD.h`; docs/equations.md §6).
 pub const PHENOMD_MF_CUT: f64 = 0.2;
 /// IMRPhenomD: largest mass ratio accepted here, q ≤ 18 — the largest calibration point (paper II,
-/// arXiv:1508.07253, and the `LALSimIMRPhenomD.c` doc block; quasicircular-models.md §3.8). LAL itself
+/// arXiv:1508.07253, and the `LALSimIMRPhenomD.c` doc block; docs/equations.md §6). LAL itself
 /// only warns up to q = 5000; fitfactor refuses beyond the calibration.
 pub const PHENOMD_MAX_MASS_RATIO: f64 = 18.0;
 /// IMRPhenomD: largest |χ_i| accepted here (calibrated to |χ| ≲ 0.98 at q = 1, 0.85 elsewhere; LAL
@@ -88,10 +88,10 @@ fn lal_total_mass_s(p: &BinaryParams) -> f64 {
 
 /// The frequency in Hz at which `approximant` ends by itself (LAL's cutoff with f_max = 0):
 ///
-/// - IMRPhenomD: f_cut = 0.2/M_s (quasicircular-models.md §3.7);
+/// - IMRPhenomD: f_cut = 0.2/M_s (docs/equations.md §6);
 /// - IMRPhenomXAS: f_cut = 0.3/M_s, or 0.33/M_s when χ_eff > 0.99 (`IMRPhenomXSetWaveformVariables`);
 /// - TaylorF2 and TaylorT4: the Schwarzschild ISCO, f = v³/(πM_s) with v = 1/√6, i.e.
-///   1/(6^{3/2} π M_s) (§4.3, §5.2);
+///   1/(6^{3/2} π M_s) (docs/equations.md §6, docs/equations.md §7);
 /// - ax: `f64::INFINITY` (an IMR model that ends with its ringdown, not at a fixed frequency).
 pub fn model_end_frequency_hz(approximant: Approximant, p: &BinaryParams) -> f64 {
     let m_s = lal_total_mass_s(p);

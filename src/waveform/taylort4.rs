@@ -42,7 +42,7 @@ const MAX_ESTIMATED_SAMPLES: f64 = (1u64 << 27) as f64;
 const MAX_SAMPLES: usize = 1 << 28;
 
 /// Termination velocity: integration stops at the first step with v > 1/√6 (the Schwarzschild
-/// ISCO), §5.2 step 3. That state is not stored.
+/// ISCO), docs/equations.md §7 step 3. That state is not stored.
 pub fn termination_velocity() -> f64 {
     1.0 / 6.0_f64.sqrt()
 }
@@ -128,16 +128,16 @@ impl PnOrder {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum A7Eta2 {
     /// 91495/1512 = 731960/12096: LAL, arXiv:0907.0700 Eq. 3.6 and a re-derivation from the 3.5PN
-    /// flux and 2PN energy (reference §5.1). Use this.
+    /// flux and 2PN energy (docs/equations.md §8). Use this.
     #[default]
     Lal,
     /// 91945/1512: the digit transposition printed in Huerta et al. 2017's Eq. `def_35pn`. Only for
-    /// comparison with the paper (1 − match ≈ 1e−7, reference §8).
+    /// comparison with the paper (1 − match ≈ 1e−7, docs/equations.md §8).
     PaperTypo,
 }
 
 // ---------------------------------------------------------------------------------------------
-// Evolution equations (§5.1)
+// Evolution equations (docs/equations.md §7)
 // ---------------------------------------------------------------------------------------------
 
 /// TaylorT4 energy-balance coefficients: dv/dt = (32/5)(η/M) v⁹ B(v) with the bracket
@@ -145,7 +145,7 @@ pub enum A7Eta2 {
 /// B(v) = 1 + a₂v² + a₃v³ + a₄v⁴ + a₅v⁵ + (a₆ + a₆ℓ ln v)v⁶ + a₇v⁷.
 ///
 /// Values from arXiv:0907.0700 Eq. 3.6 with the 2005 errata, as LAL's
-/// `XLALSimInspiralTaylorT4wdot_{2,3,4,5,6,6PNLog,7}PNCoeff` (reference §5.1). Through 3PN they are
+/// `XLALSimInspiralTaylorT4wdot_{2,3,4,5,6,6PNLog,7}PNCoeff` (docs/equations.md §8). Through 3PN they are
 /// Huerta et al. 2017's Eq. `dxdtT4` (written there in x = v², where the logarithm reads
 /// −(856/105) ln(16x)); a₇ is its Eq. `def_35pn` with the η² coefficient corrected to 91495/1512.
 /// Terms above the chosen [`PnOrder`] are zero, as in `XLALSimInspiralTaylorT4Setup`.
@@ -202,7 +202,7 @@ impl TaylorT4Coefficients {
         );
         let a6_log = on(6, -1712.0 / 105.0);
         // a₇ (`wdot_7PNCoeff`). LAL and the reference use 91495/1512 = 731960/12096 for η²; the paper
-        // paper's Eq. `def_35pn` prints 91945/1512, a digit transposition (reference §5.1).
+        // paper's Eq. `def_35pn` prints 91945/1512, a digit transposition (docs/equations.md §8).
         let a7 = on(
             7,
             match a7_eta2 {
@@ -394,7 +394,7 @@ fn validate_orbit(p: &TaylorT4Params) -> Result<OrbitSetup, WaveformError> {
 
     let m_kg = total_mass_kg(p);
     let eta = (p.mass1_msun * p.mass2_msun) / (total_msun * total_msun);
-    // LAL: dv/dt uses M_s = (M_kg/M☉)·MTSUN_SI, dφ/dt uses G M_kg/c³ (reference §5.1).
+    // LAL: dv/dt uses M_s = (M_kg/M☉)·MTSUN_SI, dφ/dt uses G M_kg/c³ (docs/equations.md §8).
     let m_s = m_kg / MSUN_SI * MTSUN_SI;
 
     // Refuse waveforms too long to hold (> 2²⁷ samples by the Newtonian chirp time) before
@@ -423,7 +423,7 @@ fn validate_orbit(p: &TaylorT4Params) -> Result<OrbitSetup, WaveformError> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Integration (§5.2)
+// Integration (docs/equations.md §7)
 // ---------------------------------------------------------------------------------------------
 
 /// Right-hand side of the TaylorT4 system y = (v, φ) in SI time.
@@ -505,7 +505,7 @@ fn integrate(setup: &OrbitSetup, delta_t: f64) -> Result<(Vec<f64>, Vec<f64>), W
     Ok((v_out, phi_out))
 }
 
-/// Index of the sample that receives φ_ref (§5.2 step 5): the last one for f_ref = 0, the first
+/// Index of the sample that receives φ_ref (docs/equations.md §7 step 5): the last one for f_ref = 0, the first
 /// for f_ref = f_min, otherwise the largest j with `v[1..=j]` ≤ v_ref (0 if `v[1]` > v_ref).
 fn reference_index(v: &[f64], p: &TaylorT4Params, m_kg: f64) -> usize {
     if p.f_ref_hz == 0.0 {
@@ -522,7 +522,7 @@ fn reference_index(v: &[f64], p: &TaylorT4Params, m_kg: f64) -> usize {
     }
 }
 
-/// Orbit of a TaylorT4 binary, as `XLALSimInspiralTaylorT4PNEvolveOrbit` (reference §5.2):
+/// Orbit of a TaylorT4 binary, as `XLALSimInspiralTaylorT4PNEvolveOrbit` (docs/equations.md §8):
 /// v(0) = (π G M_kg f_min)^{1/3}/c, φ(0) = 0; fixed steps Δt of GSL `rk4` (two classical RK4 half
 /// steps); stop at the first v > 1/√6 without storing it; epoch −NΔt; then a constant is added to
 /// φ so the reference sample holds φ_ref (`coa_phase_rad`).
@@ -544,7 +544,7 @@ pub fn taylort4_orbit(p: &TaylorT4Params) -> Result<TaylorT4Orbit, WaveformError
 }
 
 // ---------------------------------------------------------------------------------------------
-// Polarisations (§5.3)
+// Polarisations (docs/equations.md §7)
 // ---------------------------------------------------------------------------------------------
 
 /// Inclination and mass geometry of the amplitude terms.
@@ -565,7 +565,7 @@ const N_HARMONICS: usize = 8;
 
 /// The amplitude terms H₊^(n/2) and H×^(n/2), n = 0 … 6, of Blanchet, Faye, Iyer & Sinha
 /// (arXiv:0802.1249v3) Eqs. 8.8–8.10 without the memory terms, as LAL's
-/// `XLALSimInspiralPNPolarizationWaveforms`: a literal transcription of reference §5.3.
+/// `XLALSimInspiralPNPolarizationWaveforms`: a literal transcription of docs/equations.md §8.
 ///
 /// `cos[k]`, `sin[k]` hold cos kψ, sin kψ (k = 1 … 8, index 0 unused); `log16v2` is ln(16v²) (it
 /// appears only in the 3PN terms). Every term is linear in the harmonics, which is what
@@ -647,7 +647,7 @@ fn amplitude_terms(
             * (55.0 - 12.0 * c2 - eta * 5.0 / 3.0 * (119.0 - 36.0 * c2) + eta2 * 5.0 * (17.0 - 12.0 * c2))
         + sin[6] * c * (-81.0 / 20.0 * s4 * (1.0 - 5.0 * eta + 5.0 * eta2));
 
-    // H^(5/2). Note c⁶/9126 (not 9216) in the cos ψ term of H₊: LAL's text, kept (reference §5.3).
+    // H^(5/2). Note c⁶/9126 (not 9216) in the cos ψ term of H₊: LAL's text, kept (docs/equations.md §8).
     hp[5] = cos[1]
         * s
         * dm
@@ -826,7 +826,7 @@ fn amplitude_n_max(amplitude_order: i32) -> Result<usize, WaveformError> {
     }
 }
 
-/// Phase shift of the tail terms (reference §5.3), chosen by the amplitude order.
+/// Phase shift of the tail terms (docs/equations.md §8), chosen by the amplitude order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum TailShift {
     /// Orders 0 … 2: ψ = φ.
@@ -922,7 +922,7 @@ impl AmplitudeTable {
         t
     }
 
-    /// ψ from the orbital phase φ and v (the tail-gauge shift), reference §5.3.
+    /// ψ from the orbital phase φ and v (the tail-gauge shift), docs/equations.md §8.
     #[inline]
     fn psi(&self, phi: f64, v: f64) -> f64 {
         let v2 = v * v;
@@ -993,7 +993,7 @@ fn validate_strain(p: &TaylorT4Params) -> Result<usize, WaveformError> {
 }
 
 /// h₊ and h× from an orbit already computed for the same `p` (masses, Δt; `p.f_*` and the phase
-/// order are not re-read), as `XLALSimInspiralPNPolarizationWaveforms` (reference §5.3):
+/// order are not re-read), as `XLALSimInspiralPNPolarizationWaveforms` (docs/equations.md §8):
 /// h = (2 G M_kg η/(c² r)) v² Σ_{n ≤ amplitude order} vⁿ H^(n/2)(ψ), r = distance_mpc·MPC_SI.
 pub fn taylort4_polarizations_from_orbit(
     orbit: &TaylorT4Orbit,
@@ -1057,7 +1057,7 @@ mod tests {
         ((a - b) / b).abs()
     }
 
-    /// Reference §9.3 / `quasicircular-testvectors.json`: (m1, m2, f_min, N, epoch, [(k, v, φ)]).
+    /// LAL's TaylorT4 test vectors (`XLALSimInspiralTaylorT4PNEvolveOrbit`): (m1, m2, f_min, N, epoch, [(k, v, φ)]).
     #[allow(clippy::type_complexity)]
     fn orbit_cases() -> Vec<(f64, f64, f64, usize, f64, Vec<(usize, f64, f64)>)> {
         vec![
@@ -1314,7 +1314,7 @@ mod tests {
         assert_eq!(newtonian.bracket(0.3), 1.0);
     }
 
-    /// Values of the §5.3 text itself (parsed mechanically from the Markdown and evaluated in
+    /// Values of the docs/equations.md §7 text itself (parsed mechanically from the Markdown and evaluated in
     /// Python), at (ι, η, δ, ψ, v): an independent check of the transcription, including the
     /// tabulation.
     #[test]

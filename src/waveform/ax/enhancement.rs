@@ -3,13 +3,13 @@
 //! combinations ψ_n, ζ_n, φ_e, ψ_e, ζ_e, κ_e that enter M ẋ_HT and M ė_HT.
 //!
 //! Sources: the paper's closed-form fits, Eqs. `ke_an`, `kj_an`, `psi_e`, `zed_e`, `k_e`, `psi_t`,
-//! `zed_t`, `kappa_t` (ax-model-equations.md §3.8, eq:fit_*), the closed forms and combinations of
-//! ax-model-equations.md §3.8 (eq:fn_*), and, as an independent check of φ and φ̃, their
+//! `zed_t`, `kappa_t` (docs/equations.md §8.3, eq:fit_*), the closed forms and combinations of
+//! docs/equations.md §8.3 (eq:fn_*), and, as an independent check of φ and φ̃, their
 //! Bessel-series definitions (Huerta et al. 2017 Eqs. `ke`, `kj`; [`phi_bessel`], [`phi_tilde_bessel`]).
 //!
 //! The fits are the production path: φ, φ̃ agree with the Bessel sums to ~1e-12 relative up to
-//! e ≈ 0.5 and to ~1e-8 at e = 0.7 (reference §7.1; the paper's "twelfth significant figure" holds
-//! only up to ≈ 0.5); ψ … κ̃ are 0.1%-level fits (reference §5 item 7). Do not use beyond e = 0.7.
+//! e ≈ 0.5 and to ~1e-8 at e = 0.7 (the spot-value table transcribed here; the paper's "twelfth significant figure" holds
+//! only up to ≈ 0.5); ψ … κ̃ are 0.1%-level fits (docs/equations.md §8 item 7). Do not use beyond e = 0.7.
 //!
 //! # Removing the 0/0 at e → 0
 //! φ_e, ψ_e, ζ_e, κ_e are written in the reference as (small difference)/e². Evaluated literally they
@@ -53,7 +53,7 @@ const fn diff_over_y<const N: usize>(a: &[f64], b: &[f64]) -> [f64; N] {
 // The paper fits (numerator polynomials in y = e²)
 // ---------------------------------------------------------------------------------------------
 
-/// Numerator of φ(e) = N(e²)/(1−e²)⁵: Huerta et al. 2017 Eq. `ke_an`; ax-model-equations.md eq:fit_phi.
+/// Numerator of φ(e) = N(e²)/(1−e²)⁵: Huerta et al. 2017 Eq. `ke_an`; eq:fit_phi.
 const N_PHI: [f64; 7] = [
     1.0,
     18970894028.0 / 2649026657.0,
@@ -84,9 +84,9 @@ const N_PSIT: [f64; 6] = [1.0, -2022.0 / 305.0, -249.0 / 26.0, -193.0 / 239.0, 2
 const N_ZETAT: [f64; 5] = [1.0, 1563.0 / 194.0, 1142.0 / 193.0, 123.0 / 281.0, -27.0 / 328.0];
 /// Numerator of κ̃(e) = N(e²)/(1−e²)⁵: Huerta et al. 2017 Eq. `kappa_t`; eq:fit_kappat.
 const N_KAPPAT: [f64; 6] = [1.0, 1789.0 / 167.0, 5391.0 / 340.0, 2150.0 / 219.0, -1007.0 / 320.0, 2588.0 / 189.0];
-/// Numerator of F(e) = N(e²)/(1−e²)^{13/2}: ax-model-equations.md eq:fn_F.
+/// Numerator of F(e) = N(e²)/(1−e²)^{13/2}: eq:fn_F.
 const N_F: [f64; 5] = [1.0, 85.0 / 6.0, 5171.0 / 192.0, 1751.0 / 192.0, 297.0 / 1024.0];
-/// Numerator of F_e(e) = N(e²)/(1−e²)^{11/2}: ax-model-equations.md eq:fn_Fe.
+/// Numerator of F_e(e) = N(e²)/(1−e²)^{11/2}: eq:fn_Fe.
 const N_FE: [f64; 4] = [1.0, 2782.0 / 769.0, 10721.0 / 6152.0, 1719.0 / 24608.0];
 
 /// [N_φ − (1−y)N_φ̃]/y: (Sφ − φ̃)/e² = this/(1−y)^{9/2}.
@@ -146,7 +146,7 @@ pub fn kappa_tilde_fit(e: f64) -> f64 {
     horner(&N_KAPPAT, y) / (1.0 - y).powi(5)
 }
 
-/// F(e) (closed form; ax-model-equations.md eq:fn_F): the 3PN tail-of-tail enhancement of ẋ.
+/// F(e) (closed form; eq:fn_F): the 3PN tail-of-tail enhancement of ẋ.
 pub fn big_f(e: f64) -> f64 {
     let y = e * e;
     horner(&N_F, y) / ((1.0 - y).powi(6) * (1.0 - y).sqrt())
@@ -169,7 +169,7 @@ pub fn zeta_n_fit(e: f64) -> f64 {
     583.0 / 567.0 * zeta_fit(e) - 16.0 / 567.0 * phi_fit(e)
 }
 
-/// e² φ_e = (192/985) S (Sφ − φ̃) (eq:fn_varphie times e², the regular form the reference's §3.2
+/// e² φ_e = (192/985) S (Sφ − φ̃) (eq:fn_varphie times e², the regular form docs/equations.md §8.2
 /// note recommends for ẋ_HT), from the fits, cancellation-free.
 pub fn e2_varphi_e_fit(e: f64) -> f64 {
     e * e * varphi_e_fit(e)
@@ -272,7 +272,7 @@ pub fn hereditary_e_functions_literal(e: f64) -> [f64; 4] {
 // Bundles used by the fluxes
 // ---------------------------------------------------------------------------------------------
 
-/// The enhancement values M ẋ_HT needs (Huerta et al. 2017 Eq. `her`; ax-model-equations.md §3.2).
+/// The enhancement values M ẋ_HT needs (Huerta et al. 2017 Eq. `her`; docs/equations.md §8.2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct XDotEnhancement {
     /// φ(e) (1.5PN tail).
@@ -310,7 +310,7 @@ impl XDotEnhancement {
     }
 }
 
-/// The enhancement values M ė_HT needs (Huerta et al. 2017 Eq. `ecc_ev_ht`; ax-model-equations.md §3.6).
+/// The enhancement values M ė_HT needs (Huerta et al. 2017 Eq. `ecc_ev_ht`; docs/equations.md §8.4).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EDotEnhancement {
     /// φ_e(e) (1.5PN).
@@ -327,7 +327,7 @@ pub struct EDotEnhancement {
 
 impl EDotEnhancement {
     /// From the paper fits (production). Note the fits give ψ_e(0) = 1.0000715, ζ_e(0) = 0.99680,
-    /// κ_e(0) = 0.99359 instead of 1 (reference §3.8); this is the published model.
+    /// κ_e(0) = 0.99359 instead of 1 (docs/equations.md §8.3); this is the published model.
     pub fn from_fits(e: f64) -> Self {
         Self {
             varphi_e: varphi_e_fit(e),
@@ -338,7 +338,7 @@ impl EDotEnhancement {
         }
     }
 
-    /// The exact circular values (all 1): used by the d ln e/d ln x test (reference §6 item 3).
+    /// The exact circular values (all 1): used by the d ln e/d ln x test (docs/equations.md §8 item 3).
     pub fn circular() -> Self {
         Self { varphi_e: 1.0, psi_e: 1.0, zeta_e: 1.0, kappa_e: 1.0, big_f_e: 1.0 }
     }
@@ -431,12 +431,12 @@ pub fn phi_and_phi_tilde_bessel(e: f64) -> (f64, f64) {
     (phi, phit)
 }
 
-/// φ(e) from its Bessel series, Huerta et al. 2017 Eq. `ke` (reference §3.8).
+/// φ(e) from its Bessel series, Huerta et al. 2017 Eq. `ke` (docs/equations.md §8.3).
 pub fn phi_bessel(e: f64) -> f64 {
     phi_and_phi_tilde_bessel(e).0
 }
 
-/// φ̃(e) from its Bessel series, Huerta et al. 2017 Eq. `kj` (reference §3.8).
+/// φ̃(e) from its Bessel series, Huerta et al. 2017 Eq. `kj` (docs/equations.md §8.3).
 pub fn phi_tilde_bessel(e: f64) -> f64 {
     phi_and_phi_tilde_bessel(e).1
 }
@@ -449,7 +449,7 @@ mod tests {
         ((a - b) / b).abs()
     }
 
-    /// Reference §7.1, every column: (e, φ exact, φ fit, φ̃ exact, φ̃ fit, ψ, ζ, κ, ψ̃, ζ̃, κ̃).
+    /// Spot values computed independently from the published formulas, every column: (e, φ exact, φ fit, φ̃ exact, φ̃ fit, ψ, ζ, κ, ψ̃, ζ̃, κ̃).
     const TABLE_71: [[f64; 11]; 4] = [
         [
             0.1,
@@ -505,7 +505,7 @@ mod tests {
         ],
     ];
 
-    /// Reference §7.1 derived table: (e, F, F_e, ψ_n, ζ_n, φ_e, ψ_e, ζ_e, κ_e).
+    /// Spot values of the derived functions: (e, F, F_e, ψ_n, ζ_n, φ_e, ψ_e, ζ_e, κ_e).
     const TABLE_71_DERIVED: [[f64; 9]; 4] = [
         [
             0.1,
@@ -618,7 +618,7 @@ mod tests {
         assert!(worst_07 < 1e-8, "{worst_07}");
     }
 
-    /// Small-e series of the exact sums (reference §3.8): φ = 1 + 2335/192 e² + 42955/768 e⁴ + …,
+    /// Small-e series of the exact sums (docs/equations.md §8.3): φ = 1 + 2335/192 e² + 42955/768 e⁴ + …,
     /// φ̃ = 1 + 209/32 e² + 2415/128 e⁴ + …
     #[test]
     fn bessel_small_e_series() {
@@ -650,7 +650,7 @@ mod tests {
         }
     }
 
-    /// e → 0 limits and small-e series of the e-dot functions built from the fits (reference §3.8
+    /// e → 0 limits and small-e series of the e-dot functions built from the fits (docs/equations.md §8.3
     /// "Numerical cautions"): φ_e(0) = 1, ψ_e(0) = 1.0000715, ζ_e(0) = 0.99680, κ_e(0) = 0.99359;
     /// φ_e ≈ 1 + 5.51497462 e² + 16.1879494 e⁴ (exact-function series 1 + 21729/3940 e² + …).
     #[test]

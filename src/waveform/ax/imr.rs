@@ -16,20 +16,8 @@
 //! inspiral's GW frequency exceeds that, i.e. inside r ≈ 4.2–4.5 M: the paper's window is
 //! infeasible as its equations are printed. (ii) The amplitude is the energy-balance form with the
 //! square root ([`super::merger::GirsAmplitude`]); the printed Eq. `amp` overshoots the SNR.
-//! (iii) Against IMRPhenomD the e0 = 0 IMR model reaches a mean overlap of 0.78 over
-//! m1, m2 ∈ [5, 50] (`results/ax_vs_phenomd.csv`), below the paper's ~0.95 against SEOBNRv2: the
-//! 6PN add-ons of Eq. dxdtT4_byho speed up comparable-mass inspirals (+10 % in ẋ at x = 0.15 for
-//! η = 1/4), so the inspiral alone already overlaps TaylorT4/PhenomD/SEOBNRv2 at only ≈ 0.91 at
-//! (5, 5); the 3.5PN variant gives 0.95–0.99 there but fails at q ≳ 4, where the 6PN terms help.
-//! (iv) A correct merger where the paper attached it comes to about the paper's mean (~0.95), not its
-//! minimum (~0.90): the 6PN inspiral joined at r* ∈ [5, 8] M to the exact IMRPhenomD (SEOBNRv2) merger,
-//! h and frequency continuous, gives at best a mean of 0.946 (0.947) and a minimum of 0.848
-//! (0.850) over the same grid
-//! (`benches/studies/ax_hybrid_bound.py`, `results/ax_hybrid_bound*.csv`); at low mass this model is at
-//! that cap already, at high mass the gIRS attachment inside r ≈ 4.5 M is what loses. With the
-//! complete 4PN/4.5PN a₄, a_{9/2} (the `SixPnWithComplete4p5Pn` diagnostic) the cap is 0.998 /
-//! 0.984, but that inspiral with the gIRS merger gives 0.889 / 0.773: the merger as printed is
-//! the second ingredient that keeps the model from the paper's figure.
+//! What these choices give against quasi-circular references (measured overlaps) is in
+//! `results/README.md`, next to the CSVs and the commands that regenerate them.
 //!
 //! **Inclination.** The gIRS merger is a (2,2) mode: after t* the polarisations are
 //! h₊ = ½(1 + cos²ι) Re h, h× = −cos ι Im h of the face-on h = h₊ − i h×. Before t* the inspiral's

@@ -1,6 +1,6 @@
 //! The ax-model inspiral: integration of (x, e, l, φ) and the polarisations h₊, h×.
 //!
-//! # Model (Huerta et al. 2017 §II "Waveform model construction"; ax-model-equations.md §1, §4.2)
+//! # Model (Huerta et al. 2017 §II "Waveform model construction"; docs/equations.md §8, §4.2)
 //! State (x, e, l, φ) in geometric units (M = 1, time t/M):
 //! M ẋ and M ė from [`RadiationReaction`] (eccentric 3PN + hereditary + the quasi-circular
 //! add-ons), M l̇ = Mn(x, e), M φ̇ = M φ̇(x, e, u) with u from the 3PN Kepler equation at every
@@ -9,7 +9,7 @@
 //!
 //! # Initial conditions
 //! e₀ and l₀ are given at the gravitational-wave frequency f_ecc, with f_GW = 2 × the mean orbital
-//! frequency, i.e. x = (π M_s f_ecc)^{2/3} (reference §4.2 item 1). (x, e, l) are evolved from
+//! frequency, i.e. x = (π M_s f_ecc)^{2/3} (docs/equations.md §8.6 item 1). (x, e, l) are evolved from
 //! f_ecc to f_lower (backwards in time if f_lower < f_ecc), and the waveform starts at f_lower.
 //!
 //! # Time and phase conventions
@@ -42,7 +42,7 @@
 //!   the previous group), cos u, sin u by rotation and V = v − u by the atan addition formula (no
 //!   transcendental call per sample; re-synchronised every 256 samples), one or two steps; then
 //!   r, ṙ (analytic,
-//!   reference §2.5) and φ̇. cos 2Φ, sin 2Φ for h₊, h× likewise come from a rotation by the phase
+//!   docs/equations.md §8.6) and φ̇. cos 2Φ, sin 2Φ for h₊, h× likewise come from a rotation by the phase
 //!   increment (re-synchronised every 128 samples). No allocation per sample.
 //! - The orbit coefficients (everything in r, φ̇ and the Kepler equation that depends on x and e
 //!   only) are evaluated exactly at nodes spaced by 4e-4 of the radiation-reaction time scale and
@@ -75,7 +75,7 @@ use crate::waveform::params::wrap_angle_rad;
 pub const MODEL: &str = "ax";
 
 /// Largest initial eccentricity accepted (the paper validates e₀ ≤ 0.4; the enhancement-function
-/// fits hold to 0.7, reference §5 item 7).
+/// fits hold to 0.7, docs/equations.md §8 item 7).
 pub const MAX_ECCENTRICITY: f64 = 0.6;
 /// Lowest f_ecc and f_lower, Hz: below 1 Hz the evolution from f_ecc spans more than 10⁵ years
 /// for stellar masses, far outside any ground-based band (and the backward evolution's rates lose
@@ -84,7 +84,7 @@ pub const MIN_FREQUENCY_HZ: f64 = 1.0;
 /// Smallest luminosity distance, Mpc (3 km): below it the strain amplitude overflows.
 pub const MIN_DISTANCE_MPC: f64 = 1e-10;
 /// Largest eccentricity the backward evolution from f_ecc down to f_lower may reach (the fits'
-/// range, reference §5 item 7).
+/// range, docs/equations.md §8 item 7).
 pub const MAX_EVOLVED_ECCENTRICITY: f64 = 0.7;
 /// Eccentricity above which a warning says the paper did not validate the model (Huerta et al. 2017 §II.C/D).
 pub const PAPER_VALIDATED_ECCENTRICITY: f64 = 0.4;
@@ -132,13 +132,13 @@ pub struct AxParams {
     /// Observer azimuth χ of Huerta et al. 2017 Eqs. `h_plus`, `h_cross` (Φ = φ − χ), rad; with φ(0) = 0 this is
     /// the same as an initial orbital phase −χ.
     pub coa_phase_rad: f64,
-    /// ė/ẋ variant (reference §3.3, §3.5).
+    /// ė/ẋ variant (docs/equations.md §8.2, docs/equations.md §8.4).
     pub edot_variant: EdotVariant,
     /// Quasi-circular add-ons (Huerta et al. 2017 Eqs. `def_35pn`, `dxdtT4_byho`).
     pub qc_corrections: QuasiCircularCorrections,
     /// Relative tolerance of the adaptive slow-variable integration (absolute 1 rad·rtol for l, λ).
     pub rtol: f64,
-    /// The 3PN logarithm constant x₀ (cancels; 1 by convention; reference §1, §3.7).
+    /// The 3PN logarithm constant x₀ (cancels; 1 by convention; docs/equations.md §8, docs/equations.md §8.4).
     pub x0_log_constant: f64,
     /// End radius r/M: the waveform stops at the first sample with r ≤ this.
     pub r_end_m: f64,
@@ -243,7 +243,7 @@ pub struct AxSample {
     /// Orbital phase φ (rad).
     pub phi_rad: f64,
     /// h₊ − i h× for a face-on observer at the same distance and χ (physical strain):
-    /// −(2ηM/R) e^{−2iΦ}[M/r + r²φ̇² − ṙ² + 2i r ṙ φ̇] (reference §4.1).
+    /// −(2ηM/R) e^{−2iΦ}[M/r + r²φ̇² − ṙ² + 2i r ṙ φ̇] (docs/equations.md §8.6).
     pub h_face_on: Complex64,
 }
 
@@ -338,7 +338,7 @@ impl AxInspiral {
         })
     }
 
-    /// The face-on complex strain h₊ − i h× (same distance and χ; reference §4.1, the (2,2)-like
+    /// The face-on complex strain h₊ − i h× (same distance and χ; docs/equations.md §8.6, the (2,2)-like
     /// strain used for attachment) at every sample: hplus − i·hcross for a face-on observer, else
     /// the face-on values stored during generation. O(N), no recomputation.
     pub fn h_face_on(&self) -> Vec<Complex64> {
@@ -763,7 +763,7 @@ fn ax_inspiral_with(p: &AxParams, opts: &Internals) -> Result<AxInspiral, Wavefo
     })
 }
 
-/// Observer geometry of Huerta et al. 2017 Eqs. `h_plus`, `h_cross` (reference §4.1).
+/// Observer geometry of Huerta et al. 2017 Eqs. `h_plus`, `h_cross` (docs/equations.md §8.6).
 #[derive(Debug, Clone, Copy)]
 struct Observer {
     /// η G M/(c² R) (strain).
@@ -1611,7 +1611,7 @@ mod tests {
         assert!(ax_inspiral(&p).unwrap().initial.e < 0.25);
     }
 
-    /// Polarisations: face-on h₊ − ih× equals the (2,2)-like formula of reference §4.1 (and the
+    /// Polarisations: face-on h₊ − ih× equals the (2,2)-like formula of docs/equations.md §8.6 (and the
     /// recomputed sample), ι = π/2 has h× = 0, and χ rotates the face-on strain by e^{2iδ}.
     #[test]
     fn polarisation_conventions() {

@@ -24,15 +24,7 @@
 //!   remnant mass M_f, but the paper gives no final-mass fit and works in units of M throughout
 //!   (b, c, κ, α were fitted in that setting), so the model as published rings down at
 //!   Mω_QNM = fit value. Against Kerr this is low by the factor M_f/M (≈ 0.95 at q = 1); that is
-//!   part of the model, not corrected here. Measured effect (a diagnostic build, not kept): with
-//!   IMRPhenomD's non-spinning remnant fits instead (final spin `FinalSpin0815`, ω_QNM divided by
-//!   1 − E_rad of `EradRational0815`), the e0 = 0 IMR overlap with IMRPhenomD (`ax-validate
-//!   --optimise`, m1, m2 ∈ {5, 10, 20, 30, 50}, 15 pairs) moves from mean 0.796 / min 0.631 to
-//!   0.806 / 0.640 with the paper's 6PN inspiral, and from 0.909 / 0.598 to 0.915 / 0.597 with the
-//!   complete 4.5PN one. The changes sit at comparable high masses, up to +0.06 (6PN: 30 + 30
-//!   0.631 → 0.687, 50 + 50 0.832 → 0.881, but 20 + 20 0.716 → 0.691; complete 4.5PN: 30 + 30
-//!   0.899 → 0.925, 50 + 50 0.936 → 0.947); low masses change by < 0.01. The remnant is not what
-//!   keeps the model from the paper's overlaps.
+//!   part of the model, not corrected here. (A test of Kerr remnant fits instead: `results/README.md`.)
 //! * ω(t → −∞) is **not** 0: f̂ → C = (c/2)(1 + 1/κ)^{1+κ} < 1, so ω ranges over
 //!   (ω_QNM(1 − C), ω_QNM) — about (0.170, 0.529) at η = 1/4, (0.158, 0.424) at q = 10. The
 //!   attachment is only possible inside that interval ([`GirsParameters::omega_min`]); in the PN

@@ -11,17 +11,20 @@
 //! - [`orbit`]: the conservative 3PN quasi-Keplerian orbit in MH coordinates — Mn(x, e), the 3PN
 //!   Kepler equation and its solver, r(u), M φ̇(u), dr/dt, e_φ and the true anomaly;
 //! - [`radiation`]: M ẋ (0–3PN instantaneous + hereditary, the quasi-circular 3.5PN term and the
-//!   4–6PN terms) and M ė (0–3PN + hereditary), with the two ė variants of reference §3.3–3.5;
+//!   4–6PN terms) and M ė (0–3PN + hereditary), with the two ė variants of docs/equations.md §8.2–3.5;
 //! - [`enhancement`]: the eccentricity enhancement functions of the hereditary terms (paper's fits and
 //!   the Bessel-series definitions of φ, φ̃);
 //! - [`inspiral`]: the integration of (x, e, l, φ) and the polarisations h₊, h× (t = 0 at f_lower,
 //!   the paper's convention).
 //!
+//! Formulas the paper does not print carry labels `eq:…` in these files; docs/equations.md §11
+//! lists each with its published source.
+//!
 //! Units: geometric (G = c = M = 1) inside; M☉, Hz, s, Mpc and rad at the edges (in field names).
 //!
-//! Typos of the paper fixed here (reference §8): the η in the x² e⁴ term of Eq. `xhi_of_n`; the
+//! Typos of the paper fixed here (docs/equations.md §8): the η in the x² e⁴ term of Eq. `xhi_of_n`; the
 //! sign of the 1PN term of Eq. `ldot` (−3x); 91945 → 91495 in Eq. `def_35pn`; the paper's ẋ_3PN
-//! carries the gauge inconsistency Δ₃ of reference §3.3 (kept in [`EdotVariant::Published`],
+//! carries the gauge inconsistency Δ₃ of docs/equations.md §8.2 (kept in [`EdotVariant::Published`],
 //! removed in the default [`EdotVariant::Corrected`]).
 pub mod attach;
 pub mod enhancement;

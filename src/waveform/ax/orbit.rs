@@ -3,16 +3,16 @@
 //! anomaly u:
 //!
 //! - M l̇ = Mn(x, e): Huerta et al. 2017 Eq. `conservative` (second line) / Eq. `xhi_of_n` with its typo fixed;
-//!   ax-model-equations.md §2.1 (eq:n1–n3);
-//! - the 3PN Kepler equation l = u − e sin u + x²L₂ + x³L₃: Huerta et al. 2017 Eq. `ecc_anom`; reference §2.2
-//!   (eq:L2, eq:L3KG, eq:L3KG_P), with V = v − u from e_φ (reference §2.2);
-//! - r/M(u): Huerta et al. 2017 Eq. `radial`; reference §2.3 (eq:r1, eq:r2_*, eq:r3_*);
-//! - M φ̇(u): Huerta et al. 2017 Eq. `conservative` (first line); reference §2.4 (eq:p0–p3_*);
-//! - dr/dt = (∂r/∂u)·Mn/(∂l/∂u) at fixed (x, e): reference §2.5.
+//!   docs/equations.md §8.1 (eq:n1–n3);
+//! - the 3PN Kepler equation l = u − e sin u + x²L₂ + x³L₃: Huerta et al. 2017 Eq. `ecc_anom`; docs/equations.md §8.1
+//!   (eq:L2, eq:L3KG, eq:L3KG_P), with V = v − u from e_φ (docs/equations.md §8.1);
+//! - r/M(u): Huerta et al. 2017 Eq. `radial`; docs/equations.md §8.1 (eq:r1, eq:r2_*, eq:r3_*);
+//! - M φ̇(u): Huerta et al. 2017 Eq. `conservative` (first line); docs/equations.md §8.1 (eq:p0–p3_*);
+//! - dr/dt = (∂r/∂u)·Mn/(∂l/∂u) at fixed (x, e): docs/equations.md §8.6.
 //!
 //! Units: G = c = M = 1 (r in M, rates M d/dt, dr/dt dimensionless).
 //!
-//! # Typos of the paper fixed here (reference §8)
+//! # Typos of the paper fixed here (docs/equations.md §8)
 //! - Eq. `xhi_of_n`: the x² bracket's `(51/4 − 13η/2) η e⁴` is `(51/4 − 13η/2) e⁴`.
 //! - Eq. `ldot`: the e → 0 mean motion is x^{3/2}[1 **−** 3x + …] (the paper prints +3x).
 //!
@@ -284,7 +284,7 @@ const KEP_P2: EPolyDef = EPolyDef {
 const KEP_Q: EPolyDef =
     EPolyDef { parity: 0, coefs: &[[8640.0, -13184.0, 960.0, 0., 123.0], [2880.0, -2784.0, 1056.0, 0., 0.]] };
 
-// Angular eccentricity, reference §2.2 (`eph2_N0`, `eph2_N1`, `eph3_N0`, `eph3_N1`).
+// Angular eccentricity, docs/equations.md §8.1 (`eph2_N0`, `eph2_N1`, `eph3_N0`, `eph3_N1`).
 const EPH2_N0: EPolyDef =
     EPolyDef { parity: 0, coefs: &[[-1248.0, 68.0, 4.0, 0., 0.], [1152.0, -659.0, 41.0, 0., 0.]] };
 const EPH2_N1: EPolyDef = EPolyDef { parity: 0, coefs: &[[-720.0, 288.0, 0., 0., 0.]] };
@@ -403,7 +403,7 @@ impl EtaOrbit {
     }
 
     /// The e = 0 separation r/M = 1/x + c₀ + c₁x + c₂x² (eq:r1–r3 at e = 0; the MH circular
-    /// relation of reference §2.6): [c₀, c₁, c₂].
+    /// relation of docs/equations.md §8.1): [c₀, c₁, c₂].
     pub fn circular_separation(&self) -> [f64; 3] {
         let eta = self.eta;
         [
@@ -441,7 +441,7 @@ pub struct OrbitCoefficients {
     pub s: f64,
     /// M n = M dl/dt (eq:n1–n3).
     pub mn: f64,
-    /// Angular eccentricity e_φ = e[1 + (4−η)x + e_{φ,2}x² + e_{φ,3}x³] (reference §2.2).
+    /// Angular eccentricity e_φ = e[1 + (4−η)x + e_{φ,2}x² + e_{φ,3}x³] (docs/equations.md §8.1).
     pub e_phi: f64,
     /// β_φ = (1 − √(1−e_φ²))/e_φ.
     pub beta_phi: f64,
@@ -747,7 +747,7 @@ impl<T: Real> KeplerParts<T> {
 
 impl<T: Real> KeplerCoefficients<T> {
     /// (l − u, ∂l/∂u, ∂²l/∂u², ∂V/∂u, ∂²V/∂u², 1/D) with one division: with D = 1 − e c and
-    /// B = 1 − 2βc + β², 1/D and 1/B come from 1/(D·B); ∂V/∂u = 2β(c − β)/B (reference §2.5),
+    /// B = 1 − 2βc + β², 1/D and 1/B come from 1/(D·B); ∂V/∂u = 2β(c − β)/B (docs/equations.md §8.6),
     /// ∂²V/∂u² = −2βs(1 − β²)/B². With h = s/D and g = sP(c)/D³ (P' = dP/dc):
     /// h' = (c − e)/D², h'' = −s[D + 2e(c − e)]/D³; g' = A/D³ − 3eB/D⁴ with A = cP − s²P',
     /// B = s²P, and g'' = A'/D³ − 3esA/D⁴ − 3eB'/D⁴ + 12e²sB/D⁵, A' = −sP − 3scP' + s³P'',
@@ -860,7 +860,7 @@ impl OrbitCoefficients {
             *b = (v[ix::P3 + k] + s * v[ix::P3 + 6 + k]) * p3_f;
         }
 
-        // --- angular eccentricity (reference §2.2) ---
+        // --- angular eccentricity (docs/equations.md §8.1) ---
         let eph2 = (v[ix::EPH2] + s * v[ix::EPH2 + 1]) * (-iom / 96.0);
         let eph3 = (v[ix::EPH3] + s * v[ix::EPH3 + 1]) * (iom * iom * is / 26880.0);
         let e_phi = e * (1.0 + x * ((4.0 - eta) + x * (eph2 + x * eph3)));
@@ -899,7 +899,7 @@ impl OrbitCoefficients {
         self.e_phi < 1.0 && self.mn > 0.0 && (self.mn + self.r_a).is_finite()
     }
 
-    /// Periastron advance factor K = x^{3/2}/(Mn) (reference §1).
+    /// Periastron advance factor K = x^{3/2}/(Mn) (docs/equations.md §8).
     pub fn k_factor(&self) -> f64 {
         self.x32 / self.mn
     }
@@ -950,7 +950,7 @@ impl OrbitCoefficients {
         self.x32 * (self.s * id2 + self.b1 * (c - self.e) * id3 + b2 * id5 + b3 * id7)
     }
 
-    /// V = v − u = 2 atan(β s/(1 − β c)) (reference §2.2).
+    /// V = v − u = 2 atan(β s/(1 − β c)) (docs/equations.md §8.1).
     #[inline]
     pub fn v_minus_u(&self, c: f64, s: f64) -> f64 {
         2.0 * (self.beta_phi * s / (1.0 - self.beta_phi * c)).atan()
@@ -986,14 +986,14 @@ impl OrbitCoefficients {
         self.kepler_coefficients().parts(c, s, v)
     }
 
-    /// The 3PN Kepler equation l(u) and ∂l/∂u (Huerta et al. 2017 Eq. `ecc_anom`; reference §2.2, §2.5).
+    /// The 3PN Kepler equation l(u) and ∂l/∂u (Huerta et al. 2017 Eq. `ecc_anom`; docs/equations.md §8.1, §2.5).
     pub fn kepler_point(&self, u: f64) -> KeplerPoint {
         let (s, c) = u.sin_cos();
         let v = self.v_minus_u(c, s);
         self.point(u, c, s, v)
     }
 
-    /// ∂²l/∂u² at u (tests; exact, reference §2.2 differentiated twice).
+    /// ∂²l/∂u² at u (tests; exact, docs/equations.md §8.1 differentiated twice).
     pub fn d2l_du2(&self, u: f64) -> f64 {
         let (s, c) = u.sin_cos();
         self.kepler_parts_v(c, s, self.v_minus_u(c, s)).d2l
@@ -1096,7 +1096,7 @@ impl OrbitCoefficients {
         KeplerGuess { u: prev.u + delta, cos_u: c, sin_u: s, v_minus_u: v }
     }
 
-    /// dr/dt (dimensionless) at a solved Kepler point: (∂r/∂u)·Mn/(∂l/∂u) (reference §2.5;
+    /// dr/dt (dimensionless) at a solved Kepler point: (∂r/∂u)·Mn/(∂l/∂u) (docs/equations.md §8.6;
     /// adiabatic: the drift terms ẋ∂_x r, ė∂_e r are dropped).
     #[inline]
     pub fn r_dot(&self, kp: &KeplerPoint) -> f64 {
@@ -1178,38 +1178,38 @@ fn solve_kepler_lanes_body(starts: &LaneStarts<'_>, point: &mut KeplerPoint<F4>)
 // Pure functions (tests, one-off use)
 // ---------------------------------------------------------------------------------------------
 
-/// M n = M dl/dt at (x, e, η): Huerta et al. 2017 Eq. `xhi_of_n` (typo fixed) = reference eq:n1–n3.
+/// M n = M dl/dt at (x, e, η): Huerta et al. 2017 Eq. `xhi_of_n` (typo fixed) = eq:n1–n3.
 pub fn mn(x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).mn
 }
 
-/// Angular eccentricity e_φ to x³ (reference §2.2).
+/// Angular eccentricity e_φ to x³ (docs/equations.md §8.1).
 pub fn e_phi(x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).e_phi
 }
 
-/// β_φ = (1 − √(1 − e_φ²))/e_φ (reference §2.2).
+/// β_φ = (1 − √(1 − e_φ²))/e_φ (docs/equations.md §8.1).
 pub fn beta_phi(x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).beta_phi
 }
 
-/// V = v − u at eccentric anomaly u (reference §2.2).
+/// V = v − u at eccentric anomaly u (docs/equations.md §8.1).
 pub fn v_minus_u(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     let (s, c) = u.sin_cos();
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).v_minus_u(c, s)
 }
 
-/// The true anomaly v = u + V (reference §2.2).
+/// The true anomaly v = u + V (docs/equations.md §8.1).
 pub fn true_anomaly(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     u + v_minus_u(u, x, e, eta)
 }
 
-/// Mean anomaly l(u) from the 3PN Kepler equation (Huerta et al. 2017 Eq. `ecc_anom`; reference §2.2).
+/// Mean anomaly l(u) from the 3PN Kepler equation (Huerta et al. 2017 Eq. `ecc_anom`; docs/equations.md §8.1).
 pub fn kepler_l(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).kepler_point(u).l
 }
 
-/// ∂l/∂u of the 3PN Kepler equation (reference §2.5).
+/// ∂l/∂u of the 3PN Kepler equation (docs/equations.md §8.6).
 pub fn dl_du(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).kepler_point(u).dl_du
 }
@@ -1220,7 +1220,7 @@ pub fn kepler_u(l: f64, x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).solve_kepler(l).map_or(f64::NAN, |k| k.u)
 }
 
-/// r/M at eccentric anomaly u (Huerta et al. 2017 Eq. `radial`; reference §2.3).
+/// r/M at eccentric anomaly u (Huerta et al. 2017 Eq. `radial`; docs/equations.md §8.1).
 pub fn separation(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).separation(u.cos())
 }
@@ -1230,12 +1230,12 @@ pub fn dr_du(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).dr_du(u.sin())
 }
 
-/// M dφ/dt at eccentric anomaly u (Huerta et al. 2017 Eq. `conservative`; reference §2.4).
+/// M dφ/dt at eccentric anomaly u (Huerta et al. 2017 Eq. `conservative`; docs/equations.md §8.1).
 pub fn phi_dot(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     OrbitCoefficients::new(&EtaOrbit::new(eta), x, e).phi_dot(u.cos())
 }
 
-/// dr/dt at eccentric anomaly u (reference §2.5, analytic chain rule).
+/// dr/dt at eccentric anomaly u (docs/equations.md §8.6, analytic chain rule).
 pub fn r_dot(u: f64, x: f64, e: f64, eta: f64) -> f64 {
     let oc = OrbitCoefficients::new(&EtaOrbit::new(eta), x, e);
     oc.r_dot(&oc.kepler_point(u))
@@ -1249,7 +1249,7 @@ mod tests {
         ((a - b) / b).abs()
     }
 
-    /// Reference §7.2, conservative rows: (x, e, η, u, Mn, r, Mφ̇, e_φ, β_φ, V, l(u), ∂l/∂u, ∂r/∂u, ṙ).
+    /// Spot values computed independently from the published formulas, conservative rows: (x, e, η, u, Mn, r, Mφ̇, e_φ, β_φ, V, l(u), ∂l/∂u, ∂r/∂u, ṙ).
     const SPOT: [[f64; 14]; 2] = [
         [
             0.1,
@@ -1329,14 +1329,14 @@ mod tests {
             for k in 0..got.len() {
                 let want = row[4 + k];
                 let r = rel(got[k], want);
-                eprintln!("§7.2 {} at x={x}, e={e}: {:.15e} vs {want:.15e} (rel {r:.1e})", names[k], got[k]);
+                eprintln!("spot value {} at x={x}, e={e}: {:.15e} vs {want:.15e} (rel {r:.1e})", names[k], got[k]);
                 // The table prints 11–14 significant digits.
                 assert!(r < 2e-12, "{} at x={x}, e={e}: {} vs {want}", names[k], got[k]);
             }
         }
     }
 
-    /// Reference §6 item 4 (corrected −3x) and Huerta et al. 2017 Eq. `ldot`.
+    /// A limit of the model (corrected −3x) and Huerta et al. 2017 Eq. `ldot`.
     #[test]
     fn mean_motion_circular_limit() {
         for &eta in &[0.25_f64, 0.1, 0.01] {
@@ -1353,7 +1353,7 @@ mod tests {
         }
     }
 
-    /// Reference §6 item 5: Mφ̇ = x^{3/2} exactly at e → 0, r → MH circular relation (§2.6), l = u.
+    /// A limit of the model: Mφ̇ = x^{3/2} exactly at e → 0, r → MH circular relation, l = u.
     #[test]
     fn circular_limits_of_the_orbit() {
         for &eta in &[0.25_f64, 0.16, 0.05] {
@@ -1379,7 +1379,7 @@ mod tests {
         }
     }
 
-    /// Reference §6 item 6: (1/2π)∫ Mφ̇ (∂l/∂u) du = x^{3/2} + O(x^{11/2}) for any e.
+    /// A limit of the model: (1/2π)∫ Mφ̇ (∂l/∂u) du = x^{3/2} + O(x^{11/2}) for any e.
     /// The trapezoid rule is spectrally accurate on this periodic integrand.
     #[test]
     fn orbit_average_of_phi_dot() {
@@ -1403,7 +1403,7 @@ mod tests {
         }
     }
 
-    /// Reference §6 item 10: the solved u satisfies the Kepler equation to ≤ 1e-13, for l far from
+    /// A limit of the model: the solved u satisfies the Kepler equation to ≤ 1e-13, for l far from
     /// [−π, π] too, and the fast warm-started solver agrees.
     #[test]
     fn kepler_solver_residual() {
@@ -1534,7 +1534,7 @@ mod tests {
         }
     }
 
-    /// Newtonian check of ṙ (reference §2.5): ṙ = e √x sin u/(1 − e cos u) at leading order.
+    /// Newtonian check of ṙ (docs/equations.md §8.6): ṙ = e √x sin u/(1 − e cos u) at leading order.
     #[test]
     fn r_dot_newtonian_limit() {
         let (x, e, eta) = (1e-5_f64, 0.4, 0.25);

@@ -1,15 +1,15 @@
 //! Radiation reaction of the ax model: the orbit-averaged M ẋ(x, e) and M ė(x, e).
 //!
 //! - M ẋ = ẋ_0PN x⁵ + ẋ_1PN x⁶ + ẋ_2PN x⁷ + ẋ_3PN x⁸ + ẋ_HT: Huerta et al. 2017 Eqs. `radiative`, `rad_terms`,
-//!   `x_0` … `x_3`, `her`; ax-model-equations.md §3.1 (eq:X0–X3), §3.2 (eq:xdotHT), §3.3 (eq:DX3);
+//!   `x_0` … `x_3`, `her`; docs/equations.md §8.2 (eq:X0–X3), docs/equations.md §8.2 (eq:xdotHT), docs/equations.md §8.2 (eq:DX3);
 //! - plus the quasi-circular add-ons with no e-dependence: the 3.5PN term of Huerta et al. 2017 Eq. `def_35pn`
-//!   (with the η² coefficient 91495/1512, not the paper's 91945/1512, reference §3.4/§8; taken from
+//!   (with the η² coefficient 91495/1512, not the paper's 91945/1512, docs/equations.md §8.5/docs/equations.md §8; taken from
 //!   [`TaylorT4Coefficients`] so that it lives in one place) and the 4–6PN terms a₄ … a₆ of Huerta et al. 2017
-//!   Eq. `dxdtT4_byho` / App. C (reference §3.4);
+//!   Eq. `dxdtT4_byho` / App. C (docs/equations.md §8.5);
 //! - M ė = ė_0PN x⁴ + ė_1PN x⁵ + ė_2PN x⁶ + ė_3PN x⁷ + ė_HT: Huerta et al. 2017 Eqs. `ecc_ev`, `ecc_ev_ht`;
-//!   reference §3.5 (eq:E0, eq:E1, eq:B2P, eq:dB2, eq:B3P, eq:dB3), §3.6 (eq:edotHT).
+//!   docs/equations.md §8.4 (eq:E0, eq:E1, eq:B2P, eq:dB2, eq:B3P, eq:dB3), docs/equations.md §8.4 (eq:edotHT).
 //!
-//! # The two variants (reference §3.3, §3.5)
+//! # The two variants (docs/equations.md §8.2, docs/equations.md §8.4)
 //! [`EdotVariant::Published`] (Variant P) is the ax lineage that produced the paper's figures: the
 //! paper's ẋ_3PN and the ė_2PN, ė_3PN of the ax/ESIGMA code (a naive ADM → MH conversion).
 //! [`EdotVariant::Corrected`] (Variant C, the default) uses ė_2PN, ė_3PN with B₂ + δB₂, B₃ + δB₃
@@ -18,7 +18,7 @@
 //! Both enter only at O(e²); the e → 0 limit (TaylorT4) is common to both.
 //!
 //! # x₀
-//! The 3PN logarithms contain an arbitrary constant x₀ (not the initial x; reference §1, §3.7)
+//! The 3PN logarithms contain an arbitrary constant x₀ (not the initial x; docs/equations.md §8, docs/equations.md §8.4)
 //! that cancels between the instantaneous and the hereditary logarithms. It is a parameter here so
 //! that tests can show the cancellation; use 1.
 
@@ -28,16 +28,16 @@ use super::enhancement::{EDotEnhancement, XDotEnhancement};
 use crate::constants::EULER_GAMMA;
 use crate::waveform::taylort4::{PnOrder, TaylorT4Coefficients};
 
-/// ζ(3) (reference §1).
+/// ζ(3) (docs/equations.md §8).
 const ZETA3: f64 = 1.2020569031595942;
 /// Self-force binding-energy fit constants α₀ … α₃ of the 4–6PN terms (Barausse et al. 2012 as
-/// quoted by the paper, App. C; reference §3.4).
+/// quoted by the paper, App. C; docs/equations.md §8.5).
 const ALPHA: [f64; 4] = [153.8803, -55.13, 588.0, -1144.0];
 
-/// Which ė_2PN, ė_3PN (and the matching ẋ_3PN) to use (reference §3.3, §3.5).
+/// Which ė_2PN, ė_3PN (and the matching ẋ_3PN) to use (docs/equations.md §8.2, docs/equations.md §8.4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
 pub enum EdotVariant {
-    /// Variant C: B₂ᴾ + δB₂, B₃ᴾ + δB₃ and ẋ_3PN = printed − Δ₃ (reference eq:dB2, eq:dB3, eq:DX3).
+    /// Variant C: B₂ᴾ + δB₂, B₃ᴾ + δB₃ and ẋ_3PN = printed − Δ₃ (eq:dB2, eq:dB3, eq:DX3).
     /// Gauge-consistent; reproduces TaylorF2Ecc's e → 0 coefficients. The default.
     #[default]
     Corrected,
@@ -68,14 +68,14 @@ pub enum QuasiCircularCorrections {
 // M ẋ: instantaneous coefficient functions (multiply x^{5+i})
 // ---------------------------------------------------------------------------------------------
 
-/// ẋ_0PN (multiplies x⁵): Huerta et al. 2017 Eq. `x_0`; reference eq:X0 (Peters–Mathews).
+/// ẋ_0PN (multiplies x⁵): Huerta et al. 2017 Eq. `x_0`; eq:X0 (Peters–Mathews).
 pub fn x_dot_0pn(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
     let s = (1.0 - e2).sqrt();
     eta * (74.0 * e2 * e2 + 584.0 * e2 + 192.0) / (15.0 * s.powi(7))
 }
 
-/// ẋ_1PN (multiplies x⁶): Huerta et al. 2017 Eq. `x_1`; reference eq:X1.
+/// ẋ_1PN (multiplies x⁶): Huerta et al. 2017 Eq. `x_1`; eq:X1.
 pub fn x_dot_1pn(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
     let (e4, e6) = (e2 * e2, e2 * e2 * e2);
@@ -86,7 +86,7 @@ pub fn x_dot_1pn(e: f64, eta: f64) -> f64 {
         / (420.0 * s.powi(9))
 }
 
-/// ẋ_2PN (multiplies x⁷): Huerta et al. 2017 Eq. `x_2`; reference eq:X2 (its machine-readable form).
+/// ẋ_2PN (multiplies x⁷): Huerta et al. 2017 Eq. `x_2`; eq:X2 (its machine-readable form).
 pub fn x_dot_2pn(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
     let (e4, e6, e8) = (e2 * e2, e2 * e2 * e2, e2 * e2 * e2 * e2);
@@ -100,14 +100,14 @@ pub fn x_dot_2pn(e: f64, eta: f64) -> f64 {
     -eta * bracket / (45360.0 * s.powi(11))
 }
 
-/// The 3PN logarithm log[x(1+S)/(2x₀(1−e²))] of ẋ_3PN and ė_3PN (reference eq:X3, eq:B3P).
+/// The 3PN logarithm log[x(1+S)/(2x₀(1−e²))] of ẋ_3PN and ė_3PN (eq:X3, eq:B3P).
 #[inline]
 fn log_3pn(x: f64, e: f64, x0: f64) -> f64 {
     let om = 1.0 - e * e;
     (x * (1.0 + om.sqrt()) / (x0 * 2.0 * om)).ln()
 }
 
-/// ẋ_3PN as printed in the paper (Variant P; multiplies x⁸): Huerta et al. 2017 Eq. `x_3`; reference eq:X3.
+/// ẋ_3PN as printed in the paper (Variant P; multiplies x⁸): Huerta et al. 2017 Eq. `x_3`; eq:X3.
 pub fn x_dot_3pn_seed(x: f64, e: f64, eta: f64, x0: f64) -> f64 {
     let e2 = e * e;
     let (e4, e6, e8, e10) = (e2 * e2, e2 * e2 * e2, e2 * e2 * e2 * e2, e2 * e2 * e2 * e2 * e2);
@@ -168,7 +168,7 @@ pub fn x_dot_3pn_seed(x: f64, e: f64, eta: f64, x0: f64) -> f64 {
 }
 
 /// Δ₃ = ẋ_3PN^printed − ẋ_3PN^corrected = η(1+17η)e²(80 + 743e² + 27e⁴)/(15(1−e²)^{13/2})
-/// (reference eq:DX3).
+/// (eq:DX3).
 pub fn delta_x_dot_3pn(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
     let om = 1.0 - e2;
@@ -184,7 +184,7 @@ pub fn x_dot_3pn(x: f64, e: f64, eta: f64, variant: EdotVariant, x0: f64) -> f64
     }
 }
 
-/// The three hereditary contributions to M ẋ, Huerta et al. 2017 Eq. `her` (reference eq:xdotHT): the x^{13/2}
+/// The three hereditary contributions to M ẋ, Huerta et al. 2017 Eq. `her` (eq:xdotHT): the x^{13/2}
 /// (1.5PN tail), x^{15/2} (2.5PN) and x⁸ (3PN) terms, each including its power of x.
 pub fn x_dot_hereditary_terms(x: f64, e: f64, eta: f64, enh: &XDotEnhancement, x0: f64) -> [f64; 3] {
     let om = 1.0 - e * e;
@@ -246,7 +246,7 @@ pub fn a_coefficients_4_4p5pn_complete(eta: f64, lx: f64) -> [f64; 2] {
 }
 
 /// a₄, a_{9/2}, a₅, a_{11/2}, a₆ of Huerta et al. 2017 Eq. `dxdtT4_byho` / App. C at (η, ln x), transcribed from
-/// the machine form of reference §3.4 (log = natural log, γ = γ_E).
+/// the machine form of docs/equations.md §8.5 (log = natural log, γ = γ_E).
 pub fn a_coefficients_4_to_6pn(eta: f64, lx: f64) -> [f64; 5] {
     let (a0, a1, a2, a3) = (ALPHA[0], ALPHA[1], ALPHA[2], ALPHA[3]);
     let g = EULER_GAMMA;
@@ -420,14 +420,14 @@ pub fn x_dot_4to6pn(x: f64, eta: f64) -> f64 {
 // M ė
 // ---------------------------------------------------------------------------------------------
 
-/// ė_0PN (multiplies x⁴): reference eq:E0 (Peters).
+/// ė_0PN (multiplies x⁴): eq:E0 (Peters).
 pub fn e_dot_0pn(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
     let om = 1.0 - e2;
     -e * eta * (121.0 * e2 + 304.0) / (15.0 * om * om * om.sqrt())
 }
 
-/// ė_1PN (multiplies x⁵): reference eq:E1.
+/// ė_1PN (multiplies x⁵): eq:E1.
 pub fn e_dot_1pn(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
     let om = 1.0 - e2;
@@ -435,7 +435,7 @@ pub fn e_dot_1pn(e: f64, eta: f64) -> f64 {
         / (2520.0 * om.powi(3) * om.sqrt())
 }
 
-/// B₂ᴾ of reference eq:B2P (ė_2PN = −eηB₂/(1−e²)^{9/2}).
+/// B₂ᴾ of eq:B2P (ė_2PN = −eηB₂/(1−e²)^{9/2}).
 fn b2_published(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
     let (e4, e6) = (e2 * e2, e2 * e2 * e2);
@@ -458,13 +458,13 @@ fn b2_published(e: f64, eta: f64) -> f64 {
         - 952397.0 / 1890.0
 }
 
-/// δB₂ = (1+17η)(80 + 743e² + 27e⁴)/60 (reference eq:dB2).
+/// δB₂ = (1+17η)(80 + 743e² + 27e⁴)/60 (eq:dB2).
 fn delta_b2(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
     (1.0 + 17.0 * eta) * (80.0 + 743.0 * e2 + 27.0 * e2 * e2) / 60.0
 }
 
-/// B₃ᴾ of reference eq:B3P (ė_3PN = −eηB₃/(1−e²)^{11/2}), with the 3PN logarithm Lt.
+/// B₃ᴾ of eq:B3P (ė_3PN = −eηB₃/(1−e²)^{11/2}), with the 3PN logarithm Lt.
 fn b3_published(x: f64, e: f64, eta: f64, x0: f64) -> f64 {
     let e2 = e * e;
     let (e4, e6, e8) = (e2 * e2, e2 * e2 * e2, e2 * e2 * e2 * e2);
@@ -513,7 +513,7 @@ fn b3_published(x: f64, e: f64, eta: f64, x0: f64) -> f64 {
         + 730168.0 / (23625.0 * (1.0 + s))
 }
 
-/// δB₃ of reference eq:dB3.
+/// δB₃ of eq:dB3.
 fn delta_b3(e: f64, eta: f64) -> f64 {
     let e2 = e * e;
     let (e4, e6) = (e2 * e2, e2 * e2 * e2);
@@ -533,7 +533,7 @@ fn delta_b3(e: f64, eta: f64) -> f64 {
         + 227.0 / 140.0
 }
 
-/// ė_2PN (multiplies x⁶) of the chosen variant: −eηB₂/(1−e²)^{9/2} (reference §3.5).
+/// ė_2PN (multiplies x⁶) of the chosen variant: −eηB₂/(1−e²)^{9/2} (docs/equations.md §8.4).
 pub fn e_dot_2pn(e: f64, eta: f64, variant: EdotVariant) -> f64 {
     let b2 = match variant {
         EdotVariant::Published => b2_published(e, eta),
@@ -543,7 +543,7 @@ pub fn e_dot_2pn(e: f64, eta: f64, variant: EdotVariant) -> f64 {
     -e * eta * b2 / (om.powi(4) * om.sqrt())
 }
 
-/// ė_3PN (multiplies x⁷) of the chosen variant: −eηB₃/(1−e²)^{11/2} (reference §3.5).
+/// ė_3PN (multiplies x⁷) of the chosen variant: −eηB₃/(1−e²)^{11/2} (docs/equations.md §8.4).
 pub fn e_dot_3pn(x: f64, e: f64, eta: f64, variant: EdotVariant, x0: f64) -> f64 {
     let b3 = match variant {
         EdotVariant::Published => b3_published(x, e, eta, x0),
@@ -553,7 +553,7 @@ pub fn e_dot_3pn(x: f64, e: f64, eta: f64, variant: EdotVariant, x0: f64) -> f64
     -e * eta * b3 / (om.powi(5) * om.sqrt())
 }
 
-/// The three hereditary contributions to M ė, Huerta et al. 2017 Eq. `ecc_ev_ht` (reference eq:edotHT): the
+/// The three hereditary contributions to M ė, Huerta et al. 2017 Eq. `ecc_ev_ht` (eq:edotHT): the
 /// x^{11/2}, x^{13/2} and x⁷ terms, each including its power of x.
 pub fn e_dot_hereditary_terms(x: f64, e: f64, eta: f64, enh: &EDotEnhancement, x0: f64) -> [f64; 3] {
     let pref = 32.0 / 5.0 * e * eta * x.powi(4);
@@ -693,7 +693,7 @@ mod tests {
     const C: EdotVariant = EdotVariant::Corrected;
     const P: EdotVariant = EdotVariant::Published;
 
-    /// Reference §7.2, radiation rows, at (x, e, η) = (0.1, 0.3, 0.25) and (0.05, 0.5, 0.1).
+    /// Spot values computed independently from the published formulas, radiation rows, at (x, e, η) = (0.1, 0.3, 0.25) and (0.05, 0.5, 0.1).
     struct Spot {
         x: f64,
         e: f64,
@@ -749,7 +749,7 @@ mod tests {
         },
     ];
 
-    /// Brief item 1: every radiation row of reference §7.2, both variants. The table prints 11–14
+    /// Brief item 1: every radiation row of the spot-value table transcribed here, both variants. The table prints 11–14
     /// significant digits; 1e-11 relative is the printing precision.
     #[test]
     fn spot_values_72_radiation() {
@@ -758,7 +758,7 @@ mod tests {
             let (x, e, eta) = (sp.x, sp.e, sp.eta);
             let check = |name: &str, got: f64, want: f64| {
                 let r = rel(got, want);
-                eprintln!("§7.2 {name} at x={x}, e={e}: {got:.15e} vs {want:.15e} (rel {r:.1e})");
+                eprintln!("spot value {name} at x={x}, e={e}: {got:.15e} vs {want:.15e} (rel {r:.1e})");
                 assert!(r < tol, "{name} at x={x}, e={e}: {got} vs {want}");
             };
             let xd = [x_dot_0pn(e, eta), x_dot_1pn(e, eta), x_dot_2pn(e, eta), x_dot_3pn_seed(x, e, eta, 1.0)];
@@ -795,7 +795,7 @@ mod tests {
         }
     }
 
-    /// Transcription check beyond the two §7.2 points: the reference's machine-readable blocks
+    /// Transcription check beyond the two spot points: machine-readable blocks
     /// (X0–X3, DX3, E0–E3, a₄ … a₆) evaluated with SymPy at 25 digits, at points of our choosing.
     #[test]
     fn sympy_evaluations_of_reference_blocks() {
@@ -889,7 +889,7 @@ mod tests {
         }
     }
 
-    /// Brief item 1 / reference §6 item 1: at e → 0, M ẋ (instantaneous + hereditary) is Huerta et al. 2017 Eq.
+    /// Brief item 1 / docs/equations.md §8 item 1: at e → 0, M ẋ (instantaneous + hereditary) is Huerta et al. 2017 Eq.
     /// `dxdtT4` (TaylorT4 3PN), plus def_35pn with 91495/1512, plus a₄ … a₆ for SixPn.
     #[test]
     fn x_dot_reduces_to_taylort4() {
@@ -917,7 +917,7 @@ mod tests {
                 }
             }
         }
-        // The reference's own number (§9): x = 0.1, η = 0.25, e = 1e-5 → 3.65089842615e-5.
+        // A check value of the published formulas: x = 0.1, η = 0.25, e = 1e-5 → 3.65089842615e-5.
         let v =
             RadiationReaction::new(0.25, C, QuasiCircularCorrections::ThreePointFivePn, 1.0).x_dot_eccentric(0.1, 1e-5);
         assert!(rel(v, 3.65089842615e-5) < 1e-11, "{v}");
@@ -925,7 +925,7 @@ mod tests {
         assert!(rel(t4, 3.65089842214e-5) < 1e-11, "{t4}");
     }
 
-    /// Reference §6 items 2 and 9: ė → 0 at e = 0, M ė/e → −(304/15)η x⁴; Peters–Mathews leading
+    /// A limit of the model: ė → 0 at e = 0, M ė/e → −(304/15)η x⁴; Peters–Mathews leading
     /// terms written independently (Peters 1964: ⟨ȧ⟩, ⟨ė⟩ with x = M/a at Newtonian order).
     #[test]
     fn e_dot_limits_and_peters_mathews() {
@@ -949,7 +949,7 @@ mod tests {
         }
     }
 
-    /// Reference §6 item 7: total M ẋ, M ė unchanged when x₀ changes (both variants).
+    /// A limit of the model: total M ẋ, M ė unchanged when x₀ changes (both variants).
     #[test]
     fn x0_cancels_in_the_rates() {
         for variant in [C, P] {
@@ -964,7 +964,7 @@ mod tests {
         }
     }
 
-    /// Reference §6 item 3: d ln e/d ln x at e → 0 with the exact (circular) enhancement values,
+    /// A limit of the model: d ln e/d ln x at e → 0 with the exact (circular) enhancement values,
     /// = −(19/12)[1 + f₁x + f_{3/2}x^{3/2} + f₂x² + f_{5/2}x^{5/2} + f₃x³], by power-series division
     /// of (ė/(e x⁴)) by (ẋ/x⁵) in √x, both variants, at η = 1/4, x = 0.1.
     #[test]
