@@ -185,7 +185,7 @@ fn match_reproduces_the_scan_fitting_factor() {
         assert_eq!(f[col("status")], "ok", "{line}");
         let ff: f64 = f[col("fitting_factor")].parse().unwrap();
         let signal = format!(
-            "approximant=ax,mass1={},mass2={},eccentricity={},mean_anomaly={},f_ecc=14,f_lower=20",
+            "approximant=ax,mass1={},mass2={},eccentricity={},mean_per_ano={},f_ecc=14,f_lower=20",
             f[col("mass1")],
             f[col("mass2")],
             f[col("eccentricity")],

@@ -52,9 +52,9 @@ pub struct SourceArgs {
     /// GW frequency at which the eccentricity is given, in Hz (ax only).
     #[arg(long, default_value_t = 14.0)]
     pub f_ecc: f64,
-    /// Mean anomaly at f_ecc in rad (ax only).
-    #[arg(long, default_value_t = 0.0)]
-    pub mean_anomaly: f64,
+    /// Mean (periastron) anomaly at f_ecc in rad (ax only; PyCBC's `mean_per_ano`).
+    #[arg(long, alias = "mean-anomaly", default_value_t = 0.0)]
+    pub mean_per_ano: f64,
 }
 
 impl SourceArgs {
@@ -70,7 +70,7 @@ impl SourceArgs {
         p.f_ref = self.f_ref.unwrap_or(self.f_lower);
         p.eccentricity = self.eccentricity;
         p.f_ecc = self.f_ecc;
-        p.mean_anomaly = self.mean_anomaly;
+        p.mean_per_ano = self.mean_per_ano;
         Ok((approximant, p))
     }
 }

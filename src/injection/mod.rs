@@ -112,7 +112,7 @@ impl Injection {
     pub fn binary_params(&self, meta: &InjectionMeta) -> BinaryParams {
         let mut p = BinaryParams::new(self.mass1, self.mass2);
         p.eccentricity = self.eccentricity;
-        p.mean_anomaly = self.mean_per_ano;
+        p.mean_per_ano = self.mean_per_ano;
         p.coa_phase = self.coa_phase;
         p.inclination = self.inclination;
         p.f_lower = meta.f_lower_hz;

@@ -16,6 +16,7 @@
 pub mod colormap;
 pub mod figures;
 pub mod html;
+pub mod markdown;
 pub mod model_maps;
 pub mod plots;
 pub mod tables;
@@ -289,7 +290,7 @@ pub fn generate(run: &RunData, out_dir: &Path, opts: &ReportOptions) -> Result<R
     let tables_json = out_dir.join(TABLES_JSON);
     write_file(&tables_json, serde_json::to_string_pretty(&tables).expect("JSON of plain data").as_bytes())?;
     let report_md = out_dir.join(REPORT_MD);
-    write_file(&report_md, html::markdown(&tables, &pictures, opts).as_bytes())?;
+    write_file(&report_md, markdown::markdown(&tables, &pictures, opts).as_bytes())?;
     let index_html = out_dir.join(INDEX_HTML);
     write_file(&index_html, html::page(&tables, &pictures, opts)?.as_bytes())?;
     Ok(ReportOutput { out_dir: out_dir.to_path_buf(), index_html, report_md, tables_json, pictures, tables })

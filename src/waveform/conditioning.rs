@@ -166,7 +166,7 @@ pub fn ax_params(p: &BinaryParams, sample_rate_hz: f64) -> Result<AxParams, Wave
     p.check_supported_by(Approximant::Ax)?;
     let mut a = AxParams::new(p.mass1, p.mass2, p.eccentricity);
     a.f_ecc_hz = p.f_ecc;
-    a.mean_anomaly_rad = p.mean_anomaly;
+    a.mean_anomaly_rad = p.mean_per_ano;
     a.f_lower_hz = p.f_lower;
     a.sample_rate_hz = sample_rate_hz;
     a.distance_mpc = p.distance;

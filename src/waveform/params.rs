@@ -149,13 +149,13 @@ pub struct BinaryParams {
     /// Orbital eccentricity e₀ at `f_ecc` (the ax model only; 0 for the quasi-circular models).
     #[serde(default)]
     pub eccentricity: f64,
-    /// Gravitational-wave frequency in Hz at which `eccentricity` and `mean_anomaly` are given (ax
+    /// Gravitational-wave frequency in Hz at which `eccentricity` and `mean_per_ano` are given (ax
     /// model). Default 14.
     #[serde(default = "default_f_ecc")]
     pub f_ecc: f64,
-    /// Mean anomaly l₀ in rad at `f_ecc` (ax model). Default 0.
-    #[serde(default)]
-    pub mean_anomaly: f64,
+    /// Mean (periastron) anomaly l₀ in rad at `f_ecc` (ax model; PyCBC's `mean_per_ano`). Default 0.
+    #[serde(default, alias = "mean_anomaly")]
+    pub mean_per_ano: f64,
 }
 
 impl BinaryParams {
@@ -175,7 +175,7 @@ impl BinaryParams {
             f_ref: 0.0,
             eccentricity: 0.0,
             f_ecc: DEFAULT_F_ECC_HZ,
-            mean_anomaly: 0.0,
+            mean_per_ano: 0.0,
         }
     }
 
@@ -244,7 +244,7 @@ impl BinaryParams {
     /// `approximant=IMRPhenomD,mass1=36,mass2=29,spin1z=0.3` (the `--signal` argument of
     /// `fitfactor match`). Keys are the field names of [`BinaryParams`] plus `approximant`
     /// (required) and the aliases `distance_mpc`, `phi_ref` (= `coa_phase`), `f_min` (= `f_lower`),
-    /// `ecc`/`e0` (= `eccentricity`) and `l0` (= `mean_anomaly`). `mass1`, `mass2` are required;
+    /// `ecc`/`e0` (= `eccentricity`) and `mean_anomaly`, `l0` (= `mean_per_ano`). `mass1`, `mass2` are required;
     /// unknown or repeated keys and unparsable numbers are errors naming the key.
     pub fn parse_kv(s: &str) -> Result<(Approximant, BinaryParams), WaveformError> {
         let bad = |message: String| WaveformError::Invalid { model: "parameters", message };
@@ -268,11 +268,11 @@ impl BinaryParams {
                 "f_ref" => "f_ref",
                 "eccentricity" | "ecc" | "e0" => "eccentricity",
                 "f_ecc" => "f_ecc",
-                "mean_anomaly" | "l0" => "mean_anomaly",
+                "mean_per_ano" | "mean_anomaly" | "l0" => "mean_per_ano",
                 other => {
                     return Err(bad(format!(
                         "unknown parameter '{other}' (known: approximant, mass1, mass2, spin1z, spin2z, distance, \
-                         inclination, coa_phase, f_lower, f_ref, eccentricity, f_ecc, mean_anomaly)"
+                         inclination, coa_phase, f_lower, f_ref, eccentricity, f_ecc, mean_per_ano)"
                     )))
                 }
             };
@@ -300,7 +300,7 @@ impl BinaryParams {
                 "f_ref" => &mut p.f_ref,
                 "eccentricity" => &mut p.eccentricity,
                 "f_ecc" => &mut p.f_ecc,
-                "mean_anomaly" => &mut p.mean_anomaly,
+                "mean_per_ano" => &mut p.mean_per_ano,
                 _ => unreachable!("every canonical key is handled"),
             };
             *slot = x;

@@ -48,7 +48,7 @@ pub fn termination_velocity() -> f64 {
 }
 
 /// Schwarzschild ISCO gravitational-wave frequency 1/(6^{3/2} π M_s) in Hz for a total mass in M☉.
-pub fn isco_frequency_hz(total_mass_msun: f64) -> f64 {
+pub fn schwarzschild_isco_frequency_hz(total_mass_msun: f64) -> f64 {
     1.0 / (6.0_f64.powf(1.5) * PI * total_mass_msun * MTSUN_SI)
 }
 
@@ -384,7 +384,7 @@ fn validate_orbit(p: &TaylorT4Params) -> Result<OrbitSetup, WaveformError> {
     let order = PnOrder::from_half_orders(p.phase_order)?;
 
     let total_msun = p.mass1_msun + p.mass2_msun;
-    let f_isco = isco_frequency_hz(total_msun);
+    let f_isco = schwarzschild_isco_frequency_hz(total_msun);
     WaveformError::check_min(MODEL, "f_lower_hz", p.f_lower_hz, 0.0, true)?;
     WaveformError::check_max(MODEL, "f_lower_hz", p.f_lower_hz, f_isco, true)?;
     if p.f_ref_hz != 0.0 {
@@ -529,7 +529,7 @@ fn reference_index(v: &[f64], p: &TaylorT4Params, m_kg: f64) -> usize {
 ///
 /// # Errors
 /// `OutOfRange` for masses ≤ 0, Δt ≤ 0, f_lower ≤ 0 or ≥ the ISCO frequency
-/// ([`isco_frequency_hz`]), f_ref ≠ 0 outside [f_lower, ISCO), or an f_lower so low that the
+/// ([`schwarzschild_isco_frequency_hz`]), f_ref ≠ 0 outside [f_lower, ISCO), or an f_lower so low that the
 /// Newtonian chirp time exceeds 2²⁷ samples (the limit is then the lowest f_lower allowed);
 /// `Invalid` for an unsupported `phase_order` or a non-finite φ_ref; `Numerical` if the evolution
 /// ever produced a non-finite or non-increasing v (not expected for any η ∈ (0, ¼]).
@@ -1454,7 +1454,7 @@ mod tests {
     #[test]
     fn bad_inputs_give_typed_errors() {
         let good = TaylorT4Params::new(10.0, 5.0, 30.0, DT);
-        let f_isco = isco_frequency_hz(15.0);
+        let f_isco = schwarzschild_isco_frequency_hz(15.0);
         let with = |f: &dyn Fn(&mut TaylorT4Params)| {
             let mut p = good;
             f(&mut p);

@@ -10,12 +10,15 @@
 //! Inspiral (this module's files):
 //! - [`orbit`]: the conservative 3PN quasi-Keplerian orbit in MH coordinates — Mn(x, e), the 3PN
 //!   Kepler equation and its solver, r(u), M φ̇(u), dr/dt, e_φ and the true anomaly;
+//! - [`kepler`]: the solvers of the 3PN Kepler equation (one sample, and four at a time);
 //! - [`radiation`]: M ẋ (0–3PN instantaneous + hereditary, the quasi-circular 3.5PN term and the
 //!   4–6PN terms) and M ė (0–3PN + hereditary), with the two ė variants of docs/equations.md §8.2–3.5;
 //! - [`enhancement`]: the eccentricity enhancement functions of the hereditary terms (paper's fits and
 //!   the Bessel-series definitions of φ, φ̃);
-//! - [`inspiral`]: the integration of (x, e, l, φ) and the polarisations h₊, h× (t = 0 at f_lower,
-//!   the paper's convention).
+//! - [`inspiral`]: the parameters, their validity limits and the evolution of (x, e, l, λ) from
+//!   f_ecc to f_lower and on to the end (t = 0 at f_lower, the paper's convention);
+//! - `sampling`: the samples of that evolution, each with its Kepler solve, and the polarisations
+//!   h₊, h×.
 //!
 //! Formulas the paper does not print carry labels `eq:…` in these files; docs/equations.md §11
 //! lists each with its published source.
@@ -30,10 +33,12 @@ pub mod attach;
 pub mod enhancement;
 pub mod imr;
 pub mod inspiral;
+pub mod kepler;
 pub mod maps;
 pub mod merger;
 pub mod orbit;
 pub mod radiation;
+mod sampling;
 
 pub use inspiral::{
     ax_inspiral, isco_frequency_hz, x_of_frequency, AxInspiral, AxParams, AxSample, AxStep, StopReason,
