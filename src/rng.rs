@@ -11,7 +11,7 @@
 //! - [`SplitMix64`]: `z += 0x9e3779b97f4a7c15; z = (z ^ z>>30)·0xbf58476d1ce4e5b9;
 //!   z = (z ^ z>>27)·0x94d049bb133111eb; return z ^ z>>31`.
 //! - [`Xoshiro256StarStar::seed_from_u64`] fills the four state words with four consecutive
-//!   SplitMix64 outputs of the paper (never all zero).
+//!   SplitMix64 outputs of the RNG seed (never all zero).
 //! - [`Xoshiro256StarStar::uniform`] maps the top 53 bits to a double in [0, 1):
 //!   `(x >> 11) · 2⁻⁵³` (the authors' recommended conversion); every value is a multiple of 2⁻⁵³.
 //!

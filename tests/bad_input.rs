@@ -649,6 +649,23 @@ args = ["--f-lower", "20", "--sample-rate", "1024"]
     assert!(campaign(&cfg, &d.join("a"), true).status.success());
     let replaced = std::fs::read_to_string(d.join("a/run/results.csv")).unwrap();
     assert_eq!(replaced.lines().count(), 2, "one injection now: {replaced}");
+    // an output replaced behind the campaign's back is found by its content, whatever the record
+    std::fs::copy(d.join("b/injections.ffi"), d.join("a/injections.ffi")).unwrap();
+    let stale = campaign(&cfg, &d.join("a"), false);
+    assert!(!stale.status.success());
+    let msg = String::from_utf8_lossy(&stale.stderr);
+    assert!(msg.contains("injections stage") && msg.contains("another injection set"), "{msg}");
+    assert!(campaign(&cfg, &d.join("a"), true).status.success());
+    assert_eq!(std::fs::read_to_string(d.join("a/run/results.csv")).unwrap(), replaced);
+    // the record is never written over the configuration it came from
+    let linked = d.join("linked");
+    std::fs::create_dir_all(&linked).unwrap();
+    std::os::unix::fs::symlink(&cfg, linked.join("campaign.toml")).unwrap();
+    let before = std::fs::read(&cfg).unwrap();
+    let refused_link = campaign(&cfg, &linked, true);
+    assert!(!refused_link.status.success());
+    assert!(String::from_utf8_lossy(&refused_link.stderr).contains("keep the configuration elsewhere"));
+    assert_eq!(std::fs::read(&cfg).unwrap(), before, "the configuration is untouched");
 }
 
 /// SIGTERM to a campaign (it runs its stages in-process): it stops within seconds with the scan

@@ -149,7 +149,8 @@ fn sigterm_stops_within_seconds_and_resumes_to_identical_bytes() {
 }
 
 /// `fitfactor match` on a scan's injection and its best template, on the grid the scan recorded
-/// (`delta_f`), reproduces the scan's fitting factor: one way to set up a match.
+/// (`delta_f`), reproduces the scan's fitting factor: one way to set up a match (e0 given at
+/// 19 Hz, f_lower 20 Hz, 1024 Hz: the template's length is taken as the scan takes it).
 #[test]
 fn match_reproduces_the_scan_fitting_factor() {
     let dir = tmp("match");
@@ -160,7 +161,7 @@ fn match_reproduces_the_scan_fitting_factor() {
     std::fs::write(dir.join("bank.csv"), bank).unwrap();
     let st = Command::new(BIN)
         .args(["--quiet", "inject", "grid", "--mass1", "12.7,13.3", "--mass2", "10.8", "--eccentricity", "0,0.1"])
-        .args(["--f-ecc", "14", "--f-lower", "20", "--out"])
+        .args(["--f-ecc", "19", "--f-lower", "20", "--out"])
         .arg(dir.join("inj.csv"))
         .status()
         .unwrap();
@@ -170,7 +171,7 @@ fn match_reproduces_the_scan_fitting_factor() {
         .arg(dir.join("bank.csv"))
         .arg("--injections")
         .arg(dir.join("inj.csv"))
-        .args(["--f-lower", "20", "--sample-rate", "2048", "--mchirp-window", "0.5", "--out"])
+        .args(["--f-lower", "20", "--sample-rate", "1024", "--mchirp-window", "0.5", "--out"])
         .arg(dir.join("run"))
         .status()
         .unwrap();
@@ -185,7 +186,7 @@ fn match_reproduces_the_scan_fitting_factor() {
         assert_eq!(f[col("status")], "ok", "{line}");
         let ff: f64 = f[col("fitting_factor")].parse().unwrap();
         let signal = format!(
-            "approximant=ax,mass1={},mass2={},eccentricity={},mean_per_ano={},f_ecc=14,f_lower=20",
+            "approximant=ax,mass1={},mass2={},eccentricity={},mean_per_ano={},f_ecc=19,f_lower=20",
             f[col("mass1")],
             f[col("mass2")],
             f[col("eccentricity")],
@@ -200,7 +201,7 @@ fn match_reproduces_the_scan_fitting_factor() {
         );
         let out = Command::new(BIN)
             .args(["match", "--json", "--signal", &signal, "--template", &template, "--f-lower", "20"])
-            .args(["--sample-rate", "2048", "--delta-f", f[col("delta_f")]])
+            .args(["--sample-rate", "1024", "--delta-f", f[col("delta_f")]])
             .output()
             .unwrap();
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

@@ -134,6 +134,9 @@ pub fn parse_csv(text: &str, path: &str) -> Result<ImportedTable, BankError> {
     })?;
     let hline = table.header_line;
     let cols = &table.header;
+    if let Some((i, c)) = cols.iter().enumerate().find(|(i, c)| cols[..*i].contains(c)) {
+        return Err(bad(hline, format!("column '{c}' appears twice (column {} repeats an earlier one)", i + 1)));
+    }
     let col = |name: &str| table.column(name);
     let (Some(i_m1), Some(i_m2)) = (col("mass1"), col("mass2")) else {
         let header = cols.join(",");

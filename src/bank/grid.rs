@@ -152,6 +152,7 @@ impl MassAxes {
 
 /// A grid bank's definition.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct GridSpec {
     pub region: Region,
     pub masses: MassAxes,

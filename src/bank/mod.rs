@@ -17,7 +17,7 @@
 //! A native file ([`crate::io::native`]) of kind `"bank"`, schema version [`BANK_SCHEMA_VERSION`],
 //! whose payload is a [`Bank`]: format version, approximant, f_lower, PSD (spec and label), the
 //! match settings (sample rate, f_upper), the minimal match, the region, the builder with its
-//! effective arguments, the paper, and the parameter table. Nothing in it depends on the clock, the
+//! effective arguments, the RNG seed, and the parameter table. Nothing in it depends on the clock, the
 //! paths or the thread count, so the same command and seed give a byte-identical file.
 
 pub mod format;

@@ -128,6 +128,7 @@ impl std::fmt::Display for StopReason {
 /// Everything that determines a stochastic bank (and nothing else: a checkpoint is resumed only
 /// with an equal configuration).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct StochasticConfig {
     pub region: Region,
     pub settings: MatchSettings,
@@ -296,7 +297,7 @@ pub struct Checkpoint {
 
 impl Checkpoint {
     /// The accept/reject record of every proposal so far, recovered without a single match: the
-    /// proposals are redrawn from the paper, and the templates are exactly the accepted ones, in
+    /// proposals are redrawn from the RNG seed, and the templates are exactly the accepted ones, in
     /// order. Also checks that the redrawn generator ends in the checkpoint's state.
     pub fn replay_outcomes(&self) -> Result<Vec<bool>, String> {
         let f_lower = self.config.settings.f_lower_hz;
@@ -323,7 +324,7 @@ impl Checkpoint {
 
     /// The state of a build of `config` right after the last template of `bank` (a finished
     /// stochastic bank of the same settings) was kept, recovered without a single match: the
-    /// proposals are redrawn from the paper up to the one that is the bank's last template. Its
+    /// proposals are redrawn from the RNG seed up to the one that is the bank's last template. Its
     /// stopping criterion is that point itself, so that [`build`] resuming from it under
     /// `config`'s criteria replays the record under them (cutting the bank back where they stop
     /// earlier) and otherwise goes on: the result is the bank a fresh build with `config` gives.
@@ -349,7 +350,7 @@ impl Checkpoint {
         let tau_box = config.region.chirp_time_box(f_lower);
         let mut rng = Xoshiro256StarStar::seed_from_u64(config.seed);
         // A finished build makes at most sbank-threshold-many proposals per template on average;
-        // far beyond that the templates cannot be this paper's proposals.
+        // far beyond that the templates cannot be this RNG seed's proposals.
         let limit = 1_000_000u64.max(10_000 * bank.templates.len() as u64);
         let mut proposals = 0u64;
         for t in &bank.templates {
@@ -426,6 +427,24 @@ pub struct BuildProgress {
     pub proposals_per_acceptance: f64,
     pub counters: MatchCounters,
     pub elapsed_s: f64,
+}
+
+/// Most proposals one parallel batch may screen.
+pub const MAX_BATCH_SIZE: usize = 1 << 20;
+
+/// A batch size of 1 … [`MAX_BATCH_SIZE`] proposals (`None`: chosen by the build).
+pub fn check_batch_size(name: &str, b: Option<usize>) -> Result<(), crate::input::InputError> {
+    match b {
+        Some(n) if n == 0 || n > MAX_BATCH_SIZE => {
+            Err(crate::input::InputError::invalid(name, n, format!("give 1 … {MAX_BATCH_SIZE} proposals")))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// A template-cache budget the machine's memory can hold.
+pub fn check_cache_budget(name: &str, bytes: usize) -> Result<(), crate::input::InputError> {
+    crate::input::check_memory(format_args!("{name} (the template cache)"), bytes as u128, 1, "; lower it")
 }
 
 /// How a build runs (none of this changes the bank).

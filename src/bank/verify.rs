@@ -104,7 +104,7 @@ pub fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[lo] + (pos - lo as f64) * (sorted[hi] - sorted[lo])
 }
 
-/// Draw the check points (deterministic for the paper).
+/// Draw the check points (deterministic for the RNG seed).
 pub fn draw_points(bank: &Bank, config: &VerifyConfig) -> Vec<Template> {
     let mut rng = Xoshiro256StarStar::seed_from_u64(config.seed);
     let f_lower = bank.settings.f_lower_hz;

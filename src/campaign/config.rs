@@ -15,7 +15,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use super::results::Summary;
-use super::scan::{run_scan, ScanControl, ScanEnd, ScanError, CHECKPOINT_FILE, RESULTS_FILE};
+use super::scan::{run_scan, ScanControl, ScanEnd, ScanError, RESULTS_FILE};
 use super::{ScanSettings, Shard};
 use crate::bank::grid::GridSpec;
 use crate::bank::stochastic::{build, BuildOptions, BuildOutcome, BuildProgress, StochasticConfig};
@@ -55,7 +55,7 @@ pub const CONFIG_FILE: &str = "campaign.toml";
 
 /// The bank a campaign builds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum BankStage {
     /// A grid (`fitfactor bank grid`).
     Grid { spec: GridSpec, settings: MatchSettings },
@@ -85,6 +85,7 @@ impl BankStage {
 /// The injection set a campaign makes: its static arguments and how it is drawn (a grid with
 /// listed pairs, or seeded random draws).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct InjectionStage {
     pub meta: InjectionMeta,
 }
@@ -124,6 +125,7 @@ impl InjectionStage {
 
 /// A whole campaign.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Campaign {
     pub name: String,
     #[serde(default)]
@@ -154,6 +156,11 @@ pub enum CampaignError {
     Scan(#[from] ScanError),
     #[error("the report stage: {0}")]
     Report(#[from] ReportError),
+    #[error(
+        "{dir}: its {stage} stage's outputs were made by {why}; rerun with --force to replace them (and the \
+         later stages' outputs), or choose another directory"
+    )]
+    Changed { dir: String, stage: Stage, why: String },
     #[error("{path}: {message}")]
     Io { path: String, message: String },
 }
@@ -174,10 +181,16 @@ impl Campaign {
                 // against memory first)
                 spec.templates(settings.f_lower_hz)?;
             }
-            BankStage::Stochastic { config, checkpoint_every_s, .. } => {
+            BankStage::Stochastic { config, checkpoint_every_s, cache_budget_bytes, batch_size, .. } => {
                 config.validate()?;
                 crate::input::at_least("checkpoint_every_s", *checkpoint_every_s, 0.0)?;
+                crate::bank::stochastic::check_batch_size("batch_size", *batch_size)?;
+                crate::bank::stochastic::check_cache_budget("cache_budget_bytes", *cache_budget_bytes)?;
+                recordable_seed("the stochastic bank's seed", config.seed)?;
             }
+        }
+        if let InjectionBuilder::Random { seed, .. } = &self.injections.meta.builder {
+            recordable_seed("the random injections' seed", *seed)?;
         }
         let set = self.injections.build()?;
         let approximant = set.meta.validate()?;
@@ -189,6 +202,8 @@ impl Campaign {
             )?;
         }
         self.scan.validate().map_err(ScanError::from)?;
+        // a PSD file recorded by content hash must still hold that content
+        self.scan.psd.load().map_err(ScanError::from)?;
         if self.scan.template_approximant != self.bank.approximant() {
             return Err(CampaignError::TemplateFamily {
                 bank: self.bank.approximant(),
@@ -199,14 +214,43 @@ impl Campaign {
         Ok(set)
     }
 
+    /// The first stage whose configuration differs from `other`'s (the name, the description and
+    /// how a report is run do not count).
+    pub fn first_difference(&self, other: &Campaign) -> Option<Stage> {
+        let report = |c: &Campaign| ReportOptions { force: false, ..c.report.clone() };
+        if self.bank != other.bank {
+            Some(Stage::Bank)
+        } else if self.injections != other.injections {
+            Some(Stage::Injections)
+        } else if self.scan != other.scan {
+            Some(Stage::Scan)
+        } else if report(self) != report(other) {
+            Some(Stage::Report)
+        } else {
+            None
+        }
+    }
+
     /// The typed configuration as TOML (what [`CONFIG_FILE`] holds).
     pub fn to_toml(&self) -> Result<String, CampaignError> {
         toml::to_string(self).map_err(|e| CampaignError::Io { path: CONFIG_FILE.into(), message: e.to_string() })
     }
 }
 
+/// Seeds are recorded in TOML, whose integers are signed 64-bit.
+fn recordable_seed(name: &str, seed: u64) -> Result<(), crate::input::InputError> {
+    if seed > i64::MAX as u64 {
+        return Err(crate::input::InputError::invalid(
+            name,
+            seed,
+            format!("a campaign records its seeds in campaign.toml, which holds at most {}", i64::MAX),
+        ));
+    }
+    Ok(())
+}
+
 /// The stages, in order.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Stage {
     Bank,
@@ -273,33 +317,42 @@ pub fn run_campaign(c: &Campaign, dir: &Path, control: &CampaignControl) -> Resu
     };
     std::fs::create_dir_all(dir).map_err(|e| io(dir, &e))?;
     let toml = c.to_toml()?;
-    let recorded_same = if paths.config.exists() {
-        let recorded = crate::io::read_input_text(&paths.config).map_err(|e| io(&paths.config, &e))?;
-        toml::from_str::<Campaign>(&recorded).is_ok_and(|r| &r == c)
-    } else {
-        true // a fresh directory, or one of a campaign that recorded nothing: resume its stages
+    // Which stage's existing outputs were made by another configuration: compare with the recorded
+    // one; outputs with no record (an earlier fitfactor, or a removed campaign.toml) count as
+    // another configuration's.
+    let recorded: Option<Result<Campaign, String>> = paths.config.exists().then(|| {
+        crate::io::read_input_text(&paths.config)
+            .map_err(|e| e.to_string())
+            .and_then(|t| toml::from_str::<Campaign>(&t).map_err(|e| e.to_string()))
+    });
+    let has_outputs = |stage: Stage| match stage {
+        Stage::Bank => paths.bank.exists() || paths.bank_checkpoint.exists(),
+        Stage::Injections => paths.injections.exists(),
+        Stage::Scan => crate::campaign::scan::RUN_FILES.iter().any(|f| paths.run.join(f).exists()),
+        Stage::Report => report_files(&paths.report).next().is_some(),
     };
-    if !recorded_same {
-        if !control.force {
-            return Err(io(
-                &paths.config,
-                &"the directory holds a different campaign (its recorded configuration differs): choose another \
-                  directory, or pass --force to replace its outputs",
-            ));
+    let stages = [Stage::Bank, Stage::Injections, Stage::Scan, Stage::Report];
+    // what the record says (the report's options are known only from it)
+    let by_record = match &recorded {
+        Some(Ok(r)) => {
+            c.first_difference(r).map(|s| (s, "a different campaign (its recorded configuration differs)".to_string()))
         }
-        // the other campaign's stage outputs go, so that every stage runs again
-        for stale in [
-            paths.bank.clone(),
-            paths.bank_checkpoint.clone(),
-            paths.injections.clone(),
-            paths.run.join(RESULTS_FILE),
-            paths.run.join(CHECKPOINT_FILE),
-            paths.report.join(INDEX_HTML),
-        ] {
-            match std::fs::remove_file(&stale) {
-                Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                Err(e) => return Err(io(&stale, &e)),
+        Some(Err(_)) => Some((Stage::Report, "a campaign whose recorded campaign.toml cannot be read".to_string())),
+        None => Some((Stage::Report, "a campaign that recorded no configuration".to_string())),
+    };
+    // what the outputs themselves say (a record edited by hand, a file replaced, a PSD file changed)
+    let by_content = stale_outputs(c, &set, &paths);
+    let stale = match (by_record, by_content) {
+        (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
+        (a, b) => a.or(b),
+    };
+    if let Some((from, why)) = stale {
+        if let Some(&first) = stages.iter().find(|&&s| s >= from && has_outputs(s)) {
+            if !control.force {
+                return Err(CampaignError::Changed { dir: dir.display().to_string(), stage: first, why });
+            }
+            for stage in stages.into_iter().filter(|&s| s >= from) {
+                remove_outputs(&paths, stage).map_err(|(p, e)| io(&p, &e))?;
             }
         }
     }
@@ -378,4 +431,79 @@ pub fn run_campaign(c: &Campaign, dir: &Path, control: &CampaignControl) -> Resu
         tell(CampaignEvent::ReportWritten { index_html: written.index_html.clone() });
     }
     Ok(CampaignEnd::Finished { index_html })
+}
+
+/// The files a report writes in `dir` (its pages, tables and pictures).
+fn report_files(dir: &Path) -> impl Iterator<Item = PathBuf> {
+    std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.is_file() && p.file_name().and_then(|n| n.to_str()).is_some_and(crate::report::is_report_file))
+}
+
+/// Remove a stage's outputs (only the files the stage writes; nothing else in the directory).
+fn remove_outputs(paths: &StagePaths, stage: Stage) -> Result<(), (PathBuf, std::io::Error)> {
+    let files: Vec<PathBuf> = match stage {
+        Stage::Bank => vec![paths.bank.clone(), paths.bank_checkpoint.clone()],
+        Stage::Injections => vec![paths.injections.clone()],
+        Stage::Scan => crate::campaign::scan::RUN_FILES.iter().map(|f| paths.run.join(f)).collect(),
+        Stage::Report => report_files(&paths.report).collect(),
+    };
+    for f in files {
+        match std::fs::remove_file(&f) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err((f, e)),
+        }
+    }
+    Ok(())
+}
+
+/// The first stage whose existing output does not belong to `c` (checked against the output's
+/// own contents: the bank's settings, region and templates, the injection set, the scan's run
+/// identity with its bank, injection and PSD hashes), and why.
+fn stale_outputs(c: &Campaign, set: &InjectionSet, paths: &StagePaths) -> Option<(Stage, String)> {
+    let mut bank_templates = None;
+    if paths.bank.exists() {
+        let why = |m: &str| Some((Stage::Bank, format!("another bank ({}: {m})", paths.bank.display())));
+        let Ok(bank) = Bank::read(&paths.bank) else { return why("unreadable") };
+        let same = match &c.bank {
+            BankStage::Grid { spec, settings } => {
+                bank.settings == *settings
+                    && bank.region == spec.region
+                    && spec.templates(settings.f_lower_hz).is_ok_and(|t| t == bank.templates)
+            }
+            BankStage::Stochastic { config, .. } => {
+                bank.settings == config.settings
+                    && bank.region == config.region
+                    && bank.seed == Some(config.seed)
+                    && bank.min_match == Some(config.min_match)
+            }
+        };
+        if !same {
+            return why("other settings, region or templates");
+        }
+        bank_templates = Some(bank.templates);
+    }
+    if paths.injections.exists() {
+        let same = InjectionSet::read(&paths.injections).is_ok_and(|found| &found == set);
+        if !same {
+            return Some((Stage::Injections, format!("another injection set ({})", paths.injections.display())));
+        }
+    }
+    let results = paths.run.join(RESULTS_FILE);
+    if results.exists() {
+        let current = bank_templates.map(|t| super::scan::run_identity(&t, set, &c.scan, Shard::WHOLE));
+        let same =
+            current.is_some_and(|id| super::results::ScanResults::read(&results).is_ok_and(|r| r.identity == id));
+        if !same {
+            return Some((
+                Stage::Scan,
+                format!("another scan ({}: other settings, bank, injections or PSD)", results.display()),
+            ));
+        }
+    }
+    None
 }

@@ -53,6 +53,7 @@ impl Shard {
 /// Everything that determines a scan's numbers (recorded in checkpoints and results; merges refuse
 /// to combine runs whose settings differ).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ScanSettings {
     pub psd: PsdSpec,
     /// Lower cutoff of the overlap integral in Hz.

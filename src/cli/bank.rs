@@ -355,7 +355,7 @@ pub struct StochasticCmd {
     #[arg(long)]
     pub resume: bool,
     /// Continue a finished stochastic bank (same arguments, new stopping criteria): its build is
-    /// recovered from the paper without a match and goes on, giving the bank a fresh build with
+    /// recovered from the RNG seed without a match and goes on, giving the bank a fresh build with
     /// these criteria gives. Writes the checkpoint first; with --resume and an existing
     /// checkpoint, that checkpoint is continued instead.
     #[arg(long, value_name = "BANK", conflicts_with = "no_checkpoint")]
@@ -412,15 +412,10 @@ pub(super) fn cache_bytes(mib: usize) -> Result<usize> {
     Ok(mib << 20)
 }
 
-/// Most proposals one parallel batch may screen.
-const MAX_BATCH_SIZE: usize = 1 << 20;
-
-/// `--batch-size`: 1 … [`MAX_BATCH_SIZE`].
+/// `--batch-size`: 1 … [`fitfactor::bank::stochastic::MAX_BATCH_SIZE`].
 pub(super) fn batch_size(b: Option<usize>) -> Result<Option<usize>> {
-    match b {
-        Some(n) if n == 0 || n > MAX_BATCH_SIZE => bail!("--batch-size {n}: give 1 … {MAX_BATCH_SIZE} proposals"),
-        b => Ok(b),
-    }
+    fitfactor::bank::stochastic::check_batch_size("--batch-size", b)?;
+    Ok(b)
 }
 
 fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {

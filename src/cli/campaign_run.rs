@@ -44,12 +44,14 @@ pub struct CampaignCmd {
 
 /// Arguments of one stage (passed to `fitfactor <stage> …`).
 #[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Stage {
     #[serde(default)]
     args: Vec<String>,
 }
 
 #[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Config {
     name: String,
     #[serde(default)]
@@ -193,34 +195,89 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
         return Ok(0);
     }
     let dir = c.out.clone().unwrap_or_else(|| PathBuf::from("results").join(&campaign.name));
+    let record = dir.join(fitfactor::campaign::config::CONFIG_FILE);
+    if let Some(config) = &c.config {
+        // the record would replace the configuration itself (a link, or the same file): only the
+        // typed form, unchanged, may be rewritten in place
+        if fitfactor::io::output::same_file(config, &record) && campaign.to_toml()? != text {
+            bail!(
+                "{} is the campaign's record {} in its output directory, which the campaign rewrites: keep the \
+                 configuration elsewhere",
+                config.display(),
+                record.display()
+            );
+        }
+    }
     let quiet = out.quiet || out.json;
     if !quiet && !campaign.description.is_empty() {
         eprintln!("campaign {}: {}", campaign.name, campaign.description);
     }
     let start = std::time::Instant::now();
-    let events = |e: &CampaignEvent| {
-        if quiet {
-            return;
-        }
-        match e {
-            CampaignEvent::Started(stage) => eprintln!("== {stage}"),
-            CampaignEvent::BankWritten { templates } => eprintln!("bank: {templates} templates"),
-            CampaignEvent::InjectionsWritten { injections } => eprintln!("injections: {injections}"),
-            CampaignEvent::ScanFinished { summary, wall_time_s } => eprintln!(
-                "scan: {} recovered, {} skipped, effective FF {:.4}, in {wall_time_s:.0} s",
-                summary.n_recovered, summary.n_skipped, summary.effective_ff
-            ),
-            CampaignEvent::ReportWritten { index_html } => eprintln!("report: {}", index_html.display()),
-        }
-    };
     let bar = (!quiet).then(|| {
         let b = indicatif::ProgressBar::new(0);
         b.set_style(
             indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} injections  {msg}  ETA {eta}")
                 .expect("static template"),
         );
+        b.set_draw_target(indicatif::ProgressDrawTarget::hidden());
         b
     });
+    let spinner = (!quiet).then(|| {
+        let b = indicatif::ProgressBar::new_spinner();
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} {elapsed_precise} {msg}").expect("static template"),
+        );
+        b.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+        b
+    });
+    // stage lines printed above the bars, which appear only while their stage runs
+    let say = |line: String| {
+        if let Some(b) = &bar {
+            b.suspend(|| eprintln!("{line}"))
+        }
+    };
+    let events = |e: &CampaignEvent| {
+        if quiet {
+            return;
+        }
+        match e {
+            CampaignEvent::Started(stage) => {
+                say(format!("== {stage}"));
+                if let (fitfactor::campaign::config::Stage::Scan, Some(b)) = (stage, &bar) {
+                    b.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+                }
+            }
+            CampaignEvent::BankWritten { templates } => {
+                if let Some(s) = &spinner {
+                    s.finish_and_clear();
+                }
+                say(format!("bank: {templates} templates"))
+            }
+            CampaignEvent::InjectionsWritten { injections } => say(format!("injections: {injections}")),
+            CampaignEvent::ScanFinished { summary, wall_time_s } => {
+                if let Some(b) = &bar {
+                    b.finish_and_clear();
+                }
+                say(format!(
+                    "scan: {} recovered, {} skipped, effective FF {:.4}, in {wall_time_s:.0} s",
+                    summary.n_recovered, summary.n_skipped, summary.effective_ff
+                ))
+            }
+            CampaignEvent::ReportWritten { index_html } => say(format!("report: {}", index_html.display())),
+        }
+    };
+    let bank_progress = |p: &fitfactor::bank::stochastic::BuildProgress| {
+        if let Some(s) = &spinner {
+            if s.is_hidden() {
+                s.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            }
+            s.set_message(format!(
+                "{} templates, {} proposals, {:.1} proposals/acceptance, {} matches",
+                p.templates, p.proposals, p.proposals_per_acceptance, p.counters.matches
+            ));
+            s.tick();
+        }
+    };
     let scan_progress = bar.clone().map(|b| -> std::sync::Arc<dyn Observer<ScanProgress>> {
         std::sync::Arc::new(move |p: &ScanProgress| {
             b.set_length(p.total as u64);
@@ -232,11 +289,11 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
         stop: super::interrupt_flag(),
         force: out.force,
         events: Some(&events),
-        bank_progress: None,
+        bank_progress: Some(&bank_progress),
         scan_progress,
     };
     let end = run_campaign(&campaign, &dir, &control);
-    if let Some(b) = &bar {
+    for b in bar.iter().chain(spinner.iter()) {
         b.finish_and_clear();
     }
     let index_html = match end.with_context(|| format!("campaign {} in {}", campaign.name, dir.display()))? {

@@ -2,7 +2,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use fitfactor::detector::AntennaPattern;
 use fitfactor::filter::{MatchSetup, PeakRefinement};
-use fitfactor::waveform::conditioning::{check_params, duration_estimate_s, strain_band};
+use fitfactor::waveform::conditioning::{check_params, duration_estimate_s, newtonian_chirp_time_s, strain_band};
 use fitfactor::waveform::BinaryParams;
 
 use super::{Output, PsdArgs};
@@ -60,16 +60,26 @@ pub fn run(c: MatchCmd, out: Output) -> Result<()> {
     // each model's validity range first: a parameter it refuses must not cost a huge grid
     check_params(sa, &sp, c.sample_rate).context("the signal")?;
     check_params(ta, &tp, c.sample_rate).context("the template")?;
-    let duration = duration_estimate_s(&sp).max(duration_estimate_s(&tp));
+    // as a scan: the signal's estimate (from f_ecc where that is lower, for eccentric signals) and
+    // a quasi-circular template's chirp time from its f_lower
+    let template_duration = if ta.is_frequency_domain() {
+        newtonian_chirp_time_s(tp.mass1, tp.mass2, tp.f_lower)
+    } else {
+        duration_estimate_s(&tp)
+    };
+    let duration = duration_estimate_s(&sp).max(template_duration);
     let (_, model) = c.psd.load()?;
     let MatchSetup { filter: mf, grid } = match c.delta_f {
         None => MatchSetup::for_duration(model.as_ref(), duration, c.sample_rate, c.f_lower, c.f_upper)?,
         Some(delta_f) => {
             let setup = MatchSetup::for_delta_f(model.as_ref(), delta_f, c.sample_rate, c.f_lower, c.f_upper)?;
-            if duration > 1.0 / delta_f {
+            // the margin every analysis grid has (conditioning::analysis_grid), so that a template's
+            // merger and ringdown cannot wrap around the segment
+            let needed = 1.25 * duration + 2.0;
+            if needed > 1.0 / delta_f {
                 bail!(
-                    "--delta-f {delta_f}: the grid holds {} s, shorter than the waveforms ({duration:.1} s); use a finer \
-                     spacing or leave --delta-f out",
+                    "--delta-f {delta_f}: the grid holds {} s, less than the {needed:.1} s the waveforms need \
+                     (1.25 × {duration:.1} s + 2 s); use a finer spacing or leave --delta-f out",
                     1.0 / delta_f
                 );
             }

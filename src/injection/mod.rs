@@ -240,7 +240,7 @@ impl RandomSpec {
 }
 
 /// SplitMix64 (Steele, Lea & Flood 2014): a counter-based stream, so injection i's parameters
-/// depend only on (Huerta et al. 2017, i) — the same set whatever the order or sharding of its generation.
+/// depend only on (RNG seed, i) — the same set whatever the order or sharding of its generation.
 fn splitmix64(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -475,10 +475,19 @@ impl InjectionSet {
             f_ecc_hz: DEFAULT_F_ECC_HZ,
             builder: InjectionBuilder::Imported { source: p.clone() },
         };
-        // the static arguments, from the `#` comment lines
+        // the static arguments, from the `#` comment lines (given once)
+        let mut meta_line: Option<usize> = None;
         for (n, line) in textual.lines().enumerate() {
             let Some(c) = line.trim().strip_prefix('#') else { continue };
             let malformed = |message: String| FormatError::Malformed { path: p.clone(), line: n + 1, message };
+            if c.split_whitespace().any(|kv| ["f_lower=", "f_ecc=", "approximant="].iter().any(|k| kv.starts_with(k))) {
+                if let Some(first) = meta_line {
+                    return Err(malformed(format!(
+                        "a second line of static arguments (the first is line {first}): give them once"
+                    )));
+                }
+                meta_line = Some(n + 1);
+            }
             let number = |key: &str, v: &str| {
                 v.parse::<f64>()
                     .ok()
@@ -508,11 +517,15 @@ impl InjectionSet {
         let mut injections = Vec::with_capacity(table.records.len());
         for (line, fields) in &table.records {
             let malformed = |message: String| FormatError::Malformed { path: p.clone(), line: *line, message };
-            let v: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
-            let v = v.map_err(|e| malformed(e.to_string()))?;
-            if v.len() != 9 {
-                return Err(malformed(format!("expected 9 columns, found {}", v.len())));
+            if fields.len() != 9 {
+                return Err(malformed(format!("expected 9 columns, found {}", fields.len())));
             }
+            let columns: Vec<&str> = Self::CSV_HEADER.split(',').collect();
+            let v = fields
+                .iter()
+                .zip(&columns)
+                .map(|(f, name)| f.parse::<f64>().map_err(|_| malformed(format!("{name} = '{f}' is not a number"))))
+                .collect::<Result<Vec<f64>, _>>()?;
             let opt = |x: f64| if x.is_nan() { None } else { Some(x) };
             let inj = Injection {
                 mass1: v[0],

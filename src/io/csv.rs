@@ -36,7 +36,8 @@ impl CsvWriter {
         S: AsRef<[u8]>,
     {
         let record: Vec<S> = fields.into_iter().collect();
-        debug_assert_eq!(record.len(), self.columns, "a row of the wrong width");
+        assert_eq!(record.len(), self.columns, "a CSV row of the wrong width (a bug of its writer)");
+        // writing into a Vec cannot fail
         let _ = self.writer.write_record(record);
     }
 
@@ -87,10 +88,31 @@ impl CsvTable {
             .trim(csv::Trim::All)
             .flexible(true)
             .from_reader(bytes.as_slice());
-        // line numbers from byte offsets
-        let newlines: Vec<usize> = text.bytes().enumerate().filter(|(_, b)| *b == b'\n').map(|(i, _)| i).collect();
-        let line_at =
-            |p: Option<&csv::Position>| p.map_or(0, |p| 1 + newlines.partition_point(|&n| n < p.byte() as usize));
+        // an odd number of quote characters leaves a field open to the end of the file
+        if bytes.iter().filter(|&&b| b == b'"').count() % 2 == 1 {
+            let last = bytes.iter().rposition(|&b| b == b'"').unwrap_or(0);
+            let line = 1 + bytes[..last].iter().filter(|&&b| b == b'\n').count();
+            return Err(FormatError::Malformed {
+                path: path.to_string(),
+                line,
+                message: "a quoted field is not closed (an odd number of '\"' in the file)".into(),
+            });
+        }
+        // line numbers from byte offsets: a record's position may lie on blank lines before it, so
+        // count from its first visible byte; a line ends at "\n", "\r\n" or a lone "\r"
+        let raw = text.as_bytes();
+        let breaks: Vec<usize> = (0..raw.len())
+            .filter(|&i| raw[i] == b'\n' || (raw[i] == b'\r' && raw.get(i + 1) != Some(&b'\n')))
+            .collect();
+        let line_at = |p: Option<&csv::Position>| {
+            p.map_or(0, |p| {
+                let mut at = p.byte() as usize;
+                while at < raw.len() && matches!(bytes[at], b' ' | b'\t' | b'\r' | b'\n') {
+                    at += 1;
+                }
+                1 + breaks.partition_point(|&n| n < at)
+            })
+        };
         let mut rows = Vec::new();
         for record in reader.records() {
             let record = record.map_err(|e| FormatError::Malformed {
@@ -100,8 +122,8 @@ impl CsvTable {
             })?;
             let line = line_at(record.position());
             let fields: Vec<String> = record.iter().map(str::to_string).collect();
-            if fields.iter().all(|f| f.is_empty()) {
-                continue;
+            if fields.len() == 1 && fields[0].is_empty() {
+                continue; // a blank (or comment) line; a row of empty fields is kept, and refused by its reader
             }
             rows.push((line, fields));
         }
@@ -132,12 +154,22 @@ mod tests {
         let text = w.into_string();
         assert_eq!(text, "# made by a test\n# second line\na,b\n1.5,plain\n2,\"with, a comma and \"\"quotes\"\"\"\n");
         let t = CsvTable::parse(&format!("{text}\n \n3, spaced \n"), "x.csv").unwrap();
+        // CRLF and lone-CR line ends, blank lines before a record
+        let crlf = CsvTable::parse("a,b\r\n1,2\r\n\r\n\r\nx,y\r\n", "c.csv").unwrap();
+        assert_eq!(crlf.records[1].0, 5);
+        let cr = CsvTable::parse("a,b\r1,2\rx,y\r", "r.csv").unwrap();
+        assert_eq!((cr.header_line, cr.records[0].0, cr.records[1].0), (1, 2, 3));
         assert_eq!(t.comments, ["made by a test", "second line"]);
         assert_eq!((t.header_line, t.header.clone()), (3, vec!["a".to_string(), "b".to_string()]));
         assert_eq!(t.records[1], (5, vec!["2".to_string(), "with, a comma and \"quotes\"".to_string()]));
         assert_eq!(t.records[2], (8, vec!["3".to_string(), "spaced".to_string()]));
         assert_eq!(t.column("b"), Some(1));
         assert!(CsvTable::parse("# only a comment\n", "y.csv").unwrap_err().to_string().contains("no header"));
+        // a row of empty fields stays (its reader refuses it); an open quote is an error on its line
+        let t = CsvTable::parse("a,b\n,\n1,2\n", "z.csv").unwrap();
+        assert_eq!(t.records[0], (2, vec![String::new(), String::new()]));
+        let e = CsvTable::parse("a,b\n1,2\n10,\"5\n", "q.csv").unwrap_err().to_string();
+        assert!(e.contains("line 3") && e.contains("not closed"), "{e}");
     }
 
     /// A malformed record after comment lines is reported on its own line.

@@ -66,7 +66,7 @@ pub enum ChiEffKind {
 
 /// Settings of a report.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct ReportOptions {
     /// Colour map of the FF maps (and of the per-e0 line colours).
     pub colormap: Colormap,
@@ -102,7 +102,7 @@ impl Default for ReportOptions {
 }
 
 /// Whether `name` is a file a report writes: its pages and tables, and its pictures (PNG + SVG).
-fn is_report_file(name: &str) -> bool {
+pub(crate) fn is_report_file(name: &str) -> bool {
     [INDEX_HTML, REPORT_MD, TABLES_JSON].contains(&name) || name.ends_with(".png") || name.ends_with(".svg")
 }
 
