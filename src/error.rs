@@ -72,7 +72,7 @@ impl std::fmt::Display for Bound {
 /// "skipped: eccentricity 0.07 at attachment, 0.02 above the maximum 0.05".
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum WaveformError {
-    #[error("{model}: {parameter} = {value} is {bound} {limit} (by {excess})", excess = (value - limit).abs())]
+    #[error("{}", out_of_range_message(.model, .parameter, *.value, *.limit, *.bound))]
     OutOfRange { model: &'static str, parameter: &'static str, value: f64, limit: f64, bound: Bound },
     #[error("{model}: {message}")]
     Invalid { model: &'static str, message: String },
@@ -84,6 +84,12 @@ pub enum WaveformError {
     Filter(#[from] FilterError),
     #[error(transparent)]
     Input(#[from] crate::input::InputError),
+}
+
+/// "{model}: {parameter} = {value} is {bound} {limit} (by {excess})": the message of a parameter
+/// outside a model's validity range (also of a scan's skip reason that records one).
+pub fn out_of_range_message(model: &str, parameter: &str, value: f64, limit: f64, bound: Bound) -> String {
+    format!("{model}: {parameter} = {value} is {bound} {limit} (by {})", (value - limit).abs())
 }
 
 impl WaveformError {

@@ -723,10 +723,7 @@ impl Bank {
     }
 }
 
-/// Render an f64 so that parsing it gives the same value (Rust's shortest round-trip form).
-pub(crate) fn fmt_f64(x: f64) -> String {
-    format!("{x:?}")
-}
+pub(crate) use crate::io::fmt_f64;
 
 /// Region settings as (name, value) pairs for [`Builder::arguments`].
 pub(crate) fn region_arguments(r: &Region) -> Vec<(String, String)> {

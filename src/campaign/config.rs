@@ -193,14 +193,11 @@ impl Campaign {
             recordable_seed("the random injections' seed", *seed)?;
         }
         let set = self.injections.build()?;
-        let approximant = set.meta.validate()?;
         set.validate()?;
-        for (index, inj) in set.injections.iter().enumerate() {
-            // the model's physical range (the sample rate is the scan's: 1 Hz skips the length check)
-            crate::waveform::conditioning::check_params(approximant, &inj.binary_params(&set.meta), 1.0).map_err(
-                |source| CampaignError::InjectionModel { index, mass1: inj.mass1, mass2: inj.mass2, source },
-            )?;
-        }
+        set.check_models().map_err(|(index, source)| {
+            let inj = &set.injections[index];
+            CampaignError::InjectionModel { index, mass1: inj.mass1, mass2: inj.mass2, source }
+        })?;
         self.scan.validate().map_err(ScanError::from)?;
         // a PSD file recorded by content hash must still hold that content
         self.scan.psd.load().map_err(ScanError::from)?;
@@ -364,6 +361,8 @@ pub fn run_campaign(c: &Campaign, dir: &Path, control: &CampaignControl) -> Resu
     };
     let stopped = || control.stop.load(Ordering::SeqCst);
 
+    // the bank of this run, when built here (else read once, for the scan)
+    let mut built_bank = None;
     if !paths.bank.exists() {
         tell(CampaignEvent::Started(Stage::Bank));
         let bank = match &c.bank {
@@ -393,6 +392,7 @@ pub fn run_campaign(c: &Campaign, dir: &Path, control: &CampaignControl) -> Resu
         };
         bank.write(&paths.bank)?;
         tell(CampaignEvent::BankWritten { templates: bank.len() });
+        built_bank = Some(bank);
     }
     if stopped() {
         return Ok(CampaignEnd::Interrupted(Stage::Bank));
@@ -404,8 +404,10 @@ pub fn run_campaign(c: &Campaign, dir: &Path, control: &CampaignControl) -> Resu
     }
     if !paths.run.join(RESULTS_FILE).exists() {
         tell(CampaignEvent::Started(Stage::Scan));
-        let bank = Bank::read(&paths.bank)?;
-        let injections = InjectionSet::read(&paths.injections).map_err(|e| io(&paths.injections, &e))?;
+        let bank = match built_bank {
+            Some(b) => b,
+            None => Bank::read(&paths.bank)?,
+        };
         let scan_control = ScanControl {
             resume: true,
             stop: control.stop.clone(),
@@ -413,7 +415,8 @@ pub fn run_campaign(c: &Campaign, dir: &Path, control: &CampaignControl) -> Resu
             force: control.force,
             ..ScanControl::default()
         };
-        match run_scan(&bank.templates, &injections, &c.scan, Shard::WHOLE, &paths.run, &scan_control)? {
+        // injections.ffi holds `set`: written above, or found equal to it (`stale_outputs`)
+        match run_scan(&bank.templates, &set, &c.scan, Shard::WHOLE, &paths.run, &scan_control)? {
             ScanEnd::Finished { results, wall_time_s, .. } => {
                 tell(CampaignEvent::ScanFinished { summary: Summary::of(&results.results), wall_time_s })
             }

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::{RunIdentity, Shard, Template};
 use crate::error::{Bound, FormatError, WaveformError};
 use crate::io::csv::CsvWriter;
+use crate::io::fmt_f64;
 use crate::io::native;
 use crate::waveform::{chi_eff_mass_weighted, chi_pn};
 
@@ -153,7 +154,7 @@ impl std::fmt::Display for SkipReason {
                 "no template within a chirp-mass window of ±{window} (relative) of the signal's {signal_mchirp_msun:.4} M☉"
             ),
             SkipReason::OutOfRange { model, parameter, value, limit, bound } => {
-                write!(f, "{model}: {parameter} = {value} is {bound} {limit} (by {})", (value - limit).abs())
+                f.write_str(&crate::error::out_of_range_message(model, parameter, *value, *limit, *bound))
             }
             SkipReason::Signal { message } | SkipReason::Analysis { message } | SkipReason::Recorded { message } => {
                 f.write_str(message)
@@ -219,30 +220,30 @@ impl ScanResults {
     pub fn to_csv(&self) -> String {
         let header: Vec<&str> = CSV_HEADER.split(',').collect();
         let mut w = CsvWriter::new::<&str>(&[], &header);
-        let opt = |x: Option<f64>| x.map(|v| format!("{v:?}")).unwrap_or_default();
+        let opt = |x: Option<f64>| x.map(fmt_f64).unwrap_or_default();
         for r in &self.results {
             let mut row = vec![
                 r.injection_index.to_string(),
-                format!("{:?}", r.mass1),
-                format!("{:?}", r.mass2),
-                format!("{:?}", r.eccentricity),
-                format!("{:?}", r.mean_per_ano),
+                fmt_f64(r.mass1),
+                fmt_f64(r.mass2),
+                fmt_f64(r.eccentricity),
+                fmt_f64(r.mean_per_ano),
             ];
             match &r.outcome {
                 Outcome::Recovered(x) => row.extend([
                     "ok".to_string(),
-                    format!("{:?}", x.fitting_factor),
+                    fmt_f64(x.fitting_factor),
                     x.template_index.to_string(),
-                    format!("{:?}", x.template.mass1),
-                    format!("{:?}", x.template.mass2),
-                    format!("{:?}", x.template.spin1z),
-                    format!("{:?}", x.template.spin2z),
-                    format!("{:?}", x.chi_eff),
-                    format!("{:?}", x.chi_pn),
-                    format!("{:?}", x.t_c_s),
-                    format!("{:?}", x.phi_c_rad),
-                    format!("{:?}", x.sigma_signal),
-                    format!("{:?}", x.runner_up_overlap),
+                    fmt_f64(x.template.mass1),
+                    fmt_f64(x.template.mass2),
+                    fmt_f64(x.template.spin1z),
+                    fmt_f64(x.template.spin2z),
+                    fmt_f64(x.chi_eff),
+                    fmt_f64(x.chi_pn),
+                    fmt_f64(x.t_c_s),
+                    fmt_f64(x.phi_c_rad),
+                    fmt_f64(x.sigma_signal),
+                    fmt_f64(x.runner_up_overlap),
                     x.n_candidates.to_string(),
                     opt(x.mchirp_window_used),
                     x.widened.to_string(),

@@ -649,11 +649,11 @@ fn run_verify(c: VerifyCmd, out: Output) -> Result<()> {
         let mut w = CsvWriter::new::<&str>(&[], &header);
         for p in &report.points {
             w.row([
-                format!("{:?}", p.point.mass1),
-                format!("{:?}", p.point.mass2),
-                format!("{:?}", p.point.spin1z),
-                format!("{:?}", p.point.spin2z),
-                format!("{:?}", p.fitting_factor),
+                fitfactor::io::fmt_f64(p.point.mass1),
+                fitfactor::io::fmt_f64(p.point.mass2),
+                fitfactor::io::fmt_f64(p.point.spin1z),
+                fitfactor::io::fmt_f64(p.point.spin2z),
+                fitfactor::io::fmt_f64(p.fitting_factor),
                 p.best_template.map_or(String::new(), |i| i.to_string()),
                 p.compared.to_string(),
             ]);

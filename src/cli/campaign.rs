@@ -1,14 +1,12 @@
 //! `inject`, `scan` and `merge`.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::{Args, Subcommand};
 use fitfactor::campaign::scan::{merge_runs, run_scan, ScanControl, ScanEnd, RESULTS_FILE, RUN_FILES};
 use fitfactor::campaign::{ScanSettings, Shard};
 use fitfactor::injection::{InjectionSet, RandomSpec};
-use fitfactor::progress::{Observer, ScanProgress};
 use fitfactor::waveform::Approximant;
 
 use super::{Output, PsdArgs};
@@ -183,10 +181,11 @@ impl InjectCmd {
         };
         set.meta.approximant = common.approximant.clone();
         set.validate()?;
-        for (i, inj) in set.injections.iter().enumerate() {
-            // the model's physical range (the sample rate is the scan's: 1 Hz skips the length check)
-            fitfactor::waveform::conditioning::check_params(approximant, &inj.binary_params(&set.meta), 1.0)
-                .with_context(|| format!("injection {i} (mass1 {}, mass2 {})", inj.mass1, inj.mass2))?;
+        if let Err((i, e)) = set.check_models() {
+            let inj = &set.injections[i];
+            return Err(
+                anyhow::Error::new(e).context(format!("injection {i} (mass1 {}, mass2 {})", inj.mass1, inj.mass2))
+            );
         }
         Ok(set)
     }
@@ -298,16 +297,10 @@ impl ScanCmd {
         Ok((settings, shard, max_time))
     }
 
-    /// Check the settings before the bank exists (a campaign's stages), for a bank of
-    /// `bank_approximant` templates when the bank stage says which.
-    pub fn check(&self, bank_approximant: Option<Approximant>) -> Result<()> {
-        self.settings(self.template_approximant(bank_approximant, "the bank stage")?).map(|_| ())
-    }
-
     /// The template approximant: `--template-approximant` when given (refused when it contradicts
     /// the bank's own, `bank`, a description of which is `bank_name`), else the bank's, else
     /// IMRPhenomD.
-    fn template_approximant(&self, bank: Option<Approximant>, bank_name: &str) -> Result<Approximant> {
+    pub(super) fn template_approximant(&self, bank: Option<Approximant>, bank_name: &str) -> Result<Approximant> {
         let given: Option<Approximant> = self.template_approximant.as_deref().map(str::parse).transpose()?;
         match (given, bank) {
             (Some(g), Some(b)) if g != b => {
@@ -332,31 +325,16 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
             );
         }
     }
+    // (the settings include the checkpoint exit code's check)
     let (settings, shard, max_time) = c.settings(template_approximant)?;
-    if !(0..=255).contains(&c.checkpoint_exit_code) || c.checkpoint_exit_code == 101 {
-        bail!("--checkpoint-exit-code {}: give 0 … 255 (an exit status), not 101 (a panic's)", c.checkpoint_exit_code);
-    }
     let templates = bank.templates;
-    let bar = (!out.quiet && !out.json).then(|| {
-        let b = indicatif::ProgressBar::new(0);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} injections  {msg}  ETA {eta}")
-                .expect("static template"),
-        );
-        b
-    });
+    let (bar, progress) = super::scan_progress_bar(!out.quiet && !out.json);
     let control = ScanControl {
         resume: c.resume,
         max_time,
         stop: super::interrupt_flag(),
         max_injections: c.max_injections,
-        progress: bar.clone().map(|b| -> Arc<dyn Observer<ScanProgress>> {
-            Arc::new(move |p: &ScanProgress| {
-                b.set_length(p.total as u64);
-                b.set_position(p.done as u64);
-                b.set_message(format!("{:.0} pairs/s", p.pairs_per_s));
-            })
-        }),
+        progress,
         force: out.force,
     };
     let mut inputs = c.psd.input_files();

@@ -12,7 +12,6 @@ use clap::{Args, FromArgMatches};
 use fitfactor::campaign::config::{
     run_campaign, BankStage, Campaign, CampaignControl, CampaignEnd, CampaignEvent, InjectionStage,
 };
-use fitfactor::progress::{Observer, ScanProgress};
 use serde::Deserialize;
 
 use super::Output;
@@ -67,13 +66,23 @@ fn empty_stage() -> Stage {
     Stage { args: Vec::new() }
 }
 
-/// One stage's command line, parsed as `fitfactor <stage> <args…>` would be.
-fn parse_stage(stage: &str, subcommand: &str, args: &[String], out: Output) -> Result<super::Cli> {
+/// One stage's command line, parsed as `fitfactor <subcommand> <before…> <args…> <after…>` would
+/// be (`before`, `after`: the paths a campaign sets itself, which the stage commands require).
+fn parse_stage(
+    stage: &str,
+    subcommand: &str,
+    before: &[&str],
+    args: &[String],
+    after: &[&str],
+    out: Output,
+) -> Result<super::Cli> {
     let argv = std::iter::once("fitfactor".to_string())
         .chain((out.quiet || out.json).then(|| "--quiet".to_string()))
         .chain(out.force.then(|| "--force".to_string()))
         .chain(std::iter::once(subcommand.to_string()))
-        .chain(args.iter().cloned());
+        .chain(before.iter().map(|s| s.to_string()))
+        .chain(args.iter().cloned())
+        .chain(after.iter().map(|s| s.to_string()));
     let matches = super::command()
         .try_get_matches_from(argv)
         .map_err(|e| anyhow::anyhow!("the {stage} stage's arguments: {}", e.render().to_string().trim_end()))?;
@@ -83,14 +92,10 @@ fn parse_stage(stage: &str, subcommand: &str, args: &[String], out: Output) -> R
 /// The typed campaign of an argument-list configuration: each stage's arguments parsed as its
 /// command would parse them, then turned into that command's typed settings.
 fn campaign_of(cfg: &Config, out: Output) -> Result<Campaign> {
-    // placeholders for the paths a campaign sets itself (the stage commands require them)
-    let with = |args: &[String], more: &[&str]| {
-        args.iter().cloned().chain(more.iter().map(|s| s.to_string())).collect::<Vec<_>>()
-    };
     let refuse = |stage: &str, what: &str| {
         anyhow::anyhow!("the {stage} stage: {what} is not available in a campaign (the campaign sets it)")
     };
-    let bank_cli = parse_stage("bank", "bank", &with(&cfg.bank.args, &["--out", "bank.ffb"]), out)?;
+    let bank_cli = parse_stage("bank", "bank", &[], &cfg.bank.args, &["--out", "bank.ffb"], out)?;
     let bank = match bank_cli.command {
         super::Command::Bank(b) => match b.what {
             super::bank::BankWhat::Grid(g) => {
@@ -117,16 +122,13 @@ fn campaign_of(cfg: &Config, out: Output) -> Result<Campaign> {
         },
         _ => unreachable!("parsed as bank"),
     };
-    let inj_cli = parse_stage("injections", "inject", &with(&cfg.injections.args, &["--out", "injections.ffi"]), out)?;
+    let inj_cli = parse_stage("injections", "inject", &[], &cfg.injections.args, &["--out", "injections.ffi"], out)?;
     let injections = match &inj_cli.command {
         super::Command::Inject(i) => InjectionStage::of(&i.build_set().context("the injections stage")?),
         _ => unreachable!("parsed as inject"),
     };
-    let fixed = |args: &[&str], given: &[String]| {
-        args.iter().map(|s| s.to_string()).chain(given.iter().cloned()).collect::<Vec<_>>()
-    };
-    let scan_args = fixed(&["--bank", "bank.ffb", "--injections", "injections.ffi", "--out", "run"], &cfg.scan.args);
-    let scan_cli = parse_stage("scan", "scan", &scan_args, out)?;
+    let scan_paths = ["--bank", "bank.ffb", "--injections", "injections.ffi", "--out", "run"];
+    let scan_cli = parse_stage("scan", "scan", &scan_paths, &cfg.scan.args, &[], out)?;
     let scan = match &scan_cli.command {
         super::Command::Scan(s) => {
             if s.resume
@@ -140,12 +142,13 @@ fn campaign_of(cfg: &Config, out: Output) -> Result<Campaign> {
                     "--resume, --max-time, --max-injections, --shard or --checkpoint-exit-code",
                 ));
             }
-            s.check(Some(bank.approximant())).context("the scan stage")?;
-            s.settings(bank.approximant()).context("the scan stage")?.0
+            let templates =
+                s.template_approximant(Some(bank.approximant()), "the bank stage").context("the scan stage")?;
+            s.settings(templates).context("the scan stage")?.0
         }
         _ => unreachable!("parsed as scan"),
     };
-    let report_cli = parse_stage("report", "report", &fixed(&["run"], &cfg.report.args), out)?;
+    let report_cli = parse_stage("report", "report", &["run"], &cfg.report.args, &[], out)?;
     let report = match &report_cli.command {
         super::Command::Report(r) => {
             if r.out.is_some() {
@@ -157,12 +160,11 @@ fn campaign_of(cfg: &Config, out: Output) -> Result<Campaign> {
     };
     let campaign =
         Campaign { name: cfg.name.clone(), description: cfg.description.clone(), bank, injections, scan, report };
-    campaign.validate()?;
     Ok(campaign)
 }
 
 /// The campaign a configuration text describes: the argument-list form (a `[bank]` table with
-/// `args`) or the typed form.
+/// `args`) or the typed form. Validated whole by `run_campaign` (and before `--print-config`).
 fn parse_config(text: &str, out: Output) -> Result<Campaign> {
     let value: toml::Table = toml::from_str(text).context("parsing the campaign configuration")?;
     let argument_form = value.get("bank").and_then(|b| b.as_table()).is_some_and(|b| b.contains_key("args"));
@@ -170,9 +172,7 @@ fn parse_config(text: &str, out: Output) -> Result<Campaign> {
         let cfg: Config = toml::from_str(text).context("parsing the campaign configuration")?;
         campaign_of(&cfg, out)
     } else {
-        let campaign: Campaign = toml::from_str(text).context("parsing the campaign configuration (typed form)")?;
-        campaign.validate()?;
-        Ok(campaign)
+        toml::from_str(text).context("parsing the campaign configuration (typed form)")
     }
 }
 
@@ -191,6 +191,7 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
     };
     let campaign = parse_config(&text, out)?;
     if c.print_config {
+        campaign.validate()?;
         print!("{}", campaign.to_toml()?);
         return Ok(0);
     }
@@ -213,15 +214,10 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
         eprintln!("campaign {}: {}", campaign.name, campaign.description);
     }
     let start = std::time::Instant::now();
-    let bar = (!quiet).then(|| {
-        let b = indicatif::ProgressBar::new(0);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} injections  {msg}  ETA {eta}")
-                .expect("static template"),
-        );
-        b.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-        b
-    });
+    let (bar, scan_progress) = super::scan_progress_bar(!quiet);
+    if let Some(b) = &bar {
+        b.set_draw_target(indicatif::ProgressDrawTarget::hidden()); // shown when the scan starts
+    }
     let spinner = (!quiet).then(|| {
         let b = indicatif::ProgressBar::new_spinner();
         b.set_style(
@@ -278,13 +274,6 @@ pub fn run(c: CampaignCmd, out: Output) -> Result<i32> {
             s.tick();
         }
     };
-    let scan_progress = bar.clone().map(|b| -> std::sync::Arc<dyn Observer<ScanProgress>> {
-        std::sync::Arc::new(move |p: &ScanProgress| {
-            b.set_length(p.total as u64);
-            b.set_position(p.done as u64);
-            b.set_message(format!("{:.0} pairs/s", p.pairs_per_s));
-        })
-    });
     let control = CampaignControl {
         stop: super::interrupt_flag(),
         force: out.force,
@@ -342,6 +331,7 @@ mod tests {
         let out = Output { quiet: true, json: false, force: false };
         for (name, text) in PRESETS {
             let campaign = parse_config(text, out).unwrap_or_else(|e| panic!("{name}: {e:#}"));
+            campaign.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(&campaign.name, name);
             let typed = campaign.to_toml().unwrap();
             assert_eq!(parse_config(&typed, out).unwrap(), campaign, "{name}: {typed}");

@@ -2,7 +2,9 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use fitfactor::detector::AntennaPattern;
 use fitfactor::filter::{MatchSetup, PeakRefinement};
-use fitfactor::waveform::conditioning::{check_params, duration_estimate_s, newtonian_chirp_time_s, strain_band};
+use fitfactor::waveform::conditioning::{
+    analysis_segment_s, check_params, duration_estimate_s, newtonian_chirp_time_s, strain_band,
+};
 use fitfactor::waveform::BinaryParams;
 
 use super::{Output, PsdArgs};
@@ -73,9 +75,8 @@ pub fn run(c: MatchCmd, out: Output) -> Result<()> {
         None => MatchSetup::for_duration(model.as_ref(), duration, c.sample_rate, c.f_lower, c.f_upper)?,
         Some(delta_f) => {
             let setup = MatchSetup::for_delta_f(model.as_ref(), delta_f, c.sample_rate, c.f_lower, c.f_upper)?;
-            // the margin every analysis grid has (conditioning::analysis_grid), so that a template's
-            // merger and ringdown cannot wrap around the segment
-            let needed = 1.25 * duration + 2.0;
+            // the margin every analysis grid has, so that a merger and ringdown cannot wrap around
+            let needed = analysis_segment_s(duration);
             if needed > 1.0 / delta_f {
                 bail!(
                     "--delta-f {delta_f}: the grid holds {} s, less than the {needed:.1} s the waveforms need \

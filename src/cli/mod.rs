@@ -236,3 +236,26 @@ pub fn run(cli: Cli) -> Result<i32> {
         Command::Bench(c) => done(bench::run(c, out)),
     }
 }
+
+/// A scan's progress bar (`None` when `show` is false: --quiet, --json) and the observer that
+/// drives it (for `ScanControl::progress`).
+pub(crate) fn scan_progress_bar(
+    show: bool,
+) -> (
+    Option<indicatif::ProgressBar>,
+    Option<std::sync::Arc<dyn fitfactor::progress::Observer<fitfactor::progress::ScanProgress>>>,
+) {
+    use fitfactor::progress::{Observer, ScanProgress};
+    let Some(bar) = show.then(|| indicatif::ProgressBar::new(0)) else { return (None, None) };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} injections  {msg}  ETA {eta}")
+            .expect("static template"),
+    );
+    let b = bar.clone();
+    let observer: std::sync::Arc<dyn Observer<ScanProgress>> = std::sync::Arc::new(move |p: &ScanProgress| {
+        b.set_length(p.total as u64);
+        b.set_position(p.done as u64);
+        b.set_message(format!("{:.0} pairs/s", p.pairs_per_s));
+    });
+    (Some(bar), Some(observer))
+}

@@ -681,12 +681,12 @@ mod kernels {
 
     crate::numerics::simd::dispatch_avx2! {
         /// (s · t*) w into `buf` (the template's place) and the template's Σ|t|² w.
-        pub(super) fn product_in_place_unchecked(buf: &mut [Complex64], signal: &[Complex64], inv_psd: &[f64]) -> f64 => product_body
+        fn product_kernel(buf: &mut [Complex64], signal: &[Complex64], inv_psd: &[f64]) -> f64 => product_body
     }
 
     pub(super) fn product_in_place(buf: &mut [Complex64], signal: &[Complex64], inv_psd: &[f64]) -> f64 {
         assert!(signal.len() == buf.len() && inv_psd.len() == buf.len());
-        product_in_place_unchecked(buf, signal, inv_psd)
+        product_kernel(buf, signal, inv_psd)
     }
 
     crate::numerics::simd::dispatch_avx2! {

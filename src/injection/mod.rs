@@ -14,6 +14,7 @@ use crate::detector::AntennaPattern;
 use crate::error::FormatError;
 use crate::input::{self, InputError};
 use crate::io::csv::{CsvTable, CsvWriter};
+use crate::io::fmt_f64;
 use crate::io::native;
 use crate::waveform::ax::inspiral::MAX_ECCENTRICITY;
 use crate::waveform::params::{BinaryParams, DEFAULT_F_ECC_HZ};
@@ -377,6 +378,20 @@ impl InjectionSet {
 
     /// Every field of the set in range ([`InjectionMeta::validate`], [`Injection::validate`]); the
     /// error names the injection's index.
+    /// The first injection its signal model refuses (its physical range; the sample rate is the
+    /// scan's, so the length check is left out), with the model's error.
+    pub fn check_models(&self) -> Result<(), (usize, crate::WaveformError)> {
+        let approximant: Approximant = match self.meta.approximant.parse() {
+            Ok(a) => a,
+            Err(e) => return Err((0, e)),
+        };
+        for (i, inj) in self.injections.iter().enumerate() {
+            crate::waveform::conditioning::check_params(approximant, &inj.binary_params(&self.meta), 1.0)
+                .map_err(|e| (i, e))?;
+        }
+        Ok(())
+    }
+
     pub fn validate(&self) -> Result<(), InputError> {
         let approximant = self.meta.validate()?;
         for (i, inj) in self.injections.iter().enumerate() {
@@ -446,15 +461,15 @@ impl InjectionSet {
         let header: Vec<&str> = Self::CSV_HEADER.split(',').collect();
         let mut w = CsvWriter::new(&[comment], &header);
         for i in &self.injections {
-            let o = |x: Option<f64>| x.map(|v| format!("{v:?}")).unwrap_or_else(|| "nan".into());
+            let o = |x: Option<f64>| x.map(fmt_f64).unwrap_or_else(|| "nan".into());
             w.row([
-                format!("{:?}", i.mass1),
-                format!("{:?}", i.mass2),
-                format!("{:?}", i.eccentricity),
-                format!("{:?}", i.mean_per_ano),
-                format!("{:?}", i.coa_phase),
-                format!("{:?}", i.inclination),
-                format!("{:?}", i.polarization),
+                fmt_f64(i.mass1),
+                fmt_f64(i.mass2),
+                fmt_f64(i.eccentricity),
+                fmt_f64(i.mean_per_ano),
+                fmt_f64(i.coa_phase),
+                fmt_f64(i.inclination),
+                fmt_f64(i.polarization),
                 o(i.theta_det),
                 o(i.phi_det),
             ]);

@@ -71,15 +71,15 @@ impl CsvTable {
     /// Parse `text` (from `path`, for errors). Records may have any number of fields; the caller
     /// checks the width against the header, so its message can name both counts.
     pub fn parse(text: &str, path: &str) -> Result<Self, FormatError> {
-        let comments =
-            text.lines().filter_map(|l| l.trim_start().strip_prefix('#').map(|c| c.trim().to_string())).collect();
-        // comment lines blanked byte for byte (so that byte offsets, hence line numbers, stay)
+        // comment lines kept, and blanked byte for byte (so that byte offsets, hence line numbers, stay)
+        let mut comments = Vec::new();
         let mut bytes = text.as_bytes().to_vec();
         let mut start = 0;
         for line in text.split_inclusive('\n') {
-            if line.trim_start().starts_with('#') {
-                let end = start + line.trim_end_matches(['\n', '\r']).len();
-                bytes[start..end].fill(b' ');
+            let content = line.trim_end_matches(['\n', '\r']);
+            if let Some(c) = content.trim_start().strip_prefix('#') {
+                comments.push(c.trim().to_string());
+                bytes[start..start + content.len()].fill(b' ');
             }
             start += line.len();
         }

@@ -74,3 +74,9 @@ pub(crate) mod hdf5;
 pub mod native;
 pub mod output;
 pub mod text;
+
+/// An f64 as text in its shortest form that reads back to the same value (Rust's `{:?}`): every
+/// number fitfactor writes to a text table.
+pub fn fmt_f64(x: f64) -> String {
+    format!("{x:?}")
+}

@@ -70,13 +70,7 @@ impl<const N: usize> Segment<N> {
 
     #[inline(always)]
     pub fn eval_theta(&self, th: f64) -> [f64; N] {
-        let om = 1.0 - th;
-        let mut y = [0.0; N];
-        for i in 0..N {
-            let c = &self.c;
-            y[i] = c[0][i] + th * (c[1][i] + om * (c[2][i] + th * (c[3][i] + om * c[4][i])));
-        }
-        y
+        std::array::from_fn(|i| self.eval_component(th, i))
     }
 }
 

@@ -34,7 +34,7 @@ pub fn newtonian_chirp_time_s(mass1_msun: f64, mass2_msun: f64, f_hz: f64) -> f6
 pub fn analysis_grid(duration_s: f64, sample_rate_hz: f64) -> Result<(f64, usize), InputError> {
     input::positive("signal duration (s)", duration_s)?;
     input::positive("sample_rate (Hz)", sample_rate_hz)?;
-    let seconds = (1.25 * duration_s + 2.0).max(1.0);
+    let seconds = analysis_segment_s(duration_s);
     let samples = (seconds * sample_rate_hz).ceil();
     // 2^62 samples: beyond any memory, and the largest power of two a usize can hold safely
     let n = if samples < (1u64 << 62) as f64 { (samples as usize).next_power_of_two() } else { 1usize << 62 };
@@ -43,6 +43,13 @@ pub fn analysis_grid(duration_s: f64, sample_rate_hz: f64) -> Result<(f64, usize
         sample_rate_hz,
         format_args!("an analysis grid of {n} samples for a {duration_s:.3e} s signal at {sample_rate_hz} Hz"),
     )
+}
+
+/// The length in s an analysis grid needs for waveforms of `duration_s`: 1.25 × the duration + 2 s
+/// (room for the merger, ringdown and tapers, so that nothing wraps around the segment), at least
+/// 1 s.
+pub fn analysis_segment_s(duration_s: f64) -> f64 {
+    (1.25 * duration_s + 2.0).max(1.0)
 }
 
 /// The analysis grid with frequency spacing `delta_f_hz` (one that [`analysis_grid`] chose, e.g.

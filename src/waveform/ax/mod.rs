@@ -43,8 +43,9 @@ mod sampling;
 pub use inspiral::{
     ax_inspiral, isco_frequency_hz, x_of_frequency, AxInspiral, AxParams, AxSample, AxStep, StopReason,
 };
+pub use kepler::KeplerPoint;
 pub use orbit::{
     beta_phi, dl_du, dr_du, e_phi, kepler_l, kepler_u, mn, phi_dot, r_dot, separation, true_anomaly, v_minus_u,
-    EtaOrbit, KeplerPoint, OrbitCoefficients,
+    EtaOrbit, OrbitCoefficients,
 };
 pub use radiation::{e_dot, x_dot, EdotVariant, QuasiCircularCorrections, RadiationReaction};

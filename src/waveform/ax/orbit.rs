@@ -28,9 +28,7 @@
 
 use std::f64::consts::PI;
 
-pub use super::kepler::{
-    predicted_advance, small_angle_cos_sin, small_atan, solve_kepler_lanes, KeplerGuess, KeplerPoint, LaneStarts,
-};
+use super::kepler::KeplerPoint;
 
 // ---------------------------------------------------------------------------------------------
 // Tables: coefficient of e^{2j + parity} is a0 + a1 η + a2 η² + a3 η³ + a4 π²η
@@ -731,6 +729,7 @@ pub fn r_dot(u: f64, x: f64, e: f64, eta: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    use super::super::kepler::{small_angle_cos_sin, solve_kepler_lanes, LaneStarts};
     use super::*;
     use crate::numerics::lanes::{F4, LANES};
     use std::f64::consts::TAU;

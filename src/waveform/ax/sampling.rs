@@ -14,8 +14,8 @@
 //!   mathematically φ = ∫φ̇ dt (the ODE of the x-model); tests compare it with φ integrated as a
 //!   fifth ODE component at tight tolerance.
 //! - On the sample grid, u comes from a warm-started Halley solve of the 3PN Kepler equation, four
-//!   samples at a time, one per lane ([`solve_kepler_lanes`](super::orbit::solve_kepler_lanes), written once for f64 and for four
-//!   lanes, [`crate::numerics::lanes`]; [`OrbitCoefficients::solve_kepler_near`](super::orbit::OrbitCoefficients::solve_kepler_near) for the samples it
+//!   samples at a time, one per lane ([`solve_kepler_lanes`], written once for f64 and for four
+//!   lanes, [`crate::numerics::lanes`]; [`OrbitCoefficients::solve_kepler_near`] for the samples it
 //!   leaves): a fourth-order predictor from the sample four before (the same lane of
 //!   the previous group), cos u, sin u by rotation and V = v − u by the atan addition formula (no
 //!   transcendental call per sample; re-synchronised every 256 samples), one or two steps; then
@@ -33,10 +33,8 @@ use std::f64::consts::{PI, TAU};
 
 use num_complex::Complex64;
 
-use super::orbit::{
-    predicted_advance, solve_kepler_lanes, EtaOrbit, KeplerPoint, LaneStarts, OrbitCoefficients,
-    ORBIT_COEFFICIENT_COUNT,
-};
+use super::kepler::{predicted_advance, solve_kepler_lanes, KeplerPoint, LaneStarts};
+use super::orbit::{EtaOrbit, OrbitCoefficients, ORBIT_COEFFICIENT_COUNT};
 use crate::numerics::lanes::{F4, LANES};
 use crate::numerics::ode::{Dense, Segment};
 use crate::numerics::quadrature::interval_weights;
@@ -362,6 +360,8 @@ impl<'a> CoefficientNodes<'a> {
         let eta = self.eo.eta;
         let om = 1.0 - e * e;
         let x4 = x * x * x * x;
+        // the Newtonian rates x⁴·ẋ_0PN and |ė_0PN|/e of [`super::radiation::x_dot_0pn`] and
+        // [`super::radiation::e_dot_0pn`] (Peters 1964), written out so that ė/e stays finite at e = 0
         let rate_x =
             64.0 / 5.0 * eta * x4 * (1.0 + 73.0 / 24.0 * e * e + 37.0 / 96.0 * e.powi(4)) / (om.powi(3) * om.sqrt());
         let rate_e = 304.0 / 15.0 * eta * x4 * (1.0 + 121.0 / 304.0 * e * e) / (om * om * om.sqrt());
