@@ -6,8 +6,8 @@
 //! SEOBNRv2 and r* ∈ [5M, 8M] with 200 samples; the reference here is IMRPhenomD (ZDHP, 15 Hz),
 //! and only the radii where the attachment is feasible are scanned (see [`crate::waveform::ax::imr`]).
 //!
-//! The same machinery gives the zero-eccentricity validation grid (ax IMR vs IMRPhenomD over
-//! m₁, m₂ ∈ [5, 50] M☉, Huerta et al. 2017 Fig. nice_fig).
+//! The same machinery gives the zero-eccentricity validation grids of both eccentric families (ax
+//! IMR and axPhenomD vs IMRPhenomD over m₁, m₂ ∈ [5, 75] M☉, Huerta et al. 2017 Fig. nice_fig).
 
 use num_complex::Complex64;
 
@@ -19,6 +19,7 @@ use crate::waveform::ax::imr::{attach_merger, ax_waveform, AxImrOptions, DEFAULT
 use crate::waveform::ax::inspiral::{ax_inspiral, AxParams};
 use crate::waveform::ax::merger::GirsAmplitude;
 use crate::waveform::ax::radiation::QuasiCircularCorrections;
+use crate::waveform::axphenomd::axphenomd_waveform;
 use crate::waveform::conditioning::{strain_band, time_domain_to_band};
 use crate::waveform::quasicircular::FdGrid;
 use crate::waveform::{Approximant, BinaryParams};
@@ -117,6 +118,54 @@ pub fn optimise_attachment(
     Ok(MapPoint { total_mass_msun, mass_ratio: q, r_attach_m, overlap, n_feasible })
 }
 
+/// An eccentric family's signal against the quasi-circular reference.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ReferenceComparison {
+    /// Overlap, maximised over t_c and φ_c.
+    pub overlap: f64,
+    /// σ of the family's signal over σ of the reference (same distance, face-on).
+    pub sigma_ratio: f64,
+}
+
+/// The family's signal (ax with the committed map and `s`'s variants, or axPhenomD) for (m₁, m₂)
+/// at eccentricity `e0` (at f_ecc = f_lower) against the reference: overlap and loudness ratio.
+pub fn compare_with_reference(
+    psd: &dyn PsdModel,
+    family: Approximant,
+    m1: f64,
+    m2: f64,
+    e0: f64,
+    s: &ReferenceSettings,
+) -> Result<ReferenceComparison, WaveformError> {
+    let mut p = AxParams::new(m1, m2, e0);
+    p.f_lower_hz = s.f_lower_hz;
+    p.f_ecc_hz = s.f_lower_hz;
+    p.sample_rate_hz = s.sample_rate_hz;
+    p.qc_corrections = s.qc_corrections;
+    let (hp, hc) = match family {
+        Approximant::Ax => {
+            let opts = AxImrOptions { amplitude_form: s.amplitude_form, ..AxImrOptions::default() };
+            let w = ax_waveform(&p, &opts)?;
+            (w.hplus, w.hcross)
+        }
+        Approximant::AxPhenomD => {
+            let w = axphenomd_waveform(&p)?;
+            (w.hplus, w.hcross)
+        }
+        other => {
+            return Err(WaveformError::Invalid {
+                model: "calibration",
+                message: format!("{other} is not an eccentric family (ax or axPhenomD)"),
+            })
+        }
+    };
+    let (mf, grid, reference) = reference_filter(psd, m1, m2, hp.duration_s(), s)?;
+    let band = time_domain_to_band(&hp, &hc, AntennaPattern::OPTIMAL, &grid)?;
+    let mut sf = mf.with_signal_band(&reference)?;
+    let o = sf.overlap_band(&band, PeakRefinement::Exact)?;
+    Ok(ReferenceComparison { overlap: o.overlap, sigma_ratio: (o.sigma_sq_template / sf.sigma_sq_signal()).sqrt() })
+}
+
 /// Overlap of the ax IMR waveform (with the committed map) and the reference, for (m₁, m₂) at
 /// eccentricity `e0` (at f_ecc = f_lower).
 pub fn overlap_with_reference(
@@ -126,14 +175,5 @@ pub fn overlap_with_reference(
     e0: f64,
     s: &ReferenceSettings,
 ) -> Result<f64, WaveformError> {
-    let mut p = AxParams::new(m1, m2, e0);
-    p.f_lower_hz = s.f_lower_hz;
-    p.f_ecc_hz = s.f_lower_hz;
-    p.sample_rate_hz = s.sample_rate_hz;
-    p.qc_corrections = s.qc_corrections;
-    let opts = AxImrOptions { amplitude_form: s.amplitude_form, ..AxImrOptions::default() };
-    let w = ax_waveform(&p, &opts)?;
-    let (mf, grid, reference) = reference_filter(psd, m1, m2, w.hplus.duration_s(), s)?;
-    let band = time_domain_to_band(&w.hplus, &w.hcross, AntennaPattern::OPTIMAL, &grid)?;
-    Ok(mf.with_signal_band(&reference)?.overlap_band(&band, PeakRefinement::Exact)?.overlap)
+    compare_with_reference(psd, Approximant::Ax, m1, m2, e0, s).map(|c| c.overlap)
 }

@@ -222,3 +222,26 @@ fn imr_signal_strength_is_that_of_a_quasi_circular_imr_model() {
     eprintln!("(30, 30) ax IMR vs IMRPhenomD: overlap {o:.4}, sigma ratio {sigma_ratio:.4}");
     assert!((sigma_ratio - 1.0).abs() < 0.15, "{sigma_ratio}");
 }
+
+/// The ax ringdown as the seed prints it, against the remnant's quasi-normal mode: the gIRS
+/// frequency tends to Mω_QNM of Eq. omqnm in units of the total mass M (not the remnant's M_f) at
+/// the printed remnant spin of Eq. fin_s (0.62 at q = 1 against NR's 0.686), so it rings 5 % low at
+/// q = 1 (and 2 % high at q = 15, where both effects are small and the fits differ); and
+/// its energy-balance amplitude decays as e^{−t/b} (ḟ̂ ∝ e^{−2t/b}), so the ringdown's damping
+/// time is b of Eq. for_b, well above the QNM's 2Q/ω. Both are the printed model, not slips.
+#[test]
+fn girs_ringdown_is_the_printed_models() {
+    use fitfactor::waveform::ax::merger::GirsParameters;
+    // (q, NR remnant spin and mass / M, the ring-frequency ratio's range)
+    for (q, chi_f, m_f, f_range) in [(1.0f64, 0.6865f64, 0.9516, (0.93, 0.97)), (15.0, 0.1809, 0.9937, (0.99, 1.05))] {
+        let eta = q / ((1.0 + q) * (1.0 + q));
+        let g = GirsParameters::new(eta).unwrap();
+        // Kerr (2,2,0) for the NR remnant (Berti, Cardoso & Will 2006, Table VIII fits)
+        let omega_kerr = (1.5251 - 1.1568 * (1.0 - chi_f).powf(0.1292)) / m_f;
+        let tau_kerr = 2.0 * (0.7 + 1.4187 * (1.0 - chi_f).powf(-0.4990)) / omega_kerr;
+        let (f_ratio, tau_ratio) = (g.omega_qnm / omega_kerr, g.b / tau_kerr);
+        eprintln!("q = {q}: omega_gIRS/omega_Kerr = {f_ratio:.3}, b/tau_Kerr = {tau_ratio:.3}");
+        assert!(f_ratio > f_range.0 && f_ratio < f_range.1, "q = {q}: {f_ratio}");
+        assert!(tau_ratio > 1.25 && tau_ratio < 1.5, "q = {q}: {tau_ratio}");
+    }
+}

@@ -289,7 +289,8 @@ fn report_of_the_example_run_has_the_right_numbers_and_files() {
     assert_eq!(gw2.rows[1].fitting_factor, Some(ff_of(r)));
 
     // The paper's quoted FFs next to this run's.
-    assert_eq!(t.paper_comparison.len(), 4);
+    // the seed's equal-mass quotes against both readings of "10 M☉ BBH" (5+5 and 10+10), and the NSBH's
+    assert_eq!(t.paper_comparison.len(), 6);
     for (system, m1, m2, e0, seed) in [
         ("BBH 10+10", 10.0, 10.0, 0.1, 0.90),
         ("BBH 10+10", 10.0, 10.0, 0.2, 0.81),

@@ -57,3 +57,30 @@ fn ax_inspiral_options_are_refused_where_they_do_not_apply() {
     let e = ax_duration_s(&["--inspiral-only", "--r-end", "1"]).unwrap_err();
     assert!(e.contains("r_end_m"), "{e}");
 }
+
+#[test]
+fn axphenomd_reports_its_join_and_refuses_what_does_not_apply() {
+    let run = |args: &[&str]| {
+        Command::new(BIN)
+            .args(["waveform", "--mass1", "10", "--mass2", "10", "--json", "--quiet"])
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let out = run(&["--approximant", "axPhenomD", "--eccentricity", "0.1"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["approximant"], "axPhenomD");
+    let join = &v["join"];
+    assert!(join["eccentricity"].as_f64().unwrap() <= 0.05 && join["x_join"].as_f64().unwrap() >= 0.1 - 1e-6, "{v}");
+    // ax's inspiral options fix axPhenomD's family; the ė variant is an option of both families only
+    for (args, needle) in [
+        (vec!["--approximant", "axPhenomD", "--qc-corrections", "3.5pn"], "options of the ax model"),
+        (vec!["--approximant", "IMRPhenomD", "--ecc-variant", "published"], "eccentric families"),
+    ] {
+        let out = run(&args);
+        assert!(!out.status.success());
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(e.contains(needle), "{args:?}: {e}");
+    }
+}

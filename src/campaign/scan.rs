@@ -334,7 +334,13 @@ impl<'a> Engine<'a> {
 }
 
 /// Write the finished run's files: native results, CSV table, summary JSON.
-fn write_outputs(out_dir: &Path, results: &ScanResults, wall_time_s: f64, pairs_per_s: f64) -> Result<(), FormatError> {
+fn write_outputs(
+    out_dir: &Path,
+    results: &ScanResults,
+    wall_time_s: f64,
+    pairs_per_s: f64,
+    injection_approximant: Option<&str>,
+) -> Result<(), FormatError> {
     results.write(&out_dir.join(RESULTS_FILE))?;
     crate::io::native::write_atomic(&out_dir.join(RESULTS_CSV), results.to_csv().as_bytes())?;
     let summary = Summary::of(&results.results);
@@ -343,6 +349,7 @@ fn write_outputs(out_dir: &Path, results: &ScanResults, wall_time_s: f64, pairs_
         "summary": summary,
         "wall_time_s": wall_time_s,
         "pairs_per_s": pairs_per_s,
+        "injection_approximant": injection_approximant,
     });
     crate::io::native::write_atomic(
         &out_dir.join(SUMMARY_JSON),
@@ -428,7 +435,7 @@ pub fn run_scan(
     let results = ScanResults { identity, results: done };
     let wall = start.elapsed().as_secs_f64();
     let pairs_per_s = pairs as f64 / wall.max(1e-9);
-    write_outputs(out_dir, &results, wall, pairs_per_s)?;
+    write_outputs(out_dir, &results, wall, pairs_per_s, Some(signal_approximant.name()))?;
     Ok(ScanEnd::Finished { results, wall_time_s: wall, pairs_per_s, resumed })
 }
 
@@ -441,6 +448,6 @@ pub fn merge_runs(parts: &[PathBuf], out_dir: &Path, force: bool) -> Result<Scan
     let loaded: Result<Vec<ScanResults>, FormatError> = parts.iter().map(|p| ScanResults::read(p)).collect();
     let merged = ScanResults::merge(loaded?)?;
     let _out = RunDirectory::claim(out_dir, RUN_FILES, &[], ClaimOptions { resume: false, force })?;
-    write_outputs(out_dir, &merged, f64::NAN, f64::NAN)?;
+    write_outputs(out_dir, &merged, f64::NAN, f64::NAN, None)?;
     Ok(merged)
 }

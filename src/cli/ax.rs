@@ -6,9 +6,10 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use fitfactor::calibration::{optimise_attachment, overlap_with_reference, ReferenceSettings};
+use fitfactor::calibration::{compare_with_reference, optimise_attachment, ReferenceSettings};
 use fitfactor::waveform::ax::merger::GirsAmplitude;
 use fitfactor::waveform::ax::radiation::QuasiCircularCorrections;
+use fitfactor::waveform::Approximant;
 use rayon::prelude::*;
 
 use super::{mass_pairs, Output, PsdArgs};
@@ -146,6 +147,17 @@ pub struct ValidateCmd {
     /// Initial eccentricity (at f_lower).
     #[arg(long, default_value_t = 0.0)]
     pub eccentricity: f64,
+    /// The eccentric family compared: `ax` (the seed's model, with --qc-corrections and
+    /// --girs-amplitude) or `axPhenomD`.
+    #[arg(long, default_value = "ax")]
+    pub approximant: String,
+    /// Leave out pairs with m1/m2 above this (the seed's nice_fig goes to q = 15).
+    #[arg(long, default_value_t = f64::INFINITY)]
+    pub max_mass_ratio: f64,
+    /// Lower frequency cutoff of the overlap and start of the waveforms, Hz (the seed: 15 Hz with
+    /// ZDHP, 25 Hz with the mid-aLIGO curve).
+    #[arg(long, default_value_t = 15.0)]
+    pub f_lower: f64,
     /// Instead of the committed t*_opt map, optimise the attachment radius for each pair over
     /// `--r-min`..`--r-max` (e0 = 0 only): the best the model can do at that pair.
     #[arg(long)]
@@ -163,43 +175,62 @@ pub struct ValidateCmd {
 pub fn run_validate(c: ValidateCmd, out: Output) -> Result<()> {
     super::check_output_file(&c.out, &c.psd.input_files(), out)?;
     let (spec, psd) = c.psd.load()?;
-    let s = c.model.settings()?;
-    if c.optimise && c.eccentricity != 0.0 {
-        anyhow::bail!("--optimise calibrates the attachment at e0 = 0; drop --eccentricity");
+    let mut s = c.model.settings()?;
+    fitfactor::input::positive("--f-lower (Hz)", c.f_lower)?;
+    fitfactor::input::positive("--max-mass-ratio", c.max_mass_ratio)?;
+    s.f_lower_hz = c.f_lower;
+    let family: Approximant = c.approximant.parse()?;
+    if !family.is_eccentric() {
+        anyhow::bail!("--approximant {family}: expected an eccentric family, ax or axPhenomD");
+    }
+    if c.optimise && (c.eccentricity != 0.0 || family != Approximant::Ax) {
+        anyhow::bail!("--optimise calibrates ax's gIRS attachment at e0 = 0; drop --eccentricity and --approximant");
     }
     let radii = c.radii.radii();
-    let pairs = mass_pairs(&c.masses);
-    let rows: Vec<(f64, f64, Result<f64, String>)> = pairs
+    let pairs: Vec<(f64, f64)> =
+        mass_pairs(&c.masses).into_iter().filter(|&(a, b)| a.max(b) / a.min(b) <= c.max_mass_ratio).collect();
+    // (mass1, mass2, (overlap, σ ratio where computed) or the error)
+    type Row = (f64, f64, Result<(f64, Option<f64>), String>);
+    let rows: Vec<Row> = pairs
         .par_iter()
         .map(|&(m1, m2)| {
             let o = if c.optimise {
-                optimise_attachment(psd.as_ref(), m1 + m2, m1.max(m2) / m1.min(m2), &radii, &s).map(|p| p.overlap)
+                optimise_attachment(psd.as_ref(), m1 + m2, m1.max(m2) / m1.min(m2), &radii, &s)
+                    .map(|p| (p.overlap, None))
             } else {
-                overlap_with_reference(psd.as_ref(), m1, m2, c.eccentricity, &s)
+                compare_with_reference(psd.as_ref(), family, m1, m2, c.eccentricity, &s)
+                    .map(|r| (r.overlap, Some(r.sigma_ratio)))
             };
             (m1, m2, o.map_err(|e| e.to_string()))
         })
         .collect();
+    let model = match family {
+        Approximant::Ax => format!(
+            "ax IMR (e0 = {} at f_lower; inspiral {:?}, gIRS amplitude {:?}, attachment {})",
+            c.eccentricity,
+            s.qc_corrections,
+            s.amplitude_form,
+            if c.optimise { "optimised per pair" } else { "from the committed map" },
+        ),
+        _ => format!("{family} (e0 = {} at f_lower)", c.eccentricity),
+    };
     let comment = format!(
-        "ax IMR (e0 = {} at f_lower; inspiral {:?}, gIRS amplitude {:?}, attachment {}) vs {}: {}, f_lower {} Hz, {} Hz",
-        c.eccentricity,
-        s.qc_corrections,
-        s.amplitude_form,
-        if c.optimise { "optimised per pair" } else { "from the committed map" },
+        "{model} vs {}: {}, f_lower {} Hz, {} Hz; sigma_ratio = sigma(signal)/sigma(reference)",
         s.reference.name(),
         spec.label(),
         s.f_lower_hz,
         s.sample_rate_hz
     );
-    let mut text = CsvWriter::new(&[comment], &["mass1", "mass2", "overlap", "error"]);
+    let mut text = CsvWriter::new(&[comment], &["mass1", "mass2", "overlap", "sigma_ratio", "error"]);
     let mut ok = Vec::new();
     for (m1, m2, r) in &rows {
         match r {
-            Ok(o) => {
+            Ok((o, sr)) => {
                 ok.push(*o);
-                text.row([m1.to_string(), m2.to_string(), format!("{o:.6}"), String::new()]);
+                let sr = sr.map(|v| format!("{v:.6}")).unwrap_or_default();
+                text.row([m1.to_string(), m2.to_string(), format!("{o:.6}"), sr, String::new()]);
             }
-            Err(e) => text.row([m1.to_string(), m2.to_string(), String::new(), e.clone()]),
+            Err(e) => text.row([m1.to_string(), m2.to_string(), String::new(), String::new(), e.clone()]),
         }
     }
     if let Some(dir) = c.out.parent() {

@@ -35,6 +35,45 @@ pub enum BenchWhat {
         #[arg(long, default_value_t = 7)]
         repeats: usize,
     },
+    /// The two eccentric families (ax and axPhenomD) for one binary, each whole waveform (inspiral,
+    /// merger, ringdown), measured in the same run.
+    Families {
+        #[arg(long, default_value_t = 5.0)]
+        mass1: f64,
+        #[arg(long, default_value_t = 5.0)]
+        mass2: f64,
+        /// e0 at f_ecc = 14 Hz.
+        #[arg(long, default_value_t = 0.4)]
+        eccentricity: f64,
+        /// Repetitions per measurement (the median is reported).
+        #[arg(long, default_value_t = 9)]
+        repeats: usize,
+    },
+}
+
+/// ax and axPhenomD waveforms of the same binary, measured in the same run; their ratio.
+fn bench_families(mass1: f64, mass2: f64, eccentricity: f64, repeats: usize, out: Output) -> Result<()> {
+    use fitfactor::waveform::ax::imr::{ax_waveform, AxImrOptions};
+    use fitfactor::waveform::ax::AxParams;
+    use fitfactor::waveform::axphenomd::axphenomd_waveform;
+    let p = AxParams::new(mass1, mass2, eccentricity);
+    // refuse a parameter either model refuses before timing anything
+    ax_waveform(&p, &AxImrOptions::default())?;
+    axphenomd_waveform(&p)?;
+    let t_ax = median_seconds(|| drop(std::hint::black_box(ax_waveform(&p, &AxImrOptions::default()))), repeats);
+    let t_d = median_seconds(|| drop(std::hint::black_box(axphenomd_waveform(&p))), repeats);
+    let what = format!("({mass1}, {mass2}) e0 = {eccentricity} at 14 Hz, from 15 Hz, 8192 Hz");
+    if out.json {
+        println!(
+            "{}",
+            serde_json::json!({"binary": what, "ax_s": t_ax, "axPhenomD_s": t_d, "ratio_axPhenomD_over_ax": t_d / t_ax})
+        );
+    } else if !out.quiet {
+        println!("{what}");
+        println!("ax         {:10.3} ms", t_ax * 1e3);
+        println!("axPhenomD  {:10.3} ms  ({:.3}x ax)", t_d * 1e3, t_d / t_ax);
+    }
+    Ok(())
 }
 
 fn median_seconds(mut f: impl FnMut(), repeats: usize) -> f64 {
@@ -121,6 +160,9 @@ fn bench_templates(grids: &[String], repeats: usize, out: Output) -> Result<()> 
 pub fn run(c: BenchCmd, out: Output) -> Result<()> {
     match c.what {
         BenchWhat::Templates { grids, repeats } => bench_templates(&grids, repeats, out),
+        BenchWhat::Families { mass1, mass2, eccentricity, repeats } => {
+            bench_families(mass1, mass2, eccentricity, repeats, out)
+        }
         BenchWhat::Filter { log2n, repeats } => {
             let mut rows = Vec::new();
             for l in log2n {

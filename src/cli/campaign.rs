@@ -19,7 +19,8 @@ pub struct InjectCmd {
 
 #[derive(Args, Debug, Clone)]
 pub struct InjectCommon {
-    /// Signal approximant (ax for eccentric injections).
+    /// Signal approximant: an eccentric family (ax, the seed's model; axPhenomD, whose e0 = 0 limit
+    /// is IMRPhenomD) or a quasi-circular one.
     #[arg(long, default_value = "ax")]
     pub approximant: String,
     /// GW frequency at which eccentricity and mean anomaly are given, Hz.
@@ -167,9 +168,9 @@ impl InjectCmd {
                     random_mean_anomaly: *random_mean_anomaly,
                     random_orientation: *random_orientation,
                 };
-                if approximant == Approximant::Ax {
+                if approximant.is_eccentric() {
                     fitfactor::input::at_most(
-                        "--eccentricity-max (the ax model's limit)",
+                        "--eccentricity-max (the ax inspiral's limit)",
                         *eccentricity_max,
                         fitfactor::waveform::ax::inspiral::MAX_ECCENTRICITY,
                     )?;

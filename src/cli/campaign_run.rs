@@ -23,13 +23,16 @@ const PRESETS: &[(&str, &str)] = &[
     ("gw151226", include_str!("../../campaigns/gw151226.toml")),
     ("paper", include_str!("../../campaigns/paper.toml")),
     ("paper-nonspin", include_str!("../../campaigns/paper-nonspin.toml")),
+    ("paper-axphenomd", include_str!("../../campaigns/paper-axphenomd.toml")),
+    ("paper-nonspin-axphenomd", include_str!("../../campaigns/paper-nonspin-axphenomd.toml")),
 ];
 
 #[derive(Args, Debug)]
 pub struct CampaignCmd {
     /// Campaign configuration (TOML); see campaigns/*.toml.
     pub config: Option<PathBuf>,
-    /// A shipped preset instead of a file: quick, gw150914, gw151226, paper, paper-nonspin.
+    /// A shipped preset instead of a file: quick, gw150914, gw151226, paper, paper-nonspin,
+    /// paper-axphenomd, paper-nonspin-axphenomd.
     #[arg(long, conflicts_with = "config")]
     pub preset: Option<String>,
     /// Output directory (default: results/<name>).

@@ -43,8 +43,16 @@ pub struct ReportCmd {
     pub mass_bins: Vec<f64>,
     /// Another run of the same injections (e.g. with non-spinning templates) to compare with,
     /// injection by injection: FF gain per e0, and the part of it that comes with eccentricity.
+    /// Or a run of the same systems with another injection family (e.g. `ax` beside
+    /// `axPhenomD`): FF and FF(e0) − FF(0) per system, side by side.
     #[arg(long, value_name = "RUN")]
     pub compare: Option<PathBuf>,
+    /// Name of this run's injections in the tables (default: the family summary.json records).
+    #[arg(long)]
+    pub label: Option<String>,
+    /// Name of the compared run's injections (default: the family its summary.json records).
+    #[arg(long, requires = "compare")]
+    pub compare_label: Option<String>,
 }
 
 fn parse_colormap(s: &str) -> Result<Colormap, String> {
@@ -64,6 +72,8 @@ impl ReportCmd {
             },
             mass_bins: self.mass_bins.clone(),
             compare: self.compare.clone(),
+            label: self.label.clone(),
+            compare_label: self.compare_label.clone(),
             force,
         }
     }

@@ -16,7 +16,8 @@ use super::Output;
 /// Source parameters with LAL/PyCBC names and defaults.
 #[derive(Args, Debug, Clone)]
 pub struct SourceArgs {
-    /// LAL approximant name: IMRPhenomD, IMRPhenomXAS, TaylorF2, TaylorT4, ax.
+    /// LAL approximant name: IMRPhenomD, IMRPhenomXAS, TaylorF2, TaylorT4; or an eccentric family,
+    /// ax (the seed's model) or axPhenomD (its e0 → 0 limit is IMRPhenomD).
     #[arg(long, default_value = "IMRPhenomD")]
     pub approximant: String,
     /// Mass of the first component in solar masses.
@@ -91,8 +92,8 @@ pub struct WaveformCmd {
     /// Write the columns here instead of standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// ax: the eccentricity evolution, `corrected` (Variant C, default) or `published` (Variant P,
-    /// the ax code lineage that produced the paper's figures).
+    /// ax and axPhenomD: the eccentricity evolution, `corrected` (Variant C, default) or `published`
+    /// (Variant P, the ax code lineage that produced the paper's figures).
     #[arg(long, default_value = "corrected")]
     pub ecc_variant: String,
     /// ax: the inspiral alone (no merger-ringdown, no e ≤ 0.05 condition at attachment).
@@ -108,6 +109,47 @@ pub struct WaveformCmd {
     pub r_end: Option<f64>,
 }
 
+/// Write an eccentric family's polarisations (unless only JSON to stdout is asked for), its
+/// warnings, and with --json the summary with the family's own fields `extra`.
+fn render_eccentric(
+    c: &WaveformCmd,
+    out: Output,
+    name: &str,
+    (hp, hc): (&fitfactor::series::TimeSeries, &fitfactor::series::TimeSeries),
+    warnings: &[String],
+    start: std::time::Instant,
+    extra: serde_json::Value,
+) -> Result<()> {
+    let generation_s = start.elapsed().as_secs_f64();
+    if !(out.json && c.out.is_none()) {
+        let rows = (0..hp.data.len()).map(|j| vec![hp.time_s(j), hp.data[j], hc.data[j]]);
+        write_columns(c.out.as_deref(), &format!("t [s]  h+  hx  ({name}; t = 0 at f_lower)"), rows)?;
+    }
+    if !out.quiet {
+        for warning in warnings {
+            eprintln!("warning: {warning}");
+        }
+    }
+    if out.json {
+        let mut j = serde_json::json!({"approximant": name, "domain": "time", "generation_s": generation_s,
+            "duration_s": hp.duration_s(), "n_samples": hp.data.len(), "warnings": warnings});
+        if let (Some(m), serde_json::Value::Object(e)) = (j.as_object_mut(), extra) {
+            m.extend(e);
+        }
+        println!("{j}");
+    }
+    Ok(())
+}
+
+/// The `--ecc-variant` of the eccentric families' ė.
+fn edot_variant(name: &str) -> Result<EdotVariant> {
+    Ok(match name {
+        "corrected" => EdotVariant::Corrected,
+        "published" => EdotVariant::Published,
+        other => bail!("--ecc-variant must be corrected or published, not '{other}'"),
+    })
+}
+
 pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
     if let Some(o) = &c.out {
         super::check_output_file(o, &[], out)?;
@@ -118,10 +160,14 @@ pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
     }
     fitfactor::waveform::conditioning::check_params(approximant, &p, c.sample_rate)?;
     if approximant != Approximant::Ax && (c.qc_corrections.is_some() || c.r_end.is_some() || c.inspiral_only) {
+        // axPhenomD's inspiral terms and end are fixed by the family
         bail!(
             "--qc-corrections, --r-end and --inspiral-only are options of the ax model, not of {}",
             approximant.name()
         );
+    }
+    if !approximant.is_eccentric() && c.ecc_variant != "corrected" {
+        bail!("--ecc-variant is an option of the eccentric families (ax, axPhenomD), not of {}", approximant.name());
     }
     let start = std::time::Instant::now();
     match approximant {
@@ -179,39 +225,26 @@ pub fn run(c: WaveformCmd, out: Output) -> Result<()> {
         }
         Approximant::Ax => {
             let mut a = ax_params(&p, c.sample_rate)?;
-            a.edot_variant = match c.ecc_variant.as_str() {
-                "corrected" => EdotVariant::Corrected,
-                "published" => EdotVariant::Published,
-                other => bail!("--ecc-variant must be corrected or published, not '{other}'"),
-            };
+            a.edot_variant = edot_variant(&c.ecc_variant)?;
             a.qc_corrections = super::ax::parse_qc_corrections(c.qc_corrections.as_deref().unwrap_or("6pn"))?;
             if let Some(r_end) = c.r_end {
                 a.r_end_m = r_end;
             }
             let opts = AxImrOptions { inspiral_only: c.inspiral_only, ..AxImrOptions::default() };
             let w = ax_waveform(&a, &opts)?;
-            let generation_s = start.elapsed().as_secs_f64();
-            let (hp, hc) = (&w.hplus, &w.hcross);
-            if !(out.json && c.out.is_none()) {
-                let rows = (0..hp.data.len()).map(|j| vec![hp.time_s(j), hp.data[j], hc.data[j]]);
-                write_columns(c.out.as_deref(), "t [s]  h+  hx  (ax; t = 0 at f_lower)", rows)?;
-            }
-            if !out.quiet {
-                for warning in &w.warnings {
-                    eprintln!("warning: {warning}");
-                }
-            }
-            if out.json {
-                println!(
-                    "{}",
-                    serde_json::json!({"approximant": "ax", "domain": "time", "generation_s": generation_s,
-                        "duration_s": hp.duration_s(), "n_samples": hp.data.len(),
-                        "eccentricity_at_attachment": w.attachment.map(|a| a.eccentricity),
-                        "time_at_attachment_s": w.attachment.map(|a| a.t_s),
-                        "r_attach_m": w.attachment.map(|a| a.r_over_m),
-                        "warnings": w.warnings})
-                );
-            }
+            let extra = serde_json::json!({
+                "eccentricity_at_attachment": w.attachment.map(|a| a.eccentricity),
+                "time_at_attachment_s": w.attachment.map(|a| a.t_s),
+                "r_attach_m": w.attachment.map(|a| a.r_over_m),
+            });
+            render_eccentric(&c, out, "ax", (&w.hplus, &w.hcross), &w.warnings, start, extra)?;
+        }
+        Approximant::AxPhenomD => {
+            let mut a = ax_params(&p, c.sample_rate)?;
+            a.edot_variant = edot_variant(&c.ecc_variant)?;
+            let w = fitfactor::waveform::axphenomd::axphenomd_waveform(&a)?;
+            let extra = serde_json::json!({ "join": w.join });
+            render_eccentric(&c, out, "axPhenomD", (&w.hplus, &w.hcross), &w.warnings, start, extra)?;
         }
     }
     Ok(())

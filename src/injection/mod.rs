@@ -74,7 +74,7 @@ impl Injection {
     pub fn validate(&self, approximant: Approximant) -> Result<(), InputError> {
         input::positive("mass1", self.mass1)?;
         input::positive("mass2", self.mass2)?;
-        let e_max = if approximant == Approximant::Ax { MAX_ECCENTRICITY } else { 0.0 };
+        let e_max = if approximant.is_eccentric() { MAX_ECCENTRICITY } else { 0.0 };
         input::in_range("eccentricity", self.eccentricity, 0.0, e_max)?;
         for (name, v) in [
             ("mean_per_ano", self.mean_per_ano),

@@ -13,7 +13,9 @@ use super::tables::{e0_groups, ff_axis_floor, SystemKind, Tables, LARGEST_E0_THR
 use super::{ChiEffKind, ReportError, ReportOptions, RunData};
 use crate::campaign::results::InjectionResult;
 
-const SYSTEM_COLORS: [RGBColor; 4] = [GW150914_COLOR, GW151226_COLOR, RGBColor(31, 100, 200), RGBColor(214, 39, 40)];
+/// One colour per entry of [`SYSTEMS`], in its order (BBH 5+5, BBH 10+10, NSBH after the events).
+const SYSTEM_COLORS: [RGBColor; SYSTEMS.len()] =
+    [GW150914_COLOR, GW151226_COLOR, RGBColor(148, 103, 189), RGBColor(31, 100, 200), RGBColor(214, 39, 40)];
 
 fn markers_m1m2() -> Vec<MapMarker> {
     SYSTEMS

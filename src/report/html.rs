@@ -3,7 +3,7 @@
 //! ([`super::markdown`]).
 
 use super::plots::Picture;
-use super::tables::{fmt_e0, ComparisonRow, SystemKind, Tables, COMPARISON_GAIN_THRESHOLD};
+use super::tables::{fmt_e0, ComparisonRow, SystemKind, SystemRow, Tables, COMPARISON_GAIN_THRESHOLD};
 use super::{ReportError, ReportOptions};
 
 /// A table as text cells.
@@ -160,6 +160,16 @@ pub fn findings(t: &Tables) -> Vec<String> {
     out
 }
 
+/// The injection family's name in a table, or that it was not recorded.
+fn family(name: Option<&str>) -> String {
+    name.map_or_else(|| "injections of an unrecorded family".into(), str::to_string)
+}
+
+/// FF(e0) − FF(0) of a system row, or a dash.
+fn loss(r: &SystemRow) -> String {
+    r.loss_from_eccentricity.map_or_else(|| "—".into(), |d| format!("{d:+.4}"))
+}
+
 /// Every table of the page, as text.
 pub fn text_tables(t: &Tables) -> Vec<TextTable> {
     let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
@@ -188,17 +198,56 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
                     Some(f) => format!("{f:.4}"),
                     None => format!("skipped: {}", r.skip_reason.clone().unwrap_or_default()),
                 },
+                loss(r),
             ]);
         }
     }
     out.push(TextTable {
         title: "FF against e0 for the systems the seed discusses".into(),
-        description: "The injection nearest in (m₁, m₂) to each system at each e0 of {0, 0.05, 0.1, 0.15, 0.2, 0.3} \
-                      present, and how near it is (distance in M☉, and as a fraction of the system's total mass)."
-            .into(),
-        headers: s(&["system", "e0", "nearest injection", "distance [M☉]", "FF"]),
+        description: format!(
+            "The injection nearest in (m₁, m₂) to each system at each e0 of {{0, 0.05, 0.1, 0.15, 0.2, 0.3}} present, \
+             and how near it is (distance in M☉, and as a fraction of the system's total mass). FF − FF(0) is the \
+             loss that eccentricity alone causes: FF at e0 = 0 below 1 is the injections' own quasi-circular \
+             mismatch with the templates ({}).",
+            family(t.metadata.injection_family.as_deref())
+        ),
+        headers: s(&["system", "e0", "nearest injection", "distance [M☉]", "FF", "FF − FF(0)"]),
         rows,
     });
+    if let Some(c) = t.comparison.as_ref().filter(|c| !c.other_systems.is_empty()) {
+        let (here, there) =
+            (family(t.metadata.injection_family.as_deref()), family(c.other_injection_family.as_deref()));
+        let mut rows = Vec::new();
+        for (sys, other) in t.systems.iter().zip(&c.other_systems) {
+            for r in &sys.rows {
+                let o = other.rows.iter().find(|o| (o.e0 - r.e0).abs() < 1e-12);
+                rows.push(vec![
+                    sys.name.clone(),
+                    fmt_e0(r.e0),
+                    opt(r.fitting_factor, 4),
+                    loss(r),
+                    opt(o.and_then(|o| o.fitting_factor), 4),
+                    o.map_or_else(|| "—".into(), loss),
+                ]);
+            }
+        }
+        out.push(TextTable {
+            title: format!("Both runs per system: {here} and {there}"),
+            description: format!(
+                "FF and the loss that eccentricity alone causes, FF(e0) − FF(0) of the same run, for this run's \
+                 injections ({here}) and the compared run's ({there}), at the injection nearest to each system."
+            ),
+            headers: vec![
+                "system".into(),
+                "e0".into(),
+                format!("FF ({here})"),
+                format!("FF − FF(0) ({here})"),
+                format!("FF ({there})"),
+                format!("FF − FF(0) ({there})"),
+            ],
+            rows,
+        });
+    }
 
     out.push(TextTable {
         title: "Largest e0 with FF above a threshold".into(),
@@ -476,6 +525,7 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
             kv("f_upper", m.f_upper_hz.map_or_else(|| "Nyquist".into(), |f| format!("{f} Hz"))),
             kv("sample rate", format!("{} Hz", m.sample_rate_hz)),
             kv("template approximant", m.template_approximant.clone()),
+            kv("injection family", family(m.injection_family.as_deref())),
             kv(
                 "pre-filter",
                 if m.exhaustive {

@@ -30,10 +30,11 @@ fn table_md(t: &TextTable) -> String {
 /// The Markdown summary (pictures linked as the PNG files beside it).
 pub fn markdown(t: &Tables, pictures: &[Picture], opts: &ReportOptions) -> String {
     let mut m = format!(
-        "# fitfactor report: {}\n\n{} injections against {} templates · PSD {} · f_lower = {} Hz · templates {} · FF \
-         colour map {} · report by fitfactor {}\n\n## Summary\n\n",
+        "# fitfactor report: {}\n\n{} injections ({}) against {} templates · PSD {} · f_lower = {} Hz · templates {} · \
+         FF colour map {} · report by fitfactor {}\n\n## Summary\n\n",
         t.metadata.run,
         t.metadata.n_injections,
+        t.metadata.injection_family.as_deref().unwrap_or("family not recorded"),
         t.metadata.n_templates,
         t.metadata.psd,
         t.metadata.f_lower_hz,

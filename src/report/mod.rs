@@ -78,8 +78,14 @@ pub struct ReportOptions {
     /// Total-mass bin edges in M☉, increasing; the last bin is open.
     pub mass_bins: Vec<f64>,
     /// Another run of the same injections to compare with, injection by injection (e.g. the
-    /// non-spinning bank's run beside an aligned-spin one).
+    /// non-spinning bank's run beside an aligned-spin one), or of the same systems with another
+    /// injection family (axPhenomD beside ax).
     pub compare: Option<PathBuf>,
+    /// Name of this run's injections in the tables (default: the family recorded in summary.json,
+    /// e.g. axPhenomD).
+    pub label: Option<String>,
+    /// Name of the compared run's injections (default: its recorded family).
+    pub compare_label: Option<String>,
     /// Write into an output directory that holds files a report does not write (they are left
     /// alone); without it such a directory is refused. (How to run, not what to report: not part
     /// of a campaign's recorded configuration.)
@@ -96,6 +102,8 @@ impl Default for ReportOptions {
             chi_eff: ChiEffKind::ChiPn,
             mass_bins: tables::DEFAULT_MASS_BINS.to_vec(),
             compare: None,
+            label: None,
+            compare_label: None,
             force: false,
         }
     }
@@ -135,6 +143,9 @@ pub struct RunData {
     /// From summary.json (`None`: absent, or null as after a merge).
     pub wall_time_s: Option<f64>,
     pub pairs_per_s: Option<f64>,
+    /// The injection family from summary.json (`None`: not recorded, as by versions before it
+    /// was, or after a merge), or the name the report was told to use.
+    pub injection_approximant: Option<String>,
     /// Problems with summary.json, reported in the notes.
     pub warnings: Vec<String>,
 }
@@ -155,7 +166,14 @@ impl RunData {
             });
         }
         let results = ScanResults::read(&results_path)?;
-        let mut run = RunData { dir: dir.clone(), results, wall_time_s: None, pairs_per_s: None, warnings: Vec::new() };
+        let mut run = RunData {
+            dir: dir.clone(),
+            results,
+            wall_time_s: None,
+            pairs_per_s: None,
+            injection_approximant: None,
+            warnings: Vec::new(),
+        };
         let summary_path = dir.join(SUMMARY_JSON);
         match crate::io::read_input_text(&summary_path) {
             Err(_) => run.warnings.push(format!("{SUMMARY_JSON} not found: wall time and pairs/s are not known")),
@@ -164,6 +182,8 @@ impl RunData {
                 Ok(v) => {
                     run.wall_time_s = v.get("wall_time_s").and_then(serde_json::Value::as_f64);
                     run.pairs_per_s = v.get("pairs_per_s").and_then(serde_json::Value::as_f64);
+                    run.injection_approximant =
+                        v.get("injection_approximant").and_then(serde_json::Value::as_str).map(str::to_string);
                     let n = v.pointer("/summary/n_injections").and_then(serde_json::Value::as_u64);
                     if n.is_some_and(|n| n as usize != run.results.results.len()) {
                         run.warnings.push(format!(
@@ -280,7 +300,20 @@ pub fn generate(run: &RunData, out_dir: &Path, opts: &ReportOptions) -> Result<R
     // unless forced (a run directory in use by a scan is refused by its lock)
     let claim = crate::io::output::ClaimOptions { resume: true, force: opts.force };
     let _dir = crate::io::output::RunDirectory::claim_with(out_dir, &is_report_file, &|_| false, claim)?;
-    let other = opts.compare.as_deref().map(RunData::load).transpose()?;
+    let relabel = |mut r: RunData, label: &Option<String>| {
+        if label.is_some() {
+            r.injection_approximant.clone_from(label);
+        }
+        r
+    };
+    let other = opts.compare.as_deref().map(RunData::load).transpose()?.map(|o| relabel(o, &opts.compare_label));
+    let labelled;
+    let run = if opts.label.is_some() {
+        labelled = relabel(run.clone(), &opts.label);
+        &labelled
+    } else {
+        run
+    };
     let mut tables = tables::build(run, &opts.mass_bins, other.as_ref());
     if let Some(o) = &other {
         tables.notes.extend(o.warnings.iter().map(|w| format!("compared run: {w}")));

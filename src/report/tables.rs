@@ -66,9 +66,17 @@ pub struct SystemSpec {
 
 /// GW150914-like, GW151226-like (Huerta et al. 2017 Fig. nice_fig_v1's stars), the equal-mass 10 + 10 M☉ BBH and
 /// the 10 M☉, q = 8 NSBH (8.89 + 1.11 M☉) whose FF the paper quotes at e0 = 0.1 and 0.2.
-pub const SYSTEMS: [SystemSpec; 4] = [
+pub const SYSTEMS: [SystemSpec; 5] = [
     SystemSpec { name: "GW150914-like", kind: SystemKind::Event, mass1: 36.0, mass2: 29.0, paper_ff: &[] },
     SystemSpec { name: "GW151226-like", kind: SystemKind::Event, mass1: 14.2, mass2: 7.5, paper_ff: &[] },
+    // the seed's "equal-mass 10 M☉ BBH" read as M = 10, as its "10 M☉ NSBH with q = 8" is
+    SystemSpec {
+        name: "BBH 5+5",
+        kind: SystemKind::SeedQuoted,
+        mass1: 5.0,
+        mass2: 5.0,
+        paper_ff: &[(0.1, 0.90), (0.2, 0.81)],
+    },
     SystemSpec {
         name: "BBH 10+10",
         kind: SystemKind::SeedQuoted,
@@ -178,6 +186,9 @@ pub struct Metadata {
     pub f_upper_hz: Option<f64>,
     pub sample_rate_hz: f64,
     pub template_approximant: String,
+    /// The injections' family (ax, axPhenomD, …) as recorded in summary.json; `None` if not.
+    #[serde(default)]
+    pub injection_family: Option<String>,
     pub mchirp_window: f64,
     pub exhaustive: bool,
     pub exact_top: usize,
@@ -348,8 +359,10 @@ pub fn compare(run: &RunData, groups: &[E0Group], other: &RunData, mass_bin_edge
         other_n_templates: other.results.identity.n_templates,
         other_template_approximant: other.results.identity.settings.template_approximant.to_string(),
         same_injections: same_set,
+        other_injection_family: other.injection_approximant.clone(),
         n_unmatched,
         rows,
+        other_systems: system_tables(&other.results.results, &e0_groups(&other.results.results)),
     }
 }
 
@@ -464,9 +477,15 @@ pub struct RunComparison {
     pub other_template_approximant: String,
     /// The two runs' injection sets have the same hash.
     pub same_injections: bool,
+    /// The other run's injection family (recorded, or as the report was told).
+    #[serde(default)]
+    pub other_injection_family: Option<String>,
     /// Recovered injections of this run with no (unambiguous) recovered match in the other.
     pub n_unmatched: usize,
     pub rows: Vec<ComparisonRow>,
+    /// The other run's FF against e0 for the systems the seed discusses.
+    #[serde(default)]
+    pub other_systems: Vec<SystemTable>,
 }
 
 /// The nearest injection to a system at one e0.
@@ -488,6 +507,10 @@ pub struct SystemRow {
     pub status: String,
     pub fitting_factor: Option<f64>,
     pub skip_reason: Option<String>,
+    /// FF(e0) − FF(0) of the same system in the same run: the loss that eccentricity alone causes
+    /// (`None` without both FFs, or where the rows are not of the same injection's masses).
+    #[serde(default)]
+    pub loss_from_eccentricity: Option<f64>,
 }
 
 /// The largest e0 with FF ≥ threshold there and at every smaller e0 of the list present.
@@ -631,7 +654,39 @@ fn system_row(results: &[InjectionResult], group: &E0Group, spec: &SystemSpec) -
         status: status.into(),
         fitting_factor: ff,
         skip_reason: reason,
+        loss_from_eccentricity: None,
     })
+}
+
+/// FF against e0 for each of [`SYSTEMS`]: the injection nearest to it at each e0 of [`E0_LIST`]
+/// present, with FF(e0) − FF(0) where the e0 = 0 row is of the same masses.
+fn system_tables(res: &[InjectionResult], groups: &[E0Group]) -> Vec<SystemTable> {
+    let listed: Vec<&E0Group> = E0_LIST.iter().filter_map(|&e| groups.iter().find(|g| same(g.e0, e))).collect();
+    SYSTEMS
+        .iter()
+        .map(|spec| {
+            let mut rows: Vec<SystemRow> = listed.iter().filter_map(|g| system_row(res, g, spec)).collect();
+            let zero = rows.iter().find(|r| same(r.e0, 0.0)).cloned();
+            for r in &mut rows {
+                r.loss_from_eccentricity = zero.as_ref().and_then(|z| {
+                    let same_masses =
+                        same(z.injection_mass1, r.injection_mass1) && same(z.injection_mass2, r.injection_mass2);
+                    same_masses.then_some(r.fitting_factor? - z.fitting_factor?)
+                });
+            }
+            SystemTable {
+                name: spec.name.into(),
+                kind: spec.kind,
+                target_mass1: spec.mass1,
+                target_mass2: spec.mass2,
+                largest_e0_with_ff_at_least: LARGEST_E0_THRESHOLDS
+                    .iter()
+                    .map(|&t| LargestE0 { threshold: t, e0: largest_e0(&rows, t) })
+                    .collect(),
+                rows,
+            }
+        })
+        .collect()
 }
 
 /// The largest e0 (rows in increasing e0) up to which every FF is ≥ threshold.
@@ -698,6 +753,7 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
         f_upper_hz: id.settings.f_upper_hz,
         sample_rate_hz: id.settings.sample_rate_hz,
         template_approximant: id.settings.template_approximant.to_string(),
+        injection_family: run.injection_approximant.clone(),
         mchirp_window: id.settings.mchirp_window,
         exhaustive: id.settings.exhaustive,
         exact_top: id.settings.exact_top,
@@ -739,24 +795,7 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
         }
     }
 
-    let listed: Vec<&E0Group> = E0_LIST.iter().filter_map(|&e| groups.iter().find(|g| same(g.e0, e))).collect();
-    let systems: Vec<SystemTable> = SYSTEMS
-        .iter()
-        .map(|spec| {
-            let rows: Vec<SystemRow> = listed.iter().filter_map(|g| system_row(res, g, spec)).collect();
-            SystemTable {
-                name: spec.name.into(),
-                kind: spec.kind,
-                target_mass1: spec.mass1,
-                target_mass2: spec.mass2,
-                largest_e0_with_ff_at_least: LARGEST_E0_THRESHOLDS
-                    .iter()
-                    .map(|&t| LargestE0 { threshold: t, e0: largest_e0(&rows, t) })
-                    .collect(),
-                rows,
-            }
-        })
-        .collect();
+    let systems = system_tables(res, &groups);
     let mut paper_comparison = Vec::new();
     for (spec, table) in SYSTEMS.iter().zip(&systems) {
         for &(e0, paper_ff) in spec.paper_ff {

@@ -12,6 +12,7 @@ use crate::series::{taper_start, ForwardFft, Taper, TimeSeries};
 
 use super::ax::imr::{ax_waveform, AxImrOptions};
 use super::ax::AxParams;
+use super::axphenomd::axphenomd_waveform;
 use super::params::{eta, total_mass, Approximant, BinaryParams};
 use super::quasicircular::{FdGrid, QuasiCircularGenerator};
 use super::taylort4::{taylort4_polarizations, TaylorT4Params};
@@ -149,6 +150,10 @@ pub fn strain_band(
             let w = ax_waveform(&ax_params(p, sample_rate)?, &AxImrOptions::default())?;
             time_domain_to_band(&w.hplus, &w.hcross, antenna, grid)
         }
+        Approximant::AxPhenomD => {
+            let w = axphenomd_waveform(&ax_params(p, sample_rate)?)?;
+            time_domain_to_band(&w.hplus, &w.hcross, antenna, grid)
+        }
     }
 }
 
@@ -163,10 +168,14 @@ pub fn check_params(approximant: Approximant, p: &BinaryParams, sample_rate_hz: 
         }
         Approximant::TaylorT4 => super::taylort4::validate_params(&taylort4_params(p, 1.0 / sample_rate_hz)?),
         Approximant::Ax => super::ax::inspiral::validate_params(&ax_params(p, sample_rate_hz)?).map(|_| ()),
+        Approximant::AxPhenomD => {
+            super::ax::inspiral::validate_params(&super::axphenomd::inspiral_params(&ax_params(p, sample_rate_hz)?))?;
+            super::axphenomd::check_merger_params(p)
+        }
     }
 }
 
-/// ax-model parameters from the shared parameter set (defaults for everything the set does not
+/// ax-model parameters (of ax and of axPhenomD's inspiral) from the shared parameter set (defaults for everything the set does not
 /// name: corrected ė, 6PN quasi-circular terms, default tolerance). Spins are refused: the model
 /// is non-spinning.
 pub fn ax_params(p: &BinaryParams, sample_rate_hz: f64) -> Result<AxParams, WaveformError> {

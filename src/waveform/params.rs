@@ -26,11 +26,22 @@ pub enum Approximant {
     /// The eccentric IMR "ax" model of Huerta et al. 2017 (PRD 95, 024038), time domain.
     #[serde(rename = "ax", alias = "Ax")]
     Ax,
+    /// axPhenomD: the ax model's eccentric inspiral with completed quasi-circular terms, joined to
+    /// IMRPhenomD's merger-ringdown ([`crate::waveform::axphenomd`]); its e₀ → 0 limit is the
+    /// quasi-circular signal. Time domain.
+    #[serde(rename = "axPhenomD")]
+    AxPhenomD,
 }
 
 /// Every approximant, in the order of the enum.
-pub const APPROXIMANTS: [Approximant; 5] =
-    [Approximant::IMRPhenomD, Approximant::IMRPhenomXAS, Approximant::TaylorF2, Approximant::TaylorT4, Approximant::Ax];
+pub const APPROXIMANTS: [Approximant; 6] = [
+    Approximant::IMRPhenomD,
+    Approximant::IMRPhenomXAS,
+    Approximant::TaylorF2,
+    Approximant::TaylorT4,
+    Approximant::Ax,
+    Approximant::AxPhenomD,
+];
 
 impl Approximant {
     /// LAL's name (`XLALSimInspiralGetStringFromApproximant`); Huerta et al. 2017's "ax" for [`Self::Ax`],
@@ -42,6 +53,7 @@ impl Approximant {
             Self::TaylorF2 => "TaylorF2",
             Self::TaylorT4 => "TaylorT4",
             Self::Ax => "ax",
+            Self::AxPhenomD => "axPhenomD",
         }
     }
 
@@ -49,6 +61,11 @@ impl Approximant {
     /// non-spinning.
     pub fn has_aligned_spins(self) -> bool {
         self.is_frequency_domain()
+    }
+
+    /// Whether the model takes an eccentricity (the eccentric families ax and axPhenomD).
+    pub fn is_eccentric(self) -> bool {
+        matches!(self, Self::Ax | Self::AxPhenomD)
     }
 
     /// Whether the model produces h̃(f) directly (otherwise it produces h(t)).
@@ -74,6 +91,7 @@ impl FromStr for Approximant {
             "TaylorF2" => Ok(Self::TaylorF2),
             "TaylorT4" => Ok(Self::TaylorT4),
             "ax" | "Ax" => Ok(Self::Ax),
+            "axPhenomD" => Ok(Self::AxPhenomD),
             other => Err(WaveformError::Invalid {
                 model: "approximant",
                 message: format!(
@@ -194,7 +212,7 @@ impl BinaryParams {
                 }
             }
         }
-        if approximant != Approximant::Ax && self.eccentricity != 0.0 {
+        if !approximant.is_eccentric() && self.eccentricity != 0.0 {
             return Err(WaveformError::Invalid {
                 model,
                 message: format!(

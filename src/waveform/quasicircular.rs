@@ -103,7 +103,7 @@ pub fn model_end_frequency_hz(approximant: Approximant, p: &BinaryParams) -> f64
             let v_isco = 1.0 / 6.0_f64.sqrt();
             v_isco * v_isco * v_isco / (PI * m_s)
         }
-        Approximant::Ax => f64::INFINITY,
+        Approximant::Ax | Approximant::AxPhenomD => f64::INFINITY,
     }
 }
 
@@ -171,7 +171,7 @@ pub fn lal_nonzero_bins(approximant: Approximant, p: &BinaryParams, delta_f_hz: 
             let f_end = if f_max_hz > 0.0 { f_max_hz } else { f_end };
             ((p.f_lower / delta_f_hz).ceil() as usize)..((f_end / delta_f_hz + 1.0) as usize)
         }
-        Approximant::TaylorT4 | Approximant::Ax => 0..0,
+        Approximant::TaylorT4 | Approximant::Ax | Approximant::AxPhenomD => 0..0,
     }
 }
 
