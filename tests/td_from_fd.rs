@@ -38,7 +38,8 @@ fn duration_bounds_equal_lal() {
 fn time_domain_imrphenomd_equals_lal_near_merger() {
     for case in fixture()["imrphenomd_td"].as_array().unwrap() {
         let g = |k: &str| case[k].as_f64().unwrap();
-        let p = BinaryParams::new(g("mass1"), g("mass2"));
+        let mut p = BinaryParams::new(g("mass1"), g("mass2"));
+        p.f_ref = g("f_min_hz"); // the fixture's f_ref
         let rate = g("sample_rate_hz");
         let s = face_on_time_domain(Approximant::IMRPhenomD, &p, g("f_min_hz"), rate, 0.0).unwrap();
         let dt = 1.0 / rate;

@@ -151,9 +151,9 @@ pub struct ValidateCmd {
     /// --girs-amplitude) or `axPhenomD`.
     #[arg(long, default_value = "ax")]
     pub approximant: String,
-    /// Leave out pairs with m1/m2 above this (the seed's nice_fig goes to q = 15).
-    #[arg(long, default_value_t = f64::INFINITY)]
-    pub max_mass_ratio: f64,
+    /// Leave out pairs with m1/m2 above this (the seed's nice_fig goes to q = 15; default: keep all).
+    #[arg(long)]
+    pub max_mass_ratio: Option<f64>,
     /// Lower frequency cutoff of the overlap and start of the waveforms, Hz (the seed: 15 Hz with
     /// ZDHP, 25 Hz with the mid-aLIGO curve).
     #[arg(long, default_value_t = 15.0)]
@@ -177,18 +177,29 @@ pub fn run_validate(c: ValidateCmd, out: Output) -> Result<()> {
     let (spec, psd) = c.psd.load()?;
     let mut s = c.model.settings()?;
     fitfactor::input::positive("--f-lower (Hz)", c.f_lower)?;
-    fitfactor::input::positive("--max-mass-ratio", c.max_mass_ratio)?;
+    if let Some(q) = c.max_mass_ratio {
+        fitfactor::input::at_least("--max-mass-ratio", q, 1.0)?;
+    }
     s.f_lower_hz = c.f_lower;
     let family: Approximant = c.approximant.parse()?;
     if !family.is_eccentric() {
         anyhow::bail!("--approximant {family}: expected an eccentric family, ax or axPhenomD");
     }
+    if family == Approximant::AxPhenomD
+        && (c.model.qc_corrections != "6pn" || c.model.girs_amplitude != "energy-balance")
+    {
+        anyhow::bail!(
+            "--qc-corrections and --girs-amplitude are ax's variants; axPhenomD's inspiral terms and merger are fixed by the family"
+        );
+    }
     if c.optimise && (c.eccentricity != 0.0 || family != Approximant::Ax) {
         anyhow::bail!("--optimise calibrates ax's gIRS attachment at e0 = 0; drop --eccentricity and --approximant");
     }
     let radii = c.radii.radii();
-    let pairs: Vec<(f64, f64)> =
-        mass_pairs(&c.masses).into_iter().filter(|&(a, b)| a.max(b) / a.min(b) <= c.max_mass_ratio).collect();
+    let pairs: Vec<(f64, f64)> = mass_pairs(&c.masses)
+        .into_iter()
+        .filter(|&(a, b)| c.max_mass_ratio.is_none_or(|q| a.max(b) / a.min(b) <= q))
+        .collect();
     // (mass1, mass2, (overlap, σ ratio where computed) or the error)
     type Row = (f64, f64, Result<(f64, Option<f64>), String>);
     let rows: Vec<Row> = pairs

@@ -215,12 +215,22 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
         rows,
     });
     if let Some(c) = t.comparison.as_ref().filter(|c| !c.other_systems.is_empty()) {
-        let (here, there) =
-            (family(t.metadata.injection_family.as_deref()), family(c.other_injection_family.as_deref()));
+        let (here, there) = match (t.metadata.injection_family.as_deref(), c.other_injection_family.as_deref()) {
+            (Some(a), Some(b)) if a != b => (a.to_string(), b.to_string()),
+            (a, b) => (
+                format!("this run, {}", a.unwrap_or("family not recorded")),
+                format!("compared run, {}", b.unwrap_or("family not recorded")),
+            ),
+        };
         let mut rows = Vec::new();
         for (sys, other) in t.systems.iter().zip(&c.other_systems) {
             for r in &sys.rows {
-                let o = other.rows.iter().find(|o| (o.e0 - r.e0).abs() < 1e-12);
+                // the other run's row only where it is of the same injection masses
+                let o = other.rows.iter().find(|o| {
+                    (o.e0 - r.e0).abs() < 1e-12
+                        && (o.injection_mass1 - r.injection_mass1).abs() < 1e-9
+                        && (o.injection_mass2 - r.injection_mass2).abs() < 1e-9
+                });
                 rows.push(vec![
                     sys.name.clone(),
                     fmt_e0(r.e0),
@@ -235,7 +245,8 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
             title: format!("Both runs per system: {here} and {there}"),
             description: format!(
                 "FF and the loss that eccentricity alone causes, FF(e0) − FF(0) of the same run, for this run's \
-                 injections ({here}) and the compared run's ({there}), at the injection nearest to each system."
+                 injections ({here}) and the compared run's ({there}), at the injection nearest to each system; a \
+                 dash where the compared run has no injection of the same masses."
             ),
             headers: vec![
                 "system".into(),

@@ -11,7 +11,7 @@ use super::RunData;
 use crate::campaign::results::{InjectionResult, Outcome, Summary};
 
 /// Schema tag of `tables.json`.
-pub const TABLES_SCHEMA: &str = "fitfactor-report-tables/4";
+pub const TABLES_SCHEMA: &str = "fitfactor-report-tables/5";
 
 /// The eccentricities at 14 Hz Huerta et al. 2017 discusses (Figs. nice_fig_v1–v3); the report uses
 /// those present in the run.

@@ -63,6 +63,13 @@ pub const MAX_JOIN_ECCENTRICITY: f64 = 0.05;
 /// residual eccentricity averages out over it).
 pub const BLEND_GW_CYCLES: f64 = 4.0;
 
+/// The error parameter of an inspiral too short for a blend window.
+const SHORT_CYCLES: &str = "GW cycles of the inspiral from f_lower to its end (the blend window needs 1.25)";
+
+/// Below this match of inspiral and merger over the blend window a waveform carries a warning (a
+/// residual eccentricity of 0.05 alone gives about 0.9).
+pub const MIN_WINDOW_MATCH: f64 = 0.85;
+
 /// The shortest blend window, GW cycles, for signals that hold fewer than [`BLEND_GW_CYCLES`]
 /// before the inspiral ends.
 pub const MIN_BLEND_GW_CYCLES: f64 = 1.0;
@@ -142,8 +149,10 @@ fn inspiral_and_window(p: &AxParams) -> Result<(AxInspiral, Window), WaveformErr
         pi.r_end_m = r_end;
         let insp = match ax_inspiral(&pi) {
             Ok(insp) => insp,
-            // e.g. a signal that starts inside this end radius
-            Err(_) if i < last => continue,
+            // a signal whose periastron at f_lower lies inside this end radius: evolve deeper
+            Err(WaveformError::OutOfRange { parameter, .. }) if i < last && parameter.starts_with("periastron") => {
+                continue
+            }
             Err(e) => return Err(e),
         };
         let reached_latest =
@@ -157,10 +166,11 @@ fn inspiral_and_window(p: &AxParams) -> Result<(AxInspiral, Window), WaveformErr
     unreachable!("the last end radius returns")
 }
 
-/// Whether `e` says the inspiral ended too early for the window (a deeper evolution may hold it).
+/// Whether `e` says the inspiral ended too early for the window or the join (a deeper evolution may
+/// hold it).
 fn is_short_inspiral(e: &WaveformError) -> bool {
-    matches!(e, WaveformError::OutOfRange { parameter, .. } if parameter.starts_with("GW cycles"))
-        || matches!(e, WaveformError::Numerical { .. })
+    matches!(e, WaveformError::OutOfRange { parameter, bound: Bound::Below, .. }
+        if *parameter == SHORT_CYCLES || parameter.starts_with("orbit-averaged x"))
 }
 
 /// The merger's limits: IMRPhenomD's mass-ratio range (q ≤ 18) and a positive distance, checked on
@@ -215,7 +225,7 @@ fn join_window(insp: &AxInspiral, join_x: f64) -> Result<Window, WaveformError> 
     if window_cycles < MIN_BLEND_GW_CYCLES {
         return Err(WaveformError::OutOfRange {
             model: MODEL,
-            parameter: "GW cycles of the inspiral from f_lower to its end (the blend window needs 1.25)",
+            parameter: SHORT_CYCLES,
             value: cycles_held,
             limit: MIN_BLEND_GW_CYCLES + 0.25,
             bound: Bound::Below,
@@ -233,9 +243,14 @@ fn join_window(insp: &AxInspiral, join_x: f64) -> Result<Window, WaveformError> 
         bisect(|t| MAX_JOIN_ECCENTRICITY - e(t), 0.0, t_end)
     };
     if t_ecc > t_latest {
+        let parameter = if s_end.x >= LATEST_JOIN_X {
+            "eccentricity at the latest join x = 0.18 (a quasi-circular merger needs e <= 0.05)"
+        } else {
+            "eccentricity at the end of the inspiral, before x = 0.18 (a quasi-circular merger needs e <= 0.05)"
+        };
         return Err(WaveformError::OutOfRange {
             model: MODEL,
-            parameter: "eccentricity at the latest join x = 0.18 (a quasi-circular merger needs e <= 0.05)",
+            parameter,
             value: e(t_latest.min(t_end)),
             limit: MAX_JOIN_ECCENTRICITY,
             bound: Bound::Above,
@@ -245,7 +260,13 @@ fn join_window(insp: &AxInspiral, join_x: f64) -> Result<Window, WaveformError> 
     // window, even where that ends after x = 0.18: it is then merger-dominated and e is small
     let t_join = t_pref.max(t_ecc).max(t_window);
     if t_join > t_end {
-        return Err(numerical("the inspiral ends before the join"));
+        return Err(WaveformError::OutOfRange {
+            model: MODEL,
+            parameter: "orbit-averaged x = (M omega)^(2/3) the inspiral reaches (the join is at 0.1)",
+            value: s_end.x,
+            limit: join_x,
+            bound: Bound::Below,
+        });
     }
     let lam_j = lambda(t_join);
     let t_a = bisect(|t| lambda(t) - (lam_j - half_window), 0.0, t_join);
@@ -356,7 +377,9 @@ pub fn axphenomd_waveform(p: &AxParams) -> Result<AxPhenomDWaveform, WaveformErr
             bound: Bound::Below,
         });
     }
-    let h_i: Vec<Complex64> = (ja..=jb).filter_map(|j| insp.h_face_on_at(j)).collect();
+    let h_i: Vec<Complex64> = (ja..=jb)
+        .map(|j| insp.h_face_on_at(j).ok_or_else(|| numerical(&format!("no inspiral sample {j}"))))
+        .collect::<Result<_, _>>()?;
     let t_i: Vec<f64> = (ja..=jb).map(|j| insp.time_s(j)).collect();
 
     // first guess: IMRPhenomD's frequency equals the inspiral's secular frequency mid-window
@@ -374,6 +397,26 @@ pub fn axphenomd_waveform(p: &AxParams) -> Result<AxPhenomDWaveform, WaveformErr
         window_products(&h_i, &t_i, &interp, tau).ok_or_else(|| numerical("time shift outside IMRPhenomD"))?;
     let phase_shift = c.arg();
     let amplitude_ratio = c.norm() / nd;
+    if ![tau, phase_shift, amplitude_ratio, window_match].iter().all(|v| v.is_finite()) {
+        return Err(numerical(&format!(
+            "the fit of IMRPhenomD to the inspiral is not finite (time shift {tau} s, phase {phase_shift}, \
+             amplitude ratio {amplitude_ratio}, match {window_match})"
+        )));
+    }
+    let mut warnings = insp.warnings.clone();
+    if (tau - tau0).abs() > 0.99 * half {
+        warnings.push(format!(
+            "axPhenomD: the time shift of the merger ({tau} s) lies at the edge of its search range \
+             ({} s to {} s); the window match is {window_match:.4}",
+            tau0 - half,
+            tau0 + half
+        ));
+    } else if window_match < MIN_WINDOW_MATCH {
+        warnings.push(format!(
+            "axPhenomD: the inspiral and IMRPhenomD match at only {window_match:.4} over the blend window \
+             (residual eccentricity {e_join:.3})"
+        ));
+    }
 
     // IMRPhenomD on the inspiral's grid, shifted exactly: sample k = j + m of `d` holds
     // h_D(epoch + kΔt + δ) = h_D(jΔt + τ), the merger at inspiral sample j
@@ -422,7 +465,7 @@ pub fn axphenomd_waveform(p: &AxParams) -> Result<AxPhenomDWaveform, WaveformErr
         amplitude_ratio,
         window_match,
     };
-    Ok(AxPhenomDWaveform { hplus: hp, hcross: hc, join, warnings: insp.warnings })
+    Ok(AxPhenomDWaveform { hplus: hp, hcross: hc, join, warnings })
 }
 
 fn numerical(message: &str) -> WaveformError {

@@ -26,6 +26,11 @@ use crate::error::WaveformError;
 use crate::input;
 use crate::series::{Band, FdGrid};
 
+/// Working memory per sample of the segment, bytes: h̃₊ and h̃× as generated (complex, half length),
+/// the complex inverse-FFT buffer and its scratch, and the kept face-on series (twice for the
+/// axPhenomD fit). An estimate for the up-front size check.
+pub const TD_FROM_FD_BYTES_PER_SAMPLE: u64 = 128;
+
 /// Fraction of the chirp time added before f_min for the taper (`extra_time_fraction` of
 /// `XLALSimInspiralTDFromFD`).
 pub const EXTRA_TIME_FRACTION: f64 = 0.1;
@@ -120,7 +125,8 @@ pub struct TdFromFdPlan {
     pub tmerge_s: f64,
     /// Extra time, `EXTRA_CYCLES`/f_min, s.
     pub textra_s: f64,
-    /// Samples of the inverse FFT: the power of two above round((tchirp + tmerge + 2 textra)/Δt).
+    /// Samples of the inverse FFT: the power of two strictly above round((tchirp + tmerge +
+    /// 2 textra)/Δt), as LAL rounds it.
     pub n_fft: usize,
 }
 
@@ -139,13 +145,15 @@ impl TdFromFdPlan {
         let f_start_hz = chirp_start_frequency_bound_hz((1.0 + EXTRA_TIME_FRACTION) * tchirp_min, p.mass1, p.mass2);
         let tchirp_s = chirp_time_bound_s(f_start_hz, p.mass1, p.mass2, p.spin1z, p.spin2z);
         let samples = ((tchirp_s + tmerge_s + 2.0 * textra_s) * sample_rate_hz).round();
+        // LAL's frexp/ldexp: the power of two strictly above the length (an exact power doubles)
+        let n = if samples < (1u64 << 60) as f64 { (samples as usize + 1).next_power_of_two() } else { 1usize << 61 };
         input::check_memory(
-            format_args!("a time-domain segment of {samples:.3e} samples from {f_min_hz} Hz"),
-            samples as u128,
-            48,
+            format_args!("a time-domain segment of {n} samples from {f_min_hz} Hz"),
+            n as u128,
+            TD_FROM_FD_BYTES_PER_SAMPLE,
             "; raise the frequency",
         )?;
-        let n_fft = (samples as usize).max(2).next_power_of_two();
+        let n_fft = n.max(2);
         Ok(Self { f_min_hz, f_start_hz, tchirp_s, tmerge_s, textra_s, n_fft })
     }
 }
@@ -182,10 +190,8 @@ pub fn face_on_time_domain(
     let mut q = p.clone();
     q.f_lower = plan.f_start_hz;
     q.inclination = 0.0;
-    // XLALSimInspiralFD passes the caller's f_ref (0: f_min, not the lowered start frequency)
-    if q.f_ref == 0.0 {
-        q.f_ref = plan.f_min_hz;
-    }
+    // f_ref passes through as the caller gave it (LAL: 0 means the model's own start frequency,
+    // here f_start)
     let generator = QuasiCircularGenerator::new(approximant, &grid)?;
     let (hp, _) = generator.generate_full(&q)?;
     // LAL: Hann taper between f_start and f_min; zero below f_start and at Nyquist; the shift
