@@ -28,9 +28,7 @@ import tempfile
 import lal
 import lalsimulation as ls
 import numpy as np
-from pycbc.filter import match
-from pycbc.psd import aLIGOZeroDetHighPower
-from pycbc.types import TimeSeries
+from zdhp_overlap import zdhp_overlap
 
 SAMPLE_RATE = 8192.0
 F_LOWER = 15.0
@@ -61,14 +59,7 @@ def seobnrv2(m1, m2):
 
 
 def overlap(a, b):
-    n = 1
-    while n < max(len(a), len(b)) + int(2 * SAMPLE_RATE):
-        n *= 2
-    ta, tb = TimeSeries(np.zeros(n), delta_t=1 / SAMPLE_RATE), TimeSeries(np.zeros(n), delta_t=1 / SAMPLE_RATE)
-    ta.data[: len(a)] = a
-    tb.data[: len(b)] = b
-    psd = aLIGOZeroDetHighPower(n // 2 + 1, SAMPLE_RATE / n, F_LOWER - 1.0)
-    return float(match(ta, tb, psd=psd, low_frequency_cutoff=F_LOWER)[0])
+    return zdhp_overlap(a, b, SAMPLE_RATE, F_LOWER)
 
 
 def main():
