@@ -1,6 +1,23 @@
-//! Optimisation: Brent's minimiser in one dimension (Brent 1973, *Algorithms for Minimization
+//! Optimisation and root finding: bisection for a bracketed monotone root, Brent's minimiser in one dimension (Brent 1973, *Algorithms for Minimization
 //! without Derivatives*, ch. 5; the `localmin` procedure), Nelder–Mead in several (Nelder & Mead
 //! 1965, Comput. J. 7, 308), and restarts of a stalled simplex search.
+
+/// The root of `g` on [a, b] by bisection, g(a) < 0 ≤ g(b) (a monotone bracket), to an interval
+/// of `tol` or 200 halvings; returns the interval's midpoint.
+pub fn bisect_root(g: impl Fn(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> f64 {
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if g(m) < 0.0 {
+            a = m;
+        } else {
+            b = m;
+        }
+        if b - a < tol {
+            break;
+        }
+    }
+    0.5 * (a + b)
+}
 
 /// Brent's method (parabolic interpolation with golden-section fallback) for the minimum of `f` on
 /// [a, b]; returns (x, f(x)). Tolerance `tol` in x.
@@ -160,6 +177,13 @@ pub fn minimise_with_restarts(
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn bisection_finds_a_bracketed_root() {
+        let r = bisect_root(|x| x * x - 2.0, 0.0, 2.0, 1e-12);
+        assert!((r - 2f64.sqrt()).abs() < 1e-12, "{r}");
+    }
+
     use super::*;
 
     #[test]

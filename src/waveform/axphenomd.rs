@@ -36,12 +36,12 @@ use std::f64::consts::PI;
 
 use num_complex::Complex64;
 
-use super::ax::inspiral::{ax_inspiral, AxInspiral, AxParams};
+use super::ax::inspiral::{ax_inspiral, frequency_of_x, AxInspiral, AxParams};
 use super::ax::QuasiCircularCorrections;
 use super::params::{Approximant, BinaryParams};
 use super::td_from_fd::{face_on_time_domain, FaceOnSeries};
 use crate::error::{Bound, WaveformError};
-use crate::numerics::optimise::brent_minimize;
+use crate::numerics::optimise::{bisect_root, brent_minimize};
 use crate::series::TimeSeries;
 
 /// Model name in errors.
@@ -181,20 +181,9 @@ pub fn check_merger_params(p: &BinaryParams) -> Result<(), WaveformError> {
     super::quasicircular::validate(Approximant::IMRPhenomD, &q)
 }
 
-/// Monotone root of `g(t) = 0` on [a, b] (g(a) < 0 ≤ g(b)) by bisection to 1e-9 s.
-fn bisect(g: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if g(m) < 0.0 {
-            a = m;
-        } else {
-            b = m;
-        }
-        if b - a < 1e-9 {
-            break;
-        }
-    }
-    0.5 * (a + b)
+/// Monotone root of `g(t) = 0` on [a, b] (g(a) < 0 ≤ g(b)) to 1e-9 s.
+fn bisect(g: impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+    bisect_root(g, a, b, 1e-9)
 }
 
 /// (t_a, t_j) of the blend window, and e_t at t_j (module documentation).
@@ -350,11 +339,10 @@ fn window_products(
 /// The axPhenomD waveform for the ax parameters `p` (their quasi-circular add-ons and end radius
 /// are replaced by axPhenomD's, [`inspiral_params`]).
 pub fn axphenomd_waveform(p: &AxParams) -> Result<AxPhenomDWaveform, WaveformError> {
-    let (insp, Window { t_a, t_j, e_join, .. }) = inspiral_and_window(p)?;
-    let m_s = insp.total_mass_s();
+    let (mut insp, Window { t_a, t_j, e_join, .. }) = inspiral_and_window(p)?;
     let st_a = insp.state_at_time_s(t_a).ok_or_else(|| numerical("no state at the window start"))?;
     let st_j = insp.state_at_time_s(t_j).ok_or_else(|| numerical("no state at the join"))?;
-    let f_gw = |x: f64| x.powf(1.5) / (PI * m_s);
+    let f_gw = |x: f64| frequency_of_x(p.total_mass_msun(), x);
 
     // IMRPhenomD, face-on, from well below the window
     let mut bp = BinaryParams::new(p.mass1_msun, p.mass2_msun);
@@ -403,7 +391,7 @@ pub fn axphenomd_waveform(p: &AxParams) -> Result<AxPhenomDWaveform, WaveformErr
              amplitude ratio {amplitude_ratio}, match {window_match})"
         )));
     }
-    let mut warnings = insp.warnings.clone();
+    let mut warnings = std::mem::take(&mut insp.warnings);
     if (tau - tau0).abs() > 0.99 * half {
         warnings.push(format!(
             "axPhenomD: the time shift of the merger ({tau} s) lies at the edge of its search range \
@@ -437,12 +425,13 @@ pub fn axphenomd_waveform(p: &AxParams) -> Result<AxPhenomDWaveform, WaveformErr
 
     let ci = p.inclination_rad.cos();
     let (plus_factor, cross_factor) = (0.5 * (1.0 + ci * ci), -ci);
-    let (mut hp, mut hc) = (insp.hplus.clone(), insp.hcross.clone());
+    // the inspiral's polarisations, moved (not copied): cut at the join and extended
+    let (mut hp, mut hc) = (insp.hplus, insp.hcross);
     hp.data.truncate(jb + 1);
     hc.data.truncate(jb + 1);
     for j in ja..=jb {
         let z = d_at(j).ok_or_else(|| numerical("IMRPhenomD does not cover the blend window"))?;
-        let u = (insp.time_s(j) - t_a) / (t_j - t_a);
+        let u = (hp.time_s(j) - t_a) / (t_j - t_a);
         let w = (0.5 * PI * u.clamp(0.0, 1.0)).sin().powi(2);
         hp.data[j] = (1.0 - w) * hp.data[j] + w * plus_factor * z.re;
         hc.data[j] = (1.0 - w) * hc.data[j] + w * cross_factor * z.im;

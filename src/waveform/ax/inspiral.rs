@@ -165,6 +165,11 @@ pub fn x_of_frequency(total_mass_msun: f64, f_hz: f64) -> f64 {
     (PI * total_mass_msun * MTSUN_SI * f_hz).powf(2.0 / 3.0)
 }
 
+/// The inverse of [`x_of_frequency`]: the gravitational-wave frequency x^{3/2}/(π M_s) in Hz.
+pub fn frequency_of_x(total_mass_msun: f64, x: f64) -> f64 {
+    x.powf(1.5) / (PI * total_mass_msun * MTSUN_SI)
+}
+
 // ---------------------------------------------------------------------------------------------
 // Output
 // ---------------------------------------------------------------------------------------------
