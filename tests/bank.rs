@@ -653,8 +653,11 @@ mod hdf5 {
                 let w: Vec<f64> = want.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
                 assert_eq!([got.mass1, got.mass2, got.spin1z, got.spin2z], [w[0], w[1], w[2], w[3]], "{file:?}");
             }
-            assert_eq!(t.f_lower_hz, case["f_lower"].as_f64(), "{file:?}");
-            assert_eq!(t.approximant.map(|a| a.name().to_string()), case["approximant"].as_str().map(String::from));
+            assert_eq!(t.common_f_lower_hz("f").unwrap(), case["f_lower"].as_f64(), "{file:?}");
+            assert_eq!(
+                t.common_approximant("f").unwrap().map(|a| a.name().to_string()),
+                case["approximant"].as_str().map(String::from)
+            );
             assert_eq!(t.source_format, case["layout"].as_str().unwrap());
             if let Some(h) = case["template_hash"].as_array() {
                 let want: Vec<i64> = h.iter().map(|x| x.as_i64().unwrap()).collect();

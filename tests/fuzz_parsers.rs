@@ -15,7 +15,7 @@ use fitfactor::bank::{Bank, Builder, MatchSettings, Region, Template};
 use fitfactor::campaign::checkpoint::CheckpointLog;
 use fitfactor::campaign::results::{InjectionResult, Outcome, ScanResults, SkipReason};
 use fitfactor::campaign::scan::run_identity;
-use fitfactor::campaign::{RunIdentity, ScanSettings, Shard};
+use fitfactor::campaign::{RunIdentity, ScanBank, ScanSettings, Shard, TemplateFamily};
 use fitfactor::injection::InjectionSet;
 use fitfactor::io::native;
 use fitfactor::psd::PsdSpec;
@@ -265,7 +265,9 @@ fn native_injection_sets() {
 }
 
 fn identity() -> RunIdentity {
-    run_identity(&templates(), &injection_set(), &ScanSettings::default(), Shard::WHOLE)
+    let s = ScanSettings::default();
+    let family = TemplateFamily { approximant: s.template_approximant, f_lower_hz: s.f_lower_hz };
+    run_identity(&ScanBank::uniform(templates(), family), &injection_set(), &s, Shard::WHOLE)
 }
 
 fn results() -> Vec<InjectionResult> {

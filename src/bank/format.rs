@@ -23,10 +23,10 @@ pub const CSV_HEADER: &str = "mass1,mass2,spin1z,spin2z,f_lower,approximant,temp
 #[derive(Debug, Clone, PartialEq)]
 pub struct ImportedTable {
     pub templates: Vec<Template>,
-    /// The templates' common f_lower, when the file has the column.
-    pub f_lower_hz: Option<f64>,
-    /// The templates' common approximant, when the file has the column.
-    pub approximant: Option<Approximant>,
+    /// Each template's f_lower in Hz, when the file has the column (else empty).
+    pub f_lower_per_template_hz: Vec<f64>,
+    /// Each template's approximant, when the file has the column (else empty).
+    pub approximant_per_template: Vec<Approximant>,
     /// A complete fitfactor bank description stored with the table (fitfactor's own HDF5 exports);
     /// its parameter table is replaced by `templates`.
     pub metadata: Option<Bank>,
@@ -34,6 +34,20 @@ pub struct ImportedTable {
     pub template_hash: Option<Vec<i64>>,
     /// What was read, e.g. "CSV", "PyCBC HDF5".
     pub source_format: String,
+}
+
+impl ImportedTable {
+    /// The templates' common f_lower in Hz (`None` without the column); an error naming the
+    /// spread when templates differ.
+    pub fn common_f_lower_hz(&self, path: &str) -> Result<Option<f64>, BankError> {
+        common_value(&self.f_lower_per_template_hz, "f_lower", path)
+    }
+
+    /// The templates' common approximant (`None` without the column); an error naming the
+    /// spread when templates differ.
+    pub fn common_approximant(&self, path: &str) -> Result<Option<Approximant>, BankError> {
+        common_value(&self.approximant_per_template, "approximant", path)
+    }
 }
 
 /// Overrides and defaults for [`bank_from_table`].
@@ -59,8 +73,9 @@ pub(crate) fn common_value<T: PartialEq + Clone + std::fmt::Debug>(
         return Err(BankError::Import {
             path: path.to_string(),
             message: format!(
-                "column {name} differs between templates ({first:?} and {other:?}); fitfactor banks have one {name}: \
-                 override it with the command-line option"
+                "column {name} differs between templates ({first:?} and {other:?}); a fitfactor bank file has one \
+                 {name}: override it with the command-line option (`fitfactor scan` reads such a bank as it is, \
+                 each template with its own {name})"
             ),
         });
     }
@@ -83,10 +98,10 @@ pub fn bank_from_table(table: ImportedTable, options: &ImportOptions, source_nam
     }
     let mut settings = options.settings.clone();
     if !options.force {
-        if let Some(a) = table.approximant {
+        if let Some(a) = table.common_approximant(source_name)? {
             settings.approximant = a;
         }
-        if let Some(f) = table.f_lower_hz {
+        if let Some(f) = table.common_f_lower_hz(source_name)? {
             settings.f_lower_hz = f;
         }
     }
@@ -197,8 +212,8 @@ pub fn parse_csv(text: &str, path: &str) -> Result<ImportedTable, BankError> {
     }
     Ok(ImportedTable {
         templates,
-        f_lower_hz: common_value(&f_lowers, "f_lower", path)?,
-        approximant: common_value(&approximants, "approximant", path)?,
+        f_lower_per_template_hz: f_lowers,
+        approximant_per_template: approximants,
         metadata: None,
         template_hash: i_hash.map(|_| hashes),
         source_format: "CSV".into(),
@@ -227,13 +242,15 @@ mod tests {
         assert!(text.starts_with(CSV_HEADER));
         let table = parse_csv(&text, "mem").unwrap();
         assert_eq!(table.templates, templates);
-        assert_eq!(table.f_lower_hz, Some(15.0));
-        assert_eq!(table.approximant, Some(Approximant::IMRPhenomD));
+        assert_eq!(table.common_f_lower_hz("mem").unwrap(), Some(15.0));
+        assert_eq!(table.common_approximant("mem").unwrap(), Some(Approximant::IMRPhenomD));
         let e = parse_csv("mass1,mass2\n1,x\n", "f").unwrap_err();
         assert!(e.to_string().contains("line 2") && e.to_string().contains("mass2 = 'x'"), "{e}");
         let e = parse_csv("mass1,spin1z\n1,0\n", "f").unwrap_err();
         assert!(e.to_string().contains("mass1 and mass2"), "{e}");
-        let e = parse_csv("mass1,mass2,f_lower\n2,1,15\n2,1,20\n", "f").unwrap_err();
+        let mixed = parse_csv("mass1,mass2,f_lower\n2,1,15\n2,1,20\n", "f").unwrap();
+        assert_eq!(mixed.f_lower_per_template_hz, vec![15.0, 20.0]);
+        let e = bank_from_table(mixed, &ImportOptions { settings: settings.clone(), force: false }, "f").unwrap_err();
         assert!(e.to_string().contains("f_lower differs"), "{e}");
         let t = parse_csv("# comment\nmass2,mass1\n\n1.5,2.5\n", "f").unwrap();
         assert_eq!(t.templates, vec![Template::new(2.5, 1.5, 0.0, 0.0)]);

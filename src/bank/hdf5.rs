@@ -19,7 +19,7 @@ use std::path::Path;
 use h5::types::VarLenUnicode;
 use hdf5_metno as h5;
 
-use super::format::{common_value, parse_approximant, ImportedTable};
+use super::format::{parse_approximant, ImportedTable};
 use super::hash::template_hash;
 use super::{Bank, BankError};
 
@@ -112,14 +112,15 @@ pub fn read(path: &Path) -> Result<ImportedTable, BankError> {
     let spin1z = read_floats(&f, "spin1z", Some(n), path)?.unwrap_or_else(|| vec![0.0; n]);
     let spin2z = read_floats(&f, "spin2z", Some(n), path)?.unwrap_or_else(|| vec![0.0; n]);
     let f_lower = read_floats(&f, "f_lower", Some(n), path)?;
+    if let Some((i, v)) = f_lower.iter().flatten().enumerate().find(|(_, v)| !(**v > 0.0)) {
+        return Err(err(path, format!("f_lower[{i}] = {v} Hz is not positive")));
+    }
     let approximant = if f.link_exists("approximant") {
         let ds = f.dataset("approximant").map_err(|x| err(path, x))?;
         let names = read_strings(&ds, path, "approximant")?;
-        let parsed =
-            names.iter().map(|s| parse_approximant(s, &path.display().to_string())).collect::<Result<Vec<_>, _>>()?;
-        common_value(&parsed, "approximant", &path.display().to_string())?
+        names.iter().map(|s| parse_approximant(s, &path.display().to_string())).collect::<Result<Vec<_>, _>>()?
     } else {
-        None
+        Vec::new()
     };
     let template_hash = if f.link_exists("template_hash") {
         let ds = f.dataset("template_hash").map_err(|x| err(path, x))?;
@@ -139,11 +140,8 @@ pub fn read(path: &Path) -> Result<ImportedTable, BankError> {
     let templates = (0..n).map(|i| super::Template::new(mass1[i], mass2[i], spin1z[i], spin2z[i])).collect();
     Ok(ImportedTable {
         templates,
-        f_lower_hz: match &f_lower {
-            Some(v) => common_value(v, "f_lower", &path.display().to_string())?,
-            None => None,
-        },
-        approximant,
+        f_lower_per_template_hz: f_lower.unwrap_or_default(),
+        approximant_per_template: approximant,
         metadata,
         template_hash,
         source_format: if sbank { "sbank HDF5".into() } else { "PyCBC HDF5".into() },

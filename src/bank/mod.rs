@@ -53,9 +53,7 @@ pub const CHECKPOINT_SCHEMA_VERSION: u32 = 1;
 
 /// Default minimal match of a bank.
 pub const DEFAULT_MIN_MATCH: f64 = 0.97;
-/// Default sample rate of the analysis grid, Hz (f_upper = 2048 Hz: the ZDHP noise and the
-/// amplitude of BBH/NSBH signals above it change matches by < 1e-4).
-pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 4096.0;
+pub use crate::waveform::conditioning::DEFAULT_SAMPLE_RATE_HZ;
 
 /// Faults of bank building, reading and checking.
 #[derive(Debug, Error)]
@@ -80,16 +78,18 @@ pub enum BankError {
     Import { path: String, message: String },
 }
 
-/// The templates a scan filters, from a native bank file or a CSV table, with what the file says
-/// about how to generate them.
+/// The templates a scan filters, from a native bank file, a CSV table or (feature `hdf5`) a
+/// PyCBC or sbank HDF5 bank, with what the file says about how to generate each one.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BankInput {
     pub templates: Vec<Template>,
-    /// The bank's template approximant (a native bank always has one; a CSV table when it has the
-    /// column).
-    pub approximant: Option<Approximant>,
-    /// The templates' f_lower in Hz, when the file records it.
-    pub f_lower_hz: Option<f64>,
+    /// Each template's approximant as the file records it (empty when it records none: a CSV
+    /// table or HDF5 file without the column). A native bank records one for all.
+    pub approximant_per_template: Vec<Approximant>,
+    /// Each template's f_lower in Hz as the file records it (empty when it records none).
+    pub f_lower_per_template_hz: Vec<f64>,
+    /// What was read: "native bank", "CSV", "PyCBC HDF5", "sbank HDF5".
+    pub source_format: String,
 }
 
 /// Columns that mark a table as something other than a bank (a scan's results.csv, an injection
@@ -113,19 +113,41 @@ pub fn read_bank_input(path: &Path) -> Result<BankInput, BankError> {
                 });
             }
         }
-        let table = format::parse_csv(&text, &p)?;
-        return Ok(BankInput {
-            templates: table.templates,
-            approximant: table.approximant,
-            f_lower_hz: table.f_lower_hz,
+        return Ok(BankInput::from(format::parse_csv(&text, &p)?));
+    }
+    if is_hdf5_path(path) {
+        #[cfg(feature = "hdf5")]
+        return Ok(BankInput::from(hdf5::read(path)?));
+        #[cfg(not(feature = "hdf5"))]
+        return Err(BankError::Import {
+            path: p,
+            message: "HDF5 banks need fitfactor built with `--features hdf5` (Debian: libhdf5-dev pkg-config)".into(),
         });
     }
     let bank = Bank::read(path)?;
+    let n = bank.templates.len();
     Ok(BankInput {
-        approximant: Some(bank.settings.approximant),
-        f_lower_hz: Some(bank.settings.f_lower_hz),
+        approximant_per_template: vec![bank.settings.approximant; n],
+        f_lower_per_template_hz: vec![bank.settings.f_lower_hz; n],
         templates: bank.templates,
+        source_format: "native bank".into(),
     })
+}
+
+/// `.hdf`, `.h5`, `.hdf5`: PyCBC's and sbank's bank file names.
+pub fn is_hdf5_path(path: &Path) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| matches!(e, "hdf" | "h5" | "hdf5"))
+}
+
+impl From<format::ImportedTable> for BankInput {
+    fn from(t: format::ImportedTable) -> Self {
+        Self {
+            templates: t.templates,
+            approximant_per_template: t.approximant_per_template,
+            f_lower_per_template_hz: t.f_lower_per_template_hz,
+            source_format: t.source_format,
+        }
+    }
 }
 
 /// One template: component masses in M☉ (detector frame) and aligned spins.

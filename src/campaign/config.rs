@@ -80,6 +80,15 @@ impl BankStage {
             BankStage::Stochastic { config, .. } => config.settings.approximant,
         }
     }
+
+    /// The bank's templates' family: approximant and f_lower.
+    pub fn template_family(&self) -> super::TemplateFamily {
+        let settings = match self {
+            BankStage::Grid { settings, .. } => settings,
+            BankStage::Stochastic { config, .. } => &config.settings,
+        };
+        super::TemplateFamily { approximant: settings.approximant, f_lower_hz: settings.f_lower_hz }
+    }
 }
 
 /// The injection set a campaign makes: its static arguments and how it is drawn (a grid with
@@ -498,7 +507,9 @@ fn stale_outputs(c: &Campaign, set: &InjectionSet, paths: &StagePaths) -> Option
     }
     let results = paths.run.join(RESULTS_FILE);
     if results.exists() {
-        let current = bank_templates.map(|t| super::scan::run_identity(&t, set, &c.scan, Shard::WHOLE));
+        let family = super::TemplateFamily { approximant: c.scan.template_approximant, f_lower_hz: c.scan.f_lower_hz };
+        let current = bank_templates
+            .map(|t| super::scan::run_identity(&super::ScanBank::uniform(t, family), set, &c.scan, Shard::WHOLE));
         let same =
             current.is_some_and(|id| super::results::ScanResults::read(&results).is_ok_and(|r| r.identity == id));
         if !same {

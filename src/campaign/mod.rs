@@ -82,13 +82,207 @@ impl Default for ScanSettings {
             psd: PsdSpec::AligoZeroDetHighPower,
             f_lower_hz: 15.0,
             f_upper_hz: None,
-            sample_rate_hz: 8192.0,
+            sample_rate_hz: crate::waveform::conditioning::DEFAULT_SAMPLE_RATE_HZ,
             template_approximant: Approximant::IMRPhenomD,
             mchirp_window: 0.3,
             exhaustive: false,
             exact_top: 4,
             refine: false,
         }
+    }
+}
+
+/// How one template is generated: its approximant and its starting frequency in Hz, which is
+/// also the lower cutoff of its overlaps. PyCBC and sbank banks record both per template
+/// (`approximant` and `f_lower` datasets); PyCBC's filtering takes them from there.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TemplateFamily {
+    pub approximant: Approximant,
+    pub f_lower_hz: f64,
+}
+
+impl std::fmt::Display for TemplateFamily {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} from {} Hz", self.approximant, self.f_lower_hz)
+    }
+}
+
+/// The templates a scan filters, each with its [`TemplateFamily`]. A bank of one family (every
+/// fitfactor-built bank) is [`ScanBank::uniform`]; PyCBC and sbank banks may mix approximants and
+/// starting frequencies ([`ScanBank::mixed`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScanBank {
+    pub templates: Vec<Template>,
+    /// The distinct families, in the order of their first template.
+    families: Vec<TemplateFamily>,
+    /// Per template, its index into `families`.
+    family_index: Vec<usize>,
+}
+
+impl ScanBank {
+    /// Every template of one family.
+    pub fn uniform(templates: Vec<Template>, family: TemplateFamily) -> Self {
+        let family_index = vec![0; templates.len()];
+        Self { templates, families: vec![family], family_index }
+    }
+
+    /// One family per template (`per_template[i]` is template i's); `None` when the lengths
+    /// differ.
+    pub fn mixed(templates: Vec<Template>, per_template: &[TemplateFamily]) -> Option<Self> {
+        if per_template.len() != templates.len() {
+            return None;
+        }
+        let mut families: Vec<TemplateFamily> = Vec::new();
+        let family_index = per_template
+            .iter()
+            .map(|f| match families.iter().position(|g| g == f) {
+                Some(k) => k,
+                None => {
+                    families.push(*f);
+                    families.len() - 1
+                }
+            })
+            .collect();
+        if families.is_empty() {
+            return None;
+        }
+        Some(Self { templates, families, family_index })
+    }
+
+    /// The distinct families, in the order of their first template (at least one).
+    pub fn families(&self) -> &[TemplateFamily] {
+        &self.families
+    }
+
+    /// Index into [`Self::families`] of template `i`'s family.
+    pub fn family_index(&self, i: usize) -> usize {
+        self.family_index[i]
+    }
+
+    /// Template `i`'s family.
+    pub fn family_of(&self, i: usize) -> TemplateFamily {
+        self.families[self.family_index[i]]
+    }
+
+    pub fn is_uniform(&self) -> bool {
+        self.families.len() == 1
+    }
+
+    pub fn len(&self) -> usize {
+        self.templates.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.templates.is_empty()
+    }
+
+    /// The content hash a run records: the templates' alone for a bank of one family (so runs
+    /// recorded before banks could mix families keep their identity), the templates' with each
+    /// one's family otherwise.
+    pub fn content_hash(&self) -> String {
+        if self.is_uniform() {
+            content_hash(&self.templates)
+        } else {
+            let per_template: Vec<TemplateFamily> = (0..self.len()).map(|i| self.family_of(i)).collect();
+            content_hash(&(&self.templates, per_template))
+        }
+    }
+}
+
+/// f_lower in Hz of templates whose bank file records none and no `--f-lower` is given.
+pub const DEFAULT_TEMPLATE_F_LOWER_HZ: f64 = 15.0;
+
+/// How a scan chooses each template's family when it reads a bank file ([`ScanBank::from_input`]):
+/// the file's own values, as PyCBC filters a bank, with the user's only where the file has none
+/// or where an override is asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FamilyChoice {
+    /// `--template-approximant`.
+    pub approximant: Option<Approximant>,
+    /// `--f-lower` in Hz.
+    pub f_lower_hz: Option<f64>,
+    /// `--override-approximant`: every template gets `approximant`.
+    pub override_approximant: bool,
+    /// `--override-f-lower`: every template gets `f_lower_hz`.
+    pub override_f_lower: bool,
+}
+
+/// One per-template column resolved: the file's values, the user's value where the file has
+/// none (or with `force`), else `fallback`; a given value that contradicts the file is refused.
+fn resolve_column<T: Copy + PartialEq + std::fmt::Display>(
+    recorded: &[T],
+    n: usize,
+    given: Option<T>,
+    force: bool,
+    fallback: T,
+    names: (&str, &str),
+) -> Result<Vec<T>, InputError> {
+    let (option, override_flag) = names;
+    if force {
+        let v = given.ok_or_else(|| InputError::invalid(override_flag, "set", format!("needs {option}")))?;
+        return Ok(vec![v; n]);
+    }
+    if recorded.is_empty() {
+        return Ok(vec![given.unwrap_or(fallback); n]);
+    }
+    if let Some(g) = given {
+        if let Some(other) = recorded.iter().find(|&&r| r != g) {
+            let count = recorded.iter().filter(|&&r| r == *other).count();
+            return Err(InputError::invalid(
+                option,
+                g,
+                format!(
+                    "contradicts the bank, whose file gives {other} for {count} of its {} templates: omit {option} to \
+                     use the bank's own values (as PyCBC does), or pass {override_flag} to use {g} for every template",
+                    recorded.len()
+                ),
+            ));
+        }
+    }
+    Ok(recorded.to_vec())
+}
+
+impl FamilyChoice {
+    /// The family of a bank whose templates are all of `recorded` (a campaign's bank stage).
+    pub fn resolve(&self, recorded: TemplateFamily) -> Result<TemplateFamily, InputError> {
+        let input = crate::bank::BankInput {
+            templates: vec![Template::new(1.0, 1.0, 0.0, 0.0)],
+            approximant_per_template: vec![recorded.approximant],
+            f_lower_per_template_hz: vec![recorded.f_lower_hz],
+            source_format: "campaign bank stage".into(),
+        };
+        Ok(ScanBank::from_input(input, self)?.families()[0])
+    }
+}
+
+impl ScanBank {
+    /// The templates of a bank file, each with the family the file records for it, completed and
+    /// checked by `choice` ([`FamilyChoice`]).
+    pub fn from_input(input: crate::bank::BankInput, choice: &FamilyChoice) -> Result<Self, InputError> {
+        let n = input.templates.len();
+        let approximants = resolve_column(
+            &input.approximant_per_template,
+            n,
+            choice.approximant,
+            choice.override_approximant,
+            Approximant::IMRPhenomD,
+            ("--template-approximant", "--override-approximant"),
+        )?;
+        let f_lowers = resolve_column(
+            &input.f_lower_per_template_hz,
+            n,
+            choice.f_lower_hz,
+            choice.override_f_lower,
+            DEFAULT_TEMPLATE_F_LOWER_HZ,
+            ("--f-lower", "--override-f-lower"),
+        )?;
+        let per_template: Vec<TemplateFamily> = approximants
+            .into_iter()
+            .zip(f_lowers)
+            .map(|(approximant, f_lower_hz)| TemplateFamily { approximant, f_lower_hz })
+            .collect();
+        Self::mixed(input.templates, &per_template)
+            .ok_or_else(|| InputError::invalid("bank", format!("{n} templates"), "the bank has no templates"))
     }
 }
 
@@ -133,6 +327,29 @@ impl ScanSettings {
         input::positive("mchirp_window", self.mchirp_window)?;
         if self.exact_top == 0 || self.exact_top > MAX_EXACT_TOP {
             return Err(InputError::invalid("exact_top", self.exact_top, format!("must be in 1 … {MAX_EXACT_TOP}")));
+        }
+        Ok(())
+    }
+
+    /// Refuse a bank these settings cannot filter: its first template's family must be the
+    /// settings' (`template_approximant` from `f_lower_hz`, what the run records), and every
+    /// family must be a quasi-circular frequency-domain model starting below the band's top.
+    pub fn check_bank(&self, bank: &ScanBank) -> Result<(), InputError> {
+        let first = bank.families()[0];
+        if first.approximant != self.template_approximant || first.f_lower_hz != self.f_lower_hz {
+            return Err(InputError::invalid(
+                "template family",
+                format!("{} from {} Hz", self.template_approximant, self.f_lower_hz),
+                format!("the settings must name the bank's first template's family ({first})"),
+            ));
+        }
+        for family in bank.families() {
+            let mut s = self.clone();
+            s.template_approximant = family.approximant;
+            s.f_lower_hz = family.f_lower_hz;
+            s.validate().map_err(|e| {
+                InputError::invalid("template family", family, format!("the bank's templates of this family: {e}"))
+            })?;
         }
         Ok(())
     }

@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use super::checkpoint::CheckpointLog;
 use super::results::{InjectionResult, Outcome, Recovery, ScanResults, SkipReason, Summary};
-use super::{content_hash, RunIdentity, ScanSettings, Shard, Template};
+use super::{content_hash, RunIdentity, ScanBank, ScanSettings, Shard, Template, TemplateFamily};
 use crate::error::FormatError;
 use crate::filter::{MatchSetup, MatchedFilter, PeakRefinement, SignalFilter};
 use crate::injection::{Injection, InjectionSet};
@@ -107,18 +107,13 @@ pub const SUMMARY_JSON: &str = "summary.json";
 /// Every file a scan writes into its run directory.
 pub const RUN_FILES: &[&str] = &[CHECKPOINT_FILE, RESULTS_FILE, RESULTS_CSV, SUMMARY_JSON];
 
-/// The identity of a scan of `templates` × `injections`.
-pub fn run_identity(
-    templates: &[Template],
-    injections: &InjectionSet,
-    settings: &ScanSettings,
-    shard: Shard,
-) -> RunIdentity {
+/// The identity of a scan of `bank` × `injections`.
+pub fn run_identity(bank: &ScanBank, injections: &InjectionSet, settings: &ScanSettings, shard: Shard) -> RunIdentity {
     RunIdentity {
         settings: settings.clone(),
-        bank_hash: content_hash(&templates),
+        bank_hash: bank.content_hash(),
         injections_hash: content_hash(injections),
-        n_templates: templates.len(),
+        n_templates: bank.len(),
         n_injections: injections.len(),
         shard,
         code_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -134,12 +129,14 @@ struct GridTools {
 
 /// The scan state shared across injections.
 struct Engine<'a> {
+    bank: &'a ScanBank,
     templates: &'a [Template],
     template_mchirp: Vec<f64>,
     settings: &'a ScanSettings,
     psd: Arc<dyn PsdModel>,
     signal_approximant: Approximant,
-    grids: Mutex<HashMap<usize, Arc<GridTools>>>,
+    /// Per (FFT bins, template family index).
+    grids: Mutex<HashMap<(usize, usize), Arc<GridTools>>>,
     /// Any template has a spin: `--refine` then searches the spins too.
     bank_has_spins: bool,
 }
@@ -149,19 +146,21 @@ fn chirp_mass(m1: f64, m2: f64) -> f64 {
 }
 
 impl<'a> Engine<'a> {
-    fn grid_tools(&self, duration_s: f64) -> Result<Arc<GridTools>, String> {
+    /// The filter and generator of template family `family` on the grid of a `duration_s` signal.
+    fn grid_tools(&self, duration_s: f64, family: usize) -> Result<Arc<GridTools>, String> {
         let s = self.settings;
+        let TemplateFamily { approximant, f_lower_hz } = self.bank.families()[family];
         let (_, n_bins) = analysis_grid(duration_s, s.sample_rate_hz).map_err(|e| e.to_string())?;
         let mut cache = self.grids.lock().expect("grid cache lock");
-        if let Some(t) = cache.get(&n_bins) {
+        if let Some(t) = cache.get(&(n_bins, family)) {
             return Ok(t.clone());
         }
         let MatchSetup { filter, grid } =
-            MatchSetup::for_duration(self.psd.as_ref(), duration_s, s.sample_rate_hz, s.f_lower_hz, s.f_upper_hz)
+            MatchSetup::for_duration(self.psd.as_ref(), duration_s, s.sample_rate_hz, f_lower_hz, s.f_upper_hz)
                 .map_err(|e| e.to_string())?;
-        let generator = QuasiCircularGenerator::new(s.template_approximant, &grid).map_err(|e| e.to_string())?;
+        let generator = QuasiCircularGenerator::new(approximant, &grid).map_err(|e| e.to_string())?;
         let tools = Arc::new(GridTools { filter, generator, grid });
-        cache.insert(n_bins, tools.clone());
+        cache.insert((n_bins, family), tools.clone());
         Ok(tools)
     }
 
@@ -185,16 +184,15 @@ impl<'a> Engine<'a> {
         }
     }
 
-    fn template_params(&self, t: &Template) -> BinaryParams {
-        let mut p = BinaryParams::new(t.mass1, t.mass2).with_spins(t.spin1z, t.spin2z);
-        p.f_lower = self.settings.f_lower_hz;
-        p
+    /// Template `index`'s parameters, from its family's f_lower.
+    fn template_params(&self, index: usize) -> BinaryParams {
+        self.templates[index].params(self.bank.family_of(index).f_lower_hz)
     }
 
     /// Screen one candidate: the generator writes the template straight into the filter's FFT
     /// buffer (no copy), parabolic peak.
     fn screen_one(&self, tools: &GridTools, sf: &mut SignalFilter, index: usize) -> Option<crate::filter::Overlap> {
-        let p = self.template_params(&self.templates[index]);
+        let p = self.template_params(index);
         tools.generator.plus_band(&p, sf.template_slot()).ok()?;
         sf.overlap_slot().ok()
     }
@@ -207,7 +205,7 @@ impl<'a> Engine<'a> {
         buf: &mut [Complex64],
         index: usize,
     ) -> Option<crate::filter::Overlap> {
-        let p = self.template_params(&self.templates[index]);
+        let p = self.template_params(index);
         tools.generator.plus_band(&p, buf).ok()?;
         sf.overlap_band(buf, PeakRefinement::Exact).ok()
     }
@@ -234,11 +232,13 @@ impl<'a> Engine<'a> {
                 SkipReason::NoTemplateInWindow { window, signal_mchirp_msun: chirp_mass(inj.mass1, inj.mass2) },
             );
         }
-        // the grid is set by the window's candidates in both modes (see `window_candidates`)
+        // the grid is set by the window's candidates in both modes (see `window_candidates`), each
+        // template's length counted from its own f_lower
         let longest_template = in_window
             .iter()
             .map(|&i| {
-                newtonian_chirp_time_s(self.templates[i].mass1, self.templates[i].mass2, self.settings.f_lower_hz)
+                let t = &self.templates[i];
+                newtonian_chirp_time_s(t.mass1, t.mass2, self.bank.family_of(i).f_lower_hz)
             })
             .fold(0.0, f64::max);
         let (candidates, window, widened) = if self.settings.exhaustive {
@@ -246,22 +246,39 @@ impl<'a> Engine<'a> {
         } else {
             (in_window.clone(), Some(window), widened)
         };
-        let tools = match self.grid_tools(duration_estimate_s(&params).max(longest_template)) {
-            Ok(t) => t,
-            Err(message) => return skip(result, SkipReason::Analysis { message }),
-        };
-        let signal = match strain_band(self.signal_approximant, &params, &tools.grid, inj.antenna()) {
-            Ok(s) => s,
-            Err(e) => return skip(result, SkipReason::from_signal(&e)),
-        };
-        let sf = match tools.filter.with_signal_band(&signal) {
-            Ok(s) => s,
-            Err(e) => return skip(result, SkipReason::Analysis { message: e.to_string() }),
-        };
-        let band_len = tools.grid.band.len();
+        // per template family among the candidates: its filter on the common grid, and the signal
+        // whitened and normalised over that family's band
+        let mut per_family: Vec<Option<(Arc<GridTools>, SignalFilter)>> = vec![None; self.bank.families().len()];
+        for &i in &candidates {
+            let k = self.bank.family_index(i);
+            if per_family[k].is_some() {
+                continue;
+            }
+            let tools = match self.grid_tools(duration_estimate_s(&params).max(longest_template), k) {
+                Ok(t) => t,
+                Err(message) => return skip(result, SkipReason::Analysis { message }),
+            };
+            let signal = match strain_band(self.signal_approximant, &params, &tools.grid, inj.antenna()) {
+                Ok(s) => s,
+                Err(e) => return skip(result, SkipReason::from_signal(&e)),
+            };
+            let sf = match tools.filter.with_signal_band(&signal) {
+                Ok(s) => s,
+                Err(e) => return skip(result, SkipReason::Analysis { message: e.to_string() }),
+            };
+            per_family[k] = Some((tools, sf));
+        }
+        let family =
+            |i: usize| per_family[self.bank.family_index(i)].as_ref().expect("every candidate's family set up");
         let mut screened: Vec<(usize, crate::filter::Overlap)> = candidates
             .par_iter()
-            .map_init(|| sf.clone(), |sf, &i| self.screen_one(&tools, sf, i).map(|o| (i, o)))
+            .map_init(
+                || per_family.iter().map(|f| f.as_ref().map(|(_, sf)| sf.clone())).collect::<Vec<_>>(),
+                |sfs, &i| {
+                    let sf = sfs[self.bank.family_index(i)].as_mut().expect("every candidate's family set up");
+                    self.screen_one(&family(i).0, sf, i).map(|o| (i, o))
+                },
+            )
             .flatten()
             .collect();
         // best first; ties by template index, so the order never depends on thread scheduling
@@ -281,10 +298,11 @@ impl<'a> Engine<'a> {
         }
         let mut exact: Vec<(usize, crate::filter::Overlap)> = top
             .par_iter()
-            .map_init(
-                || (sf.clone(), vec![Complex64::new(0.0, 0.0); band_len]),
-                |(sf, buf), &i| self.exact_one(&tools, sf, buf, i).map(|o| (i, o)),
-            )
+            .map(|&i| {
+                let (tools, sf) = family(i);
+                let mut buf = vec![Complex64::new(0.0, 0.0); tools.grid.band.len()];
+                self.exact_one(tools, &mut sf.clone(), &mut buf, i).map(|o| (i, o))
+            })
             .flatten()
             .collect();
         exact.sort_by(|a, b| b.1.overlap.total_cmp(&a.1.overlap).then(a.0.cmp(&b.0)));
@@ -294,14 +312,21 @@ impl<'a> Engine<'a> {
         };
         let runner_up = exact.get(1).map(|x| x.1.overlap).or_else(|| screened.get(1).map(|x| x.1.overlap));
         let t = self.templates[best_index];
+        // the best template's family: its σ, and the family the refinement searches
+        let best_family = self.bank.family_index(best_index);
+        let (tools, sf) = family(best_index);
         let refined = if self.settings.refine {
-            let starts: Vec<(Template, f64)> =
-                exact.iter().take(2).map(|&(i, o)| (self.templates[i], o.overlap)).collect();
+            let starts: Vec<(Template, f64)> = exact
+                .iter()
+                .filter(|&&(i, _)| self.bank.family_index(i) == best_family)
+                .take(2)
+                .map(|&(i, o)| (self.templates[i], o.overlap))
+                .collect();
             let r = super::refine::refine(
                 &starts,
                 &tools.generator,
-                &sf,
-                self.settings.f_lower_hz,
+                sf,
+                self.bank.families()[best_family].f_lower_hz,
                 0.99,
                 self.bank_has_spins,
             );
@@ -340,6 +365,7 @@ fn write_outputs(
     wall_time_s: f64,
     pairs_per_s: f64,
     injection_approximant: Option<&str>,
+    template_families: Option<&[TemplateFamily]>,
 ) -> Result<(), FormatError> {
     results.write(&out_dir.join(RESULTS_FILE))?;
     crate::io::native::write_atomic(&out_dir.join(RESULTS_CSV), results.to_csv().as_bytes())?;
@@ -350,6 +376,7 @@ fn write_outputs(
         "wall_time_s": wall_time_s,
         "pairs_per_s": pairs_per_s,
         "injection_approximant": injection_approximant,
+        "template_families": template_families,
     });
     crate::io::native::write_atomic(
         &out_dir.join(SUMMARY_JSON),
@@ -357,7 +384,8 @@ fn write_outputs(
     )
 }
 
-/// Scan `templates` × the injections of `shard`, writing into `out_dir`.
+/// Scan `templates` × the injections of `shard`, writing into `out_dir`: every template of the
+/// settings' family (`template_approximant` from `f_lower_hz`).
 pub fn run_scan(
     templates: &[Template],
     injections: &InjectionSet,
@@ -366,20 +394,38 @@ pub fn run_scan(
     out_dir: &Path,
     control: &ScanControl,
 ) -> Result<ScanEnd, ScanError> {
+    let family = TemplateFamily { approximant: settings.template_approximant, f_lower_hz: settings.f_lower_hz };
+    run_scan_bank(&ScanBank::uniform(templates.to_vec(), family), injections, settings, shard, out_dir, control)
+}
+
+/// Scan `bank` × the injections of `shard`, writing into `out_dir`, each template generated by
+/// its own family and filtered from its own f_lower. The settings' `template_approximant` and
+/// `f_lower_hz` must be the family of the bank's first template ([`ScanSettings::check_bank`]).
+pub fn run_scan_bank(
+    bank: &ScanBank,
+    injections: &InjectionSet,
+    settings: &ScanSettings,
+    shard: Shard,
+    out_dir: &Path,
+    control: &ScanControl,
+) -> Result<ScanEnd, ScanError> {
     let start = Instant::now();
+    let templates = bank.templates.as_slice();
     settings.validate()?;
     injections.validate().map_err(ScanError::Injections)?;
     if templates.is_empty() {
         return Err(ScanError::EmptyBank);
     }
+    settings.check_bank(bank)?;
     for (i, t) in templates.iter().enumerate() {
-        crate::waveform::quasicircular::validate(settings.template_approximant, &t.params(settings.f_lower_hz))
+        let family = bank.family_of(i);
+        crate::waveform::quasicircular::validate(family.approximant, &t.params(family.f_lower_hz))
             .map_err(|source| ScanError::Template { index: i, source })?;
     }
     let signal_approximant: Approximant = injections.meta.approximant.parse().map_err(ScanError::SignalModel)?;
     let claim = ClaimOptions { resume: control.resume, force: control.force };
     let _run_dir = RunDirectory::claim(out_dir, RUN_FILES, &[CHECKPOINT_FILE], claim)?;
-    let identity = run_identity(templates, injections, settings, shard);
+    let identity = run_identity(bank, injections, settings, shard);
     let ckpt_path: PathBuf = out_dir.join(CHECKPOINT_FILE);
     let mut resumed = None;
     let (mut log, mut done): (CheckpointLog, Vec<InjectionResult>) = if ckpt_path.exists() {
@@ -404,6 +450,7 @@ pub fn run_scan(
     };
     let psd = settings.psd.load()?;
     let engine = Engine {
+        bank,
         templates,
         template_mchirp: templates.iter().map(|t| chirp_mass(t.mass1, t.mass2)).collect(),
         settings,
@@ -435,7 +482,7 @@ pub fn run_scan(
     let results = ScanResults { identity, results: done };
     let wall = start.elapsed().as_secs_f64();
     let pairs_per_s = pairs as f64 / wall.max(1e-9);
-    write_outputs(out_dir, &results, wall, pairs_per_s, Some(signal_approximant.name()))?;
+    write_outputs(out_dir, &results, wall, pairs_per_s, Some(signal_approximant.name()), Some(bank.families()))?;
     Ok(ScanEnd::Finished { results, wall_time_s: wall, pairs_per_s, resumed })
 }
 
@@ -448,6 +495,6 @@ pub fn merge_runs(parts: &[PathBuf], out_dir: &Path, force: bool) -> Result<Scan
     let loaded: Result<Vec<ScanResults>, FormatError> = parts.iter().map(|p| ScanResults::read(p)).collect();
     let merged = ScanResults::merge(loaded?)?;
     let _out = RunDirectory::claim(out_dir, RUN_FILES, &[], ClaimOptions { resume: false, force })?;
-    write_outputs(out_dir, &merged, f64::NAN, f64::NAN, None)?;
+    write_outputs(out_dir, &merged, f64::NAN, f64::NAN, None, None)?;
     Ok(merged)
 }

@@ -53,20 +53,20 @@ pub enum BankWhat {
 #[derive(Args, Debug, Clone)]
 pub struct RegionArgs {
     /// Minimum mass of the heavier component (M☉).
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["min-mass1"])]
     pub mass1_min: f64,
     /// Maximum mass of the heavier component (M☉).
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["max-mass1"])]
     pub mass1_max: f64,
     /// Minimum mass of the lighter component (default: --mass1-min, as sbank).
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["min-mass2"])]
     pub mass2_min: Option<f64>,
     /// Maximum mass of the lighter component (default: --mass1-max, as sbank).
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["max-mass2"])]
     pub mass2_max: Option<f64>,
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["min-total-mass"])]
     pub mtotal_min: Option<f64>,
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["max-total-mass"])]
     pub mtotal_max: Option<f64>,
     /// Minimum mass ratio q = m1/m2 ≥ 1.
     #[arg(long)]
@@ -125,13 +125,13 @@ pub struct MatchArgs {
     #[arg(long, default_value = "IMRPhenomD")]
     pub approximant: String,
     /// Lower frequency cutoff of the match and start of the templates, Hz (sbank's --flow).
-    #[arg(long, visible_alias = "flow", default_value_t = 15.0)]
+    #[arg(long, visible_aliases = ["flow", "low-frequency-cutoff", "f-low"], default_value_t = 15.0)]
     pub f_lower: f64,
     /// Sample rate of the analysis grid, Hz (f_upper ≤ sample_rate/2).
     #[arg(long, default_value_t = DEFAULT_SAMPLE_RATE_HZ)]
     pub sample_rate: f64,
     /// Upper frequency cutoff, Hz (default: min(sample_rate/2, the approximant's end frequency)).
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["high-frequency-cutoff", "fhigh-max"])]
     pub f_upper: Option<f64>,
     #[command(flatten)]
     pub psd: PsdArgs,
@@ -216,7 +216,7 @@ pub struct GridCmd {
     #[arg(long)]
     pub spin2z_step: Option<f64>,
     /// Output bank file.
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["output-file", "output-filename"])]
     pub out: PathBuf,
 }
 
@@ -305,7 +305,7 @@ pub struct StochasticCmd {
     #[command(flatten)]
     pub matching: MatchArgs,
     /// Minimal match: a proposal is kept when its best match against the bank is below it.
-    #[arg(long, visible_alias = "match-min", default_value_t = DEFAULT_MIN_MATCH)]
+    #[arg(long, visible_aliases = ["match-min", "minimal-match"], default_value_t = DEFAULT_MIN_MATCH)]
     pub min_match: f64,
     /// Seed of the proposal generator (sbank's default 1729).
     #[arg(long, default_value_t = SBANK_DEFAULT_SEED)]
@@ -335,7 +335,7 @@ pub struct StochasticCmd {
     #[arg(long, default_value_t = DEFAULT_TAU3_WINDOW_S)]
     pub tau3_window: f64,
     /// Output bank file.
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["output-file", "output-filename"])]
     pub out: PathBuf,
     /// Checkpoint file (default: OUT.ckpt).
     #[arg(long)]
@@ -586,7 +586,7 @@ pub struct VerifyCmd {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Threshold of the reported fraction (default: the bank's minimal match, else 0.97).
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["minimal-match"])]
     pub min_match: Option<f64>,
     /// Compare every point with every template (no τ0/τ3 pre-filter).
     #[arg(long)]
@@ -800,7 +800,7 @@ pub struct ExportCmd {
     /// layout). Default: from the extension of --out.
     #[arg(long, value_enum)]
     pub format: Option<ExportFormat>,
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["output-file", "output-filename"])]
     pub out: PathBuf,
 }
 
@@ -850,18 +850,18 @@ pub struct ImportCmd {
     #[arg(long, value_enum, default_value = "auto")]
     pub format: ImportFormat,
     /// Output bank file.
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["output-file", "output-filename"])]
     pub out: PathBuf,
     /// Approximant when the file has none (with --override-metadata: always).
     #[arg(long)]
     pub approximant: Option<String>,
     /// f_lower (Hz) when the file has none (with --override-metadata: always).
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["low-frequency-cutoff", "f-low"])]
     pub f_lower: Option<f64>,
     /// Sample rate of the analysis grid for later matches, Hz.
     #[arg(long, default_value_t = DEFAULT_SAMPLE_RATE_HZ)]
     pub sample_rate: f64,
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["high-frequency-cutoff", "fhigh-max"])]
     pub f_upper: Option<f64>,
     #[command(flatten)]
     pub psd: PsdArgs,
@@ -897,10 +897,18 @@ fn run_import(c: ImportCmd, out: Output) -> Result<()> {
     settings.sample_rate_hz = c.sample_rate;
     settings.f_upper_hz = c.f_upper;
     settings.psd = c.psd.spec()?;
-    if !c.override_metadata && table.metadata.is_none() && table.approximant.is_none() && c.approximant.is_none() {
+    if !c.override_metadata
+        && table.metadata.is_none()
+        && table.approximant_per_template.is_empty()
+        && c.approximant.is_none()
+    {
         bail!("{} has no approximant column: give --approximant", c.file.display());
     }
-    if !c.override_metadata && table.f_lower_hz.is_none() && c.f_lower.is_none() && table.metadata.is_none() {
+    if !c.override_metadata
+        && table.f_lower_per_template_hz.is_empty()
+        && c.f_lower.is_none()
+        && table.metadata.is_none()
+    {
         bail!("{} has no f_lower column: give --f-lower", c.file.display());
     }
     let name = c.file.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();

@@ -2,11 +2,12 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
-use fitfactor::campaign::scan::{merge_runs, run_scan, ScanControl, ScanEnd, RESULTS_FILE, RUN_FILES};
-use fitfactor::campaign::{ScanSettings, Shard};
+use fitfactor::campaign::scan::{merge_runs, run_scan_bank, ScanControl, ScanEnd, RESULTS_FILE, RUN_FILES};
+use fitfactor::campaign::{FamilyChoice, ScanBank, ScanSettings, Shard, TemplateFamily};
 use fitfactor::injection::{InjectionSet, RandomSpec};
+use fitfactor::waveform::conditioning::DEFAULT_SAMPLE_RATE_HZ;
 use fitfactor::waveform::Approximant;
 
 use super::{Output, PsdArgs};
@@ -31,7 +32,7 @@ pub struct InjectCommon {
     pub f_lower: f64,
     /// Output file: `.csv` for CSV, `.hdf`/`.h5`/`.hdf5` for a PyCBC-style HDF5 injection file
     /// (needs the `hdf5` feature), anything else for the native format.
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["output-file"])]
     pub out: PathBuf,
 }
 
@@ -206,11 +207,13 @@ pub fn run_inject(c: InjectCmd, out: Output) -> Result<()> {
 
 #[derive(Args, Debug)]
 pub struct ScanCmd {
-    /// Template bank (native bank file, or CSV with mass1,mass2,spin1z,spin2z).
-    #[arg(long)]
+    /// Template bank: a native bank file, a CSV table (mass1,mass2[,spin1z,spin2z,f_lower,approximant]),
+    /// or (with the `hdf5` feature) a PyCBC or sbank HDF5 bank `.hdf`/`.h5`/`.hdf5`. Each template
+    /// is filtered with the approximant and from the f_lower the file records for it.
+    #[arg(long, visible_aliases = ["bank-file", "template-file"])]
     pub bank: PathBuf,
     /// Injection set (native, CSV, or PyCBC-style HDF5 `.hdf`/`.h5`/`.hdf5` with the `hdf5` feature).
-    #[arg(long)]
+    #[arg(long, visible_alias = "injection-file")]
     pub injections: PathBuf,
     /// Run directory (results.csv, results.ffr, summary.json, checkpoint.ckpt).
     #[arg(long)]
@@ -240,19 +243,28 @@ pub struct ScanCmd {
     pub exact_top: usize,
     #[command(flatten)]
     pub psd: PsdArgs,
-    /// Lower cutoff of the overlap integral, Hz.
-    #[arg(long, default_value_t = 15.0)]
-    pub f_lower: f64,
+    /// Templates' starting frequency and the overlaps' lower cutoff, Hz (default: each
+    /// template's own, as the bank file records it; 15 Hz for a table without an f_lower column).
+    /// One that contradicts the bank is refused unless --override-f-lower.
+    #[arg(long, visible_aliases = ["low-frequency-cutoff", "flow"])]
+    pub f_lower: Option<f64>,
+    /// Use --f-lower for every template, whatever the bank records.
+    #[arg(long, requires = "f_lower")]
+    pub override_f_lower: bool,
     /// Upper cutoff, Hz (default: Nyquist).
-    #[arg(long)]
+    #[arg(long, visible_alias = "high-frequency-cutoff")]
     pub f_upper: Option<f64>,
     /// Sample rate of the analysis grid, Hz.
-    #[arg(long, default_value_t = 8192.0)]
+    #[arg(long, default_value_t = DEFAULT_SAMPLE_RATE_HZ)]
     pub sample_rate: f64,
-    /// Template approximant (default: the bank's own; IMRPhenomD for a CSV table without an
-    /// approximant column). One that contradicts the bank is refused.
+    /// Template approximant (default: each template's own, as the bank file records it;
+    /// IMRPhenomD for a table without an approximant column). One that contradicts the bank is
+    /// refused unless --override-approximant.
     #[arg(long)]
     pub template_approximant: Option<String>,
+    /// Use --template-approximant for every template, whatever the bank records.
+    #[arg(long, requires = "template_approximant")]
+    pub override_approximant: bool,
     /// Stop starting new injections after this many seconds (then exit with --checkpoint-exit-code).
     #[arg(long)]
     pub max_time: Option<f64>,
@@ -266,11 +278,8 @@ pub struct ScanCmd {
 
 impl ScanCmd {
     /// The run-wide settings, the shard and the time limit, validated (with the exit code), for
-    /// templates of `template_approximant`.
-    pub fn settings(
-        &self,
-        template_approximant: Approximant,
-    ) -> Result<(ScanSettings, Shard, Option<std::time::Duration>)> {
+    /// a bank whose first template is of `family`.
+    pub fn settings(&self, family: TemplateFamily) -> Result<(ScanSettings, Shard, Option<std::time::Duration>)> {
         let c = self;
         if !(0..=255).contains(&c.checkpoint_exit_code) || c.checkpoint_exit_code == 101 {
             bail!(
@@ -284,10 +293,10 @@ impl ScanCmd {
         };
         let settings = ScanSettings {
             psd: c.psd.spec()?,
-            f_lower_hz: c.f_lower,
+            f_lower_hz: family.f_lower_hz,
             f_upper_hz: c.f_upper,
             sample_rate_hz: c.sample_rate,
-            template_approximant,
+            template_approximant: family.approximant,
             mchirp_window: c.mchirp_window,
             exhaustive: c.exhaustive,
             exact_top: c.exact_top,
@@ -298,37 +307,25 @@ impl ScanCmd {
         Ok((settings, shard, max_time))
     }
 
-    /// The template approximant: `--template-approximant` when given (refused when it contradicts
-    /// the bank's own, `bank`, a description of which is `bank_name`), else the bank's, else
-    /// IMRPhenomD.
-    pub(super) fn template_approximant(&self, bank: Option<Approximant>, bank_name: &str) -> Result<Approximant> {
-        let given: Option<Approximant> = self.template_approximant.as_deref().map(str::parse).transpose()?;
-        match (given, bank) {
-            (Some(g), Some(b)) if g != b => {
-                bail!("--template-approximant {g} contradicts {bank_name}, whose templates are {b}")
-            }
-            (Some(a), _) | (None, Some(a)) => Ok(a),
-            (None, None) => Ok(Approximant::IMRPhenomD),
-        }
+    /// How the templates' families are chosen: the bank's own, with these options where it
+    /// records none or where an override is asked for.
+    pub(super) fn family_choice(&self) -> Result<FamilyChoice> {
+        Ok(FamilyChoice {
+            approximant: self.template_approximant.as_deref().map(str::parse).transpose()?,
+            f_lower_hz: self.f_lower,
+            override_approximant: self.override_approximant,
+            override_f_lower: self.override_f_lower,
+        })
     }
 }
 
 pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
-    let bank = fitfactor::bank::read_bank_input(&c.bank)?;
+    let input = fitfactor::bank::read_bank_input(&c.bank)?;
     let injections = InjectionSet::read(&c.injections)?;
-    let template_approximant = c.template_approximant(bank.approximant, &format!("the bank {}", c.bank.display()))?;
-    if let Some(f) = bank.f_lower_hz.filter(|_| c.bank.extension().is_some_and(|e| e == "csv")) {
-        if f != c.f_lower {
-            bail!(
-                "{}: the bank's f_lower column says {f} Hz, the scan's --f-lower is {} Hz: give --f-lower {f}",
-                c.bank.display(),
-                c.f_lower
-            );
-        }
-    }
+    let bank =
+        ScanBank::from_input(input, &c.family_choice()?).with_context(|| format!("the bank {}", c.bank.display()))?;
     // (the settings include the checkpoint exit code's check)
-    let (settings, shard, max_time) = c.settings(template_approximant)?;
-    let templates = bank.templates;
+    let (settings, shard, max_time) = c.settings(bank.families()[0])?;
     let (bar, progress) = super::scan_progress_bar(!out.quiet && !out.json);
     let control = ScanControl {
         resume: c.resume,
@@ -341,7 +338,7 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
     let mut inputs = c.psd.input_files();
     inputs.extend([c.bank.as_path(), c.injections.as_path()]);
     fitfactor::io::output::refuse_overwriting_inputs(&c.out, RUN_FILES, &inputs)?;
-    let end = run_scan(&templates, &injections, &settings, shard, &c.out, &control);
+    let end = run_scan_bank(&bank, &injections, &settings, shard, &c.out, &control);
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

@@ -145,9 +145,11 @@ fn campaign_of(cfg: &Config, out: Output) -> Result<Campaign> {
                     "--resume, --max-time, --max-injections, --shard or --checkpoint-exit-code",
                 ));
             }
-            let templates =
-                s.template_approximant(Some(bank.approximant()), "the bank stage").context("the scan stage")?;
-            s.settings(templates).context("the scan stage")?.0
+            let family = s
+                .family_choice()
+                .and_then(|c| Ok(c.resolve(bank.template_family())?))
+                .context("the scan stage (its templates come from the bank stage)")?;
+            s.settings(family).context("the scan stage")?.0
         }
         _ => unreachable!("parsed as scan"),
     };

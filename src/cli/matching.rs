@@ -3,7 +3,7 @@ use clap::Args;
 use fitfactor::detector::AntennaPattern;
 use fitfactor::filter::{MatchSetup, PeakRefinement};
 use fitfactor::waveform::conditioning::{
-    analysis_segment_s, check_params, duration_estimate_s, newtonian_chirp_time_s, strain_band,
+    analysis_segment_s, check_params, duration_estimate_s, newtonian_chirp_time_s, strain_band, DEFAULT_SAMPLE_RATE_HZ,
 };
 use fitfactor::waveform::BinaryParams;
 
@@ -26,7 +26,7 @@ pub struct MatchCmd {
     #[arg(long)]
     pub f_upper: Option<f64>,
     /// Sample rate in Hz; fixes the grid's Nyquist frequency.
-    #[arg(long, default_value_t = 8192.0)]
+    #[arg(long, default_value_t = DEFAULT_SAMPLE_RATE_HZ)]
     pub sample_rate: f64,
     /// Frequency spacing of the analysis grid in Hz (default: chosen from the longer waveform as a
     /// scan chooses it). A scan's `delta_f` column (results.csv) reproduces its fitting factor.

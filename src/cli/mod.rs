@@ -87,27 +87,39 @@ pub struct PsdArgs {
     /// PSD model: aLIGOZeroDetHighPower (LAL's analytic model), aLIGOZeroDetHighPowerTable (the
     /// LIGO-T0900288-v3 table, as LAL's ...GWINC reads it), aLIGOMidHighSensitivityP1200087 or
     /// aLIGOMidLowSensitivityP1200087 (the "mid aLIGO" curves).
-    #[arg(long = "psd", visible_alias = "model", default_value = "aLIGOZeroDetHighPower")]
+    /// (PyCBC's `--psd-model` and sbank's `--noise-model` are the same option.)
+    #[arg(
+        long = "psd",
+        visible_aliases = ["model", "psd-model", "noise-model"],
+        default_value = "aLIGOZeroDetHighPower"
+    )]
     pub psd: String,
     /// Read the PSD from a two-column text file `f value` instead (log-log interpolation).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "asd_file")]
     pub psd_file: Option<PathBuf>,
     /// The file's second column is the ASD (1/sqrt(Hz)), not the PSD.
     #[arg(long, requires = "psd_file")]
     pub asd: bool,
+    /// Read the noise from a two-column ASD file `f asd` (PyCBC's `--asd-file`; the same as
+    /// `--psd-file FILE --asd`).
+    #[arg(long)]
+    pub asd_file: Option<PathBuf>,
 }
 
 impl PsdArgs {
     /// The input files these arguments name (the PSD file, when one is given), for the check that
     /// no output overwrites them.
     pub fn input_files(&self) -> Vec<&std::path::Path> {
-        self.psd_file.iter().map(PathBuf::as_path).collect()
+        self.psd_file.iter().chain(&self.asd_file).map(PathBuf::as_path).collect()
     }
 
     pub fn spec(&self) -> Result<PsdSpec> {
         Ok(match &self.psd_file {
             Some(path) => PsdSpec::from_file(path, self.asd)?,
-            None => PsdSpec::from_name(&self.psd)?,
+            None => match &self.asd_file {
+                Some(path) => PsdSpec::from_file(path, true)?,
+                None => PsdSpec::from_name(&self.psd)?,
+            },
         })
     }
     pub fn load(&self) -> Result<(PsdSpec, std::sync::Arc<dyn PsdModel>)> {

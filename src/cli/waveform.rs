@@ -87,7 +87,7 @@ pub struct WaveformCmd {
     #[arg(long, default_value_t = 4096.0)]
     pub f_upper: f64,
     /// Sample rate in Hz (time-domain approximants).
-    #[arg(long, default_value_t = 8192.0)]
+    #[arg(long, default_value_t = fitfactor::waveform::conditioning::DEFAULT_SAMPLE_RATE_HZ)]
     pub sample_rate: f64,
     /// Write the columns here instead of standard output.
     #[arg(long)]

@@ -240,6 +240,14 @@ fn phase_weighted_moments(
     [sum(acc[0]), sum(acc[1]), sum(acc[2])]
 }
 
+/// [`PeakRefinement::Exact`] also refines local maxima of the sampled |ẑ| down to this fraction
+/// of the largest sample: sinc(½) = 2/π ≈ 0.64 is the lowest a band-limited peak can read at its
+/// nearest lag on the critically sampled grid, so no peak that could be the highest is skipped.
+pub const SECONDARY_PEAK_FRACTION: f64 = 0.6;
+
+/// At most this many peaks are refined exactly per overlap.
+pub const MAX_EXACT_PEAKS: usize = 8;
+
 /// How the maximum over t_c is located between lag samples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum PeakRefinement {
@@ -248,8 +256,10 @@ pub enum PeakRefinement {
     /// low and place t_c to a few hundredths of a lag; use `Exact` for reported values.
     #[default]
     Quadratic,
-    /// The parabola's estimate, then Brent's method on the exact continuous |z(t)| (direct sums),
-    /// so the maximum is that of the band-limited correlation to ~1e-12, independent of lag spacing.
+    /// The parabola's estimate, then Newton steps (Brent's method as the fallback) on the exact
+    /// continuous |z(t)| (direct sums), so the maximum is that of the band-limited correlation to
+    /// ~1e-12, independent of lag spacing; every sampled local maximum that could hide the
+    /// highest peak ([`SECONDARY_PEAK_FRACTION`]) is refined, and the highest kept.
     Exact,
 }
 
@@ -529,11 +539,40 @@ impl SignalFilter {
         refinement: PeakRefinement,
     ) -> Result<Overlap, FilterError> {
         let sigma_sq_template = self.correlate(template_band)?;
-        let mut result = self.peak_of_correlation(sigma_sq_template);
-        if refinement == PeakRefinement::Exact {
-            self.refine_exact(template_band, sigma_sq_template, &mut result);
+        if refinement == PeakRefinement::Quadratic {
+            return Ok(self.peak_of_correlation(sigma_sq_template));
         }
-        Ok(result)
+        // On the critically sampled lag grid a narrow peak can read as low as sinc(½) ≈ 0.64 of
+        // its height at the nearest lag, so a lower sample may hide the highest peak: refine
+        // every local maximum within that factor of the largest sample and keep the best.
+        let mut best: Option<Overlap> = None;
+        for j in self.candidate_peaks() {
+            let mut result = self.peak_at(j, sigma_sq_template);
+            self.refine_exact(template_band, sigma_sq_template, &mut result);
+            if best.is_none_or(|b| result.overlap > b.overlap) {
+                best = Some(result);
+            }
+        }
+        Ok(best.unwrap_or_else(|| self.peak_of_correlation(sigma_sq_template)))
+    }
+
+    /// Lags of the local maxima of |ẑ|² in the buffer that reach [`SECONDARY_PEAK_FRACTION`]²
+    /// of the largest, highest first, at most [`MAX_EXACT_PEAKS`] (the largest sample always
+    /// first).
+    fn candidate_peaks(&self) -> Vec<usize> {
+        let (j_max, max) = self.peak_index();
+        let floor = SECONDARY_PEAK_FRACTION * SECONDARY_PEAK_FRACTION * max;
+        let b = &self.buffer;
+        let n = b.len();
+        let mut peaks: Vec<(usize, f64)> = (0..n)
+            .filter_map(|j| {
+                let v = b[j].norm_sqr();
+                (j != j_max && v >= floor && v >= b[(j + n - 1) % n].norm_sqr() && v > b[(j + 1) % n].norm_sqr())
+                    .then_some((j, v))
+            })
+            .collect();
+        peaks.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        std::iter::once(j_max).chain(peaks.into_iter().map(|p| p.0)).take(MAX_EXACT_PEAKS).collect()
     }
 
     /// Overlap (parabolic peak, [`PeakRefinement::Quadratic`]) of the template a generator wrote
@@ -546,9 +585,13 @@ impl SignalFilter {
 
     /// Locate the peak of |ẑ| in the buffer and refine it with a parabola.
     fn peak_of_correlation(&self, sigma_sq_template: f64) -> Overlap {
+        self.peak_at(self.peak_index().0, sigma_sq_template)
+    }
+
+    /// The parabola's estimate of the peak of |ẑ| at lag sample `j`.
+    fn peak_at(&self, j: usize, sigma_sq_template: f64) -> Overlap {
         let inv_sigma = 1.0 / sigma_sq_template.sqrt();
         let n = self.buffer.len();
-        let (j, _) = self.peak_index();
         let z0 = self.buffer[j] * inv_sigma;
         let zm = self.buffer[(j + n - 1) % n] * inv_sigma;
         let zp = self.buffer[(j + 1) % n] * inv_sigma;

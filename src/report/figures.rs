@@ -147,50 +147,57 @@ pub fn render_all(
         })
     };
     let chi_max = res.iter().filter_map(chi).map(f64::abs).fold(0.0, f64::max);
+    // a non-spinning bank's templates all have χ_eff = 0: no map to draw (the report says so)
+    let spinning = chi_max > 0.0;
     let chi_lim = ((chi_max / 0.05).ceil() * 0.05).clamp(0.05, 1.0);
     let (chi_name, chi_def) = match opts.chi_eff {
         ChiEffKind::ChiPn => ("χ_eff (seed Eq. chi_eff)", "the seed's Eq. chi_eff, (m₁χ₁ + m₂χ₂)/M − 38η(χ₁ + χ₂)/113"),
         ChiEffKind::MassWeighted => ("χ_eff = (m₁χ₁ + m₂χ₂)/M", "the mass-weighted (m₁χ₁ + m₂χ₂)/M"),
     };
-    let fig = MapFigure {
-        title: "Effective spin of the best-matching templates".into(),
-        x_label: "m₁ [M☉]".into(),
-        y_label: "m₂ [M☉]".into(),
-        colorbar_label: format!("{chi_name} of the best template"),
-        colormap: opts.chi_colormap,
-        lo: -chi_lim,
-        hi: chi_lim,
-        panels: panels(res, ordered, chi),
-        markers: markers_m1m2(),
-    };
-    out.push(render(
-        &fig,
-        dir,
-        "chi_eff_map_m1m2",
-        "χ_eff of the best templates over (m₁, m₂)",
-        &format!(
-            "χ_eff of the template that recovered each injection (seed Fig. spin_and_ecc), {chi_def}; symmetric \
-             scale ±{chi_lim:.2}, {} colour map; {marker_note}.",
-            opts.chi_colormap
-        ),
-    )?);
+    if spinning {
+        let fig = MapFigure {
+            title: "Effective spin of the best-matching templates".into(),
+            x_label: "m₁ [M☉]".into(),
+            y_label: "m₂ [M☉]".into(),
+            colorbar_label: format!("{chi_name} of the best template"),
+            colormap: opts.chi_colormap,
+            lo: -chi_lim,
+            hi: chi_lim,
+            panels: panels(res, ordered, chi),
+            markers: markers_m1m2(),
+        };
+        out.push(render(
+            &fig,
+            dir,
+            "chi_eff_map_m1m2",
+            "χ_eff of the best templates over (m₁, m₂)",
+            &format!(
+                "χ_eff of the template that recovered each injection (seed Fig. spin_and_ecc), {chi_def}; symmetric \
+                 scale ±{chi_lim:.2}, {} colour map; {marker_note}.",
+                opts.chi_colormap
+            ),
+        )?);
+    }
 
     // FF against e0 for the systems the paper discusses.
-    let mut series = Vec::new();
+    let mut series: Vec<Series> = Vec::new();
     let mut y_lo: f64 = 1.0;
-    for ((spec, table), color) in SYSTEMS.iter().zip(&tables.systems).zip(SYSTEM_COLORS) {
+    // systems whose rows are the same injections share one line (no line drawn over another)
+    let mut drawn: Vec<(Vec<usize>, usize)> = Vec::new();
+    for table in &tables.systems {
+        let Some(k) = SYSTEMS.iter().position(|s| s.name == table.name) else { continue };
+        let (spec, color) = (&SYSTEMS[k], SYSTEM_COLORS[k]);
         let pts: Vec<(f64, f64)> = table.rows.iter().filter_map(|r| r.fitting_factor.map(|f| (r.e0, f))).collect();
         y_lo = pts.iter().map(|p| p.1).fold(y_lo, f64::min);
-        if !pts.is_empty() {
+        let name = format!("{} ({} + {} M☉)", spec.name, mass(spec.mass1), mass(spec.mass2));
+        let injections: Vec<usize> = table.rows.iter().map(|r| r.injection_index).collect();
+        if let Some(&(_, at)) = drawn.iter().find(|(inj, _)| *inj == injections) {
+            series[at].label = format!("{} = {name}: the same injections", series[at].label);
+        } else if !pts.is_empty() {
             let near = table.rows.iter().all(|r| r.near);
+            drawn.push((injections, series.len()));
             series.push(Series {
-                label: format!(
-                    "{} ({} + {} M☉){}",
-                    spec.name,
-                    mass(spec.mass1),
-                    mass(spec.mass2),
-                    if near { "" } else { " — nearest injection not near" }
-                ),
+                label: format!("{name}{}", if near { "" } else { " — nearest injection not near at some e0" }),
                 color,
                 points: pts,
                 line: true,

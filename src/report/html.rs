@@ -223,7 +223,8 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
             ),
         };
         let mut rows = Vec::new();
-        for (sys, other) in t.systems.iter().zip(&c.other_systems) {
+        for sys in &t.systems {
+            let Some(other) = c.other_systems.iter().find(|o| o.name == sys.name) else { continue };
             for r in &sys.rows {
                 // the other run's row only where it is of the same injection masses
                 let o = other.rows.iter().find(|o| {

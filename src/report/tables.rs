@@ -543,7 +543,7 @@ pub struct PaperComparison {
     pub paper_ff: f64,
     /// `None` when the run has no injection at this e0.
     pub row: Option<SystemRow>,
-    /// This run's FF minus the paper's.
+    /// This run's FF minus the paper's (`None` unless the row's injection is near the system).
     pub difference: Option<f64>,
 }
 
@@ -658,13 +658,15 @@ fn system_row(results: &[InjectionResult], group: &E0Group, spec: &SystemSpec) -
     })
 }
 
-/// FF against e0 for each of [`SYSTEMS`]: the injection nearest to it at each e0 of [`E0_LIST`]
-/// present, with FF(e0) − FF(0) where the e0 = 0 row is of the same masses.
+/// FF against e0 for each of [`SYSTEMS`] the run has an injection near to (within
+/// [`NEAR_RELATIVE_DISTANCE`] at some e0; a system with none is left out): the injection nearest
+/// to it at each e0 of [`E0_LIST`] present, with FF(e0) − FF(0) where the e0 = 0 row is of the
+/// same masses.
 fn system_tables(res: &[InjectionResult], groups: &[E0Group]) -> Vec<SystemTable> {
     let listed: Vec<&E0Group> = E0_LIST.iter().filter_map(|&e| groups.iter().find(|g| same(g.e0, e))).collect();
     SYSTEMS
         .iter()
-        .map(|spec| {
+        .filter_map(|spec| {
             let mut rows: Vec<SystemRow> = listed.iter().filter_map(|g| system_row(res, g, spec)).collect();
             let zero = rows.iter().find(|r| same(r.e0, 0.0)).cloned();
             for r in &mut rows {
@@ -674,7 +676,10 @@ fn system_tables(res: &[InjectionResult], groups: &[E0Group]) -> Vec<SystemTable
                     same_masses.then_some(r.fitting_factor? - z.fitting_factor?)
                 });
             }
-            SystemTable {
+            if !rows.iter().any(|r| r.near) {
+                return None;
+            }
+            Some(SystemTable {
                 name: spec.name.into(),
                 kind: spec.kind,
                 target_mass1: spec.mass1,
@@ -684,7 +689,7 @@ fn system_tables(res: &[InjectionResult], groups: &[E0Group]) -> Vec<SystemTable
                     .map(|&t| LargestE0 { threshold: t, e0: largest_e0(&rows, t) })
                     .collect(),
                 rows,
-            }
+            })
         })
         .collect()
 }
@@ -797,10 +802,12 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
 
     let systems = system_tables(res, &groups);
     let mut paper_comparison = Vec::new();
-    for (spec, table) in SYSTEMS.iter().zip(&systems) {
+    for table in &systems {
+        let spec = SYSTEMS.iter().find(|s| s.name == table.name).expect("a table per listed system");
         for &(e0, paper_ff) in spec.paper_ff {
             let row = table.rows.iter().find(|r| same(r.e0, e0)).cloned();
-            let difference = row.as_ref().and_then(|r| r.fitting_factor).map(|f| f - paper_ff);
+            // a difference only against an injection near the system
+            let difference = row.as_ref().filter(|r| r.near).and_then(|r| r.fitting_factor).map(|f| f - paper_ff);
             paper_comparison.push(PaperComparison {
                 system: spec.name.into(),
                 target_mass1: spec.mass1,
@@ -862,7 +869,8 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
             .to_string(),
         format!(
             "Systems: the injection nearest in (m1, m2) (both ordered m1 ≥ m2) at each e0 of {{0, 0.05, 0.1, 0.15, \
-             0.2, 0.3}} present; one farther than {:.0} % of the system's total mass is marked 'not near'.",
+             0.2, 0.3}} present; one farther than {:.0} % of the system's total mass is marked 'not near' and gets \
+             no difference against the seed's value; a system with no near injection at any e0 is left out.",
             NEAR_RELATIVE_DISTANCE * 100.0
         ),
         "Largest e0 with FF ≥ X: the largest listed e0 such that the nearest injection has FF ≥ X there and at \
@@ -879,6 +887,14 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
             "FF and χ_eff are those of the refined (bank-independent, --refine) maximum for the {n_refined} \
              injections that have one, never below the bank's FF."
         ));
+    }
+    let recovered = || res.iter().filter_map(|r| r.recovery());
+    if recovered().next().is_some() && recovered().all(|x| x.reported_chi_eff() == 0.0 && x.reported_chi_pn() == 0.0) {
+        notes.push(
+            "Every best template is non-spinning (a non-spinning bank): χ_eff is 0 throughout, so no χ_eff map is \
+             drawn."
+                .to_string(),
+        );
     }
     if groups.iter().any(|g| !g.exact) {
         notes.push(format!(

@@ -25,6 +25,12 @@ pub fn newtonian_chirp_time_s(mass1_msun: f64, mass2_msun: f64, f_hz: f64) -> f6
     5.0 / (256.0 * std::f64::consts::PI * f_hz * eta) * (std::f64::consts::PI * m_s * f_hz).powf(-5.0 / 3.0)
 }
 
+/// The default sample rate of every analysis grid (banks, scans, matches, waveforms), Hz: the
+/// paper's 8192 Hz (Nyquist 4096 Hz). Campaign presets that trade the top of the band for speed
+/// give 4096 Hz explicitly (above 2048 Hz the ZDHP noise and the amplitude of BBH/NSBH signals
+/// change matches by < 1e-4).
+pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 8192.0;
+
 /// The analysis grid for signals lasting up to `duration_s` (plus a 25 % and 2 s margin for the
 /// merger, ringdown and taper), sampled at `sample_rate_hz`: a power-of-two length N, Δf = 1/(NΔt),
 /// one-sided length N/2 + 1.
