@@ -45,8 +45,13 @@ pub enum PsdError {
     RangeNotCovered { source_name: String, f_min_hz: f64, f_max_hz: f64, f_lower_hz: f64, f_upper_hz: f64 },
     #[error("{model} is defined only for f > {f_min_hz} Hz, asked at {f_hz} Hz")]
     BelowModelRange { model: String, f_min_hz: f64, f_hz: f64 },
-    #[error("unknown PSD model '{0}' (known: {1})")]
+    /// A model name fitfactor does not know; the second field says where the known names are.
+    #[error("unknown PSD model '{0}' ({1})")]
     UnknownModel(String, String),
+    /// A model whose value is not a positive finite number at a frequency inside its range (e.g.
+    /// an analytic formula that underflows far from the band it describes).
+    #[error("{source_name} gives S_n = {value:e} 1/Hz at {f_hz} Hz, not a positive finite number")]
+    NotPositive { source_name: String, f_hz: f64, value: f64 },
     #[error("cannot read {path}: {message}")]
     Io { path: String, message: String },
 }

@@ -84,9 +84,10 @@ pub(crate) fn mass_pairs(masses: &[f64]) -> Vec<(f64, f64)> {
 /// Which PSD: a model name, or a two-column file.
 #[derive(Args, Debug, Clone)]
 pub struct PsdArgs {
-    /// PSD model: aLIGOZeroDetHighPower (LAL's analytic model), aLIGOZeroDetHighPowerTable (the
-    /// LIGO-T0900288-v3 table, as LAL's ...GWINC reads it), aLIGOMidHighSensitivityP1200087 or
-    /// aLIGOMidLowSensitivityP1200087 (the "mid aLIGO" curves).
+    /// PSD model, by LAL's/PyCBC's name (`fitfactor psd --list` lists all): e.g.
+    /// aLIGOZeroDetHighPower (LAL's analytic model), aLIGOZeroDetHighPowerGWINC (the LIGO-T0900288-v3
+    /// table, alias aLIGOZeroDetHighPowerTable), aLIGOMidHighSensitivityP1200087 or
+    /// aLIGOMidLowSensitivityP1200087 (the "mid aLIGO" curves), aLIGOO3LowT1800545, iLIGOSRD.
     #[arg(long = "psd", visible_alias = "model", default_value = "aLIGOZeroDetHighPower")]
     pub psd: String,
     /// Read the PSD from a two-column text file `f value` instead (log-log interpolation).

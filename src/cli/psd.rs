@@ -22,9 +22,20 @@ pub struct PsdCmd {
     /// Write the two columns here instead of standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Print the model names --psd accepts, one per line (with --json: a JSON array), and exit.
+    #[arg(long)]
+    pub list: bool,
 }
 
 pub fn run(c: PsdCmd, out: Output) -> Result<()> {
+    if c.list {
+        if out.json {
+            println!("{}", serde_json::to_string(fitfactor::psd::PSD_NAMES)?);
+        } else {
+            println!("{}", fitfactor::psd::PSD_NAMES.join("\n"));
+        }
+        return Ok(());
+    }
     fitfactor::input::positive("--delta-f (Hz)", c.delta_f)?;
     fitfactor::input::at_least("--f-lower (Hz)", c.f_lower, 0.0)?;
     if !(c.f_lower < c.f_upper) {
