@@ -136,3 +136,28 @@ pub enum FormatError {
     #[error("{path}: {message}")]
     Invalid { path: String, message: String },
 }
+
+/// Faults of the detector model: sky projection, sidereal time, detector names.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum DetectorError {
+    #[error("unknown detector '{name}' (accepted: {accepted})")]
+    UnknownDetector { name: String, accepted: &'static str },
+    #[error("GPS time {gps_s} s lies before the start of LAL's leap-second table (GPS {first_gps_s} s, 1980-Jan-01)")]
+    BeforeLeapSecondTable { gps_s: f64, first_gps_s: i64 },
+    #[error("GPS time {gps_s} s is outside the range of a LIGOTimeGPS (32-bit signed seconds)")]
+    GpsOutOfRange { gps_s: f64 },
+    #[error("h+ has {n_plus} samples but hx has {n_cross}")]
+    PolarizationLengthMismatch { n_plus: usize, n_cross: usize },
+    #[error("{which} is empty")]
+    EmptySeries { which: &'static str },
+    #[error("{which} contains a non-finite value at index {index}")]
+    NonFinite { which: &'static str, index: usize },
+    #[error("delta_t = {delta_t_s} s must be positive and finite")]
+    BadDeltaT { delta_t_s: f64 },
+    #[error("sample spacings differ: the signal's {signal_s} s vs the target's {target_s} s (resampling is not implemented)")]
+    DeltaTMismatch { signal_s: f64, target_s: f64 },
+    #[error("{which} = {value} rad is not finite")]
+    NonFiniteAngle { which: &'static str, value: f64 },
+    #[error("series of {n_samples} samples is too long for the projection (limit {limit})")]
+    SeriesTooLong { n_samples: usize, limit: usize },
+}

@@ -25,5 +25,5 @@ pub mod rng;
 pub mod series;
 pub mod waveform;
 
-pub use error::{Bound, FilterError, FormatError, PsdError, WaveformError};
+pub use error::{Bound, DetectorError, FilterError, FormatError, PsdError, WaveformError};
 pub use input::InputError;

@@ -1,5 +1,16 @@
 //! Detector response: antenna patterns and the strain a detector records.
 //!
+//! Two levels:
+//!
+//! * [`AntennaPattern`] in detector-frame angles (below), with the optimal orientation
+//!   F₊ = 1, F× = 0 of Huerta et al. 2017 as the default;
+//! * the sky projection of real detectors: [`site`] (H1, L1, V1 as LAL defines them), [`gps`]
+//!   (GPS times with LAL's nanosecond arithmetic), [`sidereal`] (GMST as
+//!   `XLALGreenwichMeanSiderealTime`), [`response`] (F₊, F× as `XLALComputeDetAMResponse`,
+//!   the delay from the geocentre as `XLALTimeDelayFromEarthCenter`) and [`projection`]
+//!   (h₊, h× at (α, δ, ψ, t_c) into each detector's data, as PyCBC 2.11's
+//!   `InjectionSet.apply`).
+//!
 //! Huerta et al. 2017 Eqs. f+/fx (after Sathyaprakash & Schutz, Living Rev. Rel. 12, 2 (2009), Eq. 48), with
 //! (θ, ϕ) the direction angles of the source in the detector frame and ψ the polarisation angle:
 //!
@@ -9,6 +20,21 @@
 //! The paper prints cos2ϕ in the last term of F×; that is a typo: only with sin2ϕ is F₊² + F×²
 //! independent of ψ, as it must be (a rotation of the polarisation basis cannot change the total
 //! response). The test below checks that invariance.
+
+pub mod gps;
+pub mod projection;
+pub mod response;
+pub mod sidereal;
+pub mod site;
+
+pub use gps::GpsTime;
+pub use projection::{
+    add_injection, detector_strain, geocentric_start, DetectorStrain, Polarizations, SkyInjection, SkyPosition,
+    TargetGrid,
+};
+pub use response::{antenna_response_tensor, time_delay_from_earth_center_s, ResponseParts};
+pub use sidereal::greenwich_mean_sidereal_time_rad;
+pub use site::{Detector, DetectorName};
 
 /// Antenna-pattern factors F₊, F× (dimensionless).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
