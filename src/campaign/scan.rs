@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use super::checkpoint::CheckpointLog;
 use super::results::{InjectionResult, Outcome, Recovery, ScanResults, SkipReason, Summary};
-use super::{content_hash, RunIdentity, ScanBank, ScanSettings, Shard, Template, TemplateFamily};
+use super::{RunIdentity, ScanBank, ScanSettings, Shard, Template, TemplateFamily};
 use crate::error::FormatError;
 use crate::filter::{MatchSetup, MatchedFilter, PeakRefinement, SignalFilter};
 use crate::injection::{Injection, InjectionSet};
@@ -112,7 +112,7 @@ pub fn run_identity(bank: &ScanBank, injections: &InjectionSet, settings: &ScanS
     RunIdentity {
         settings: settings.clone(),
         bank_hash: bank.content_hash(),
-        injections_hash: content_hash(injections),
+        injections_hash: injections.content_hash(),
         n_templates: bank.len(),
         n_injections: injections.len(),
         shard,
@@ -258,7 +258,11 @@ impl<'a> Engine<'a> {
                 Ok(t) => t,
                 Err(message) => return skip(result, SkipReason::Analysis { message }),
             };
-            let signal = match strain_band(self.signal_approximant, &params, &tools.grid, inj.antenna()) {
+            let antenna = match inj.antenna(&set.meta) {
+                Ok(a) => a,
+                Err(e) => return skip(result, SkipReason::Analysis { message: e.to_string() }),
+            };
+            let signal = match strain_band(self.signal_approximant, &params, &tools.grid, antenna) {
                 Ok(s) => s,
                 Err(e) => return skip(result, SkipReason::from_signal(&e)),
             };

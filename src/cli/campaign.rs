@@ -6,7 +6,8 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use fitfactor::campaign::scan::{merge_runs, run_scan_bank, ScanControl, ScanEnd, RESULTS_FILE, RUN_FILES};
 use fitfactor::campaign::{FamilyChoice, ScanBank, ScanSettings, Shard, TemplateFamily};
-use fitfactor::injection::{InjectionSet, RandomSpec};
+use fitfactor::detector::DetectorName;
+use fitfactor::injection::{InjectionSet, RandomSpec, SkyPlacement, SkySettings};
 use fitfactor::waveform::conditioning::DEFAULT_SAMPLE_RATE_HZ;
 use fitfactor::waveform::Approximant;
 
@@ -34,6 +35,39 @@ pub struct InjectCommon {
     /// (needs the `hdf5` feature), anything else for the native format.
     #[arg(long, visible_aliases = ["output-file"])]
     pub out: PathBuf,
+    /// Place every injection on the sky as PyCBC does: right ascension in rad (with --dec and --tc).
+    #[arg(long, allow_negative_numbers = true, requires_all = ["dec", "tc"])]
+    pub ra: Option<f64>,
+    /// Declination in rad.
+    #[arg(long, allow_negative_numbers = true, requires = "ra")]
+    pub dec: Option<f64>,
+    /// Isotropic sky positions and uniform polarizations, drawn with this RNG seed (with --tc).
+    #[arg(long, value_name = "SEED", conflicts_with = "ra", requires = "tc")]
+    pub random_sky: Option<u64>,
+    /// Geocentric GPS time of coalescence of every injection, s (PyCBC's tc).
+    #[arg(long)]
+    pub tc: Option<f64>,
+    /// Luminosity distance of the injections placed on the sky, Mpc.
+    #[arg(long, default_value_t = 100.0, requires = "tc")]
+    pub distance: f64,
+    /// The detectors the set is for, comma-separated (H1, L1, V1); the first gives the scan's
+    /// antenna pattern (default H1).
+    #[arg(long, value_delimiter = ',', requires = "tc")]
+    pub detectors: Vec<String>,
+}
+
+impl InjectCommon {
+    /// The sky settings these options give (`None`: no sky position, optimal orientation).
+    fn sky(&self) -> Result<Option<SkySettings>> {
+        let Some(tc) = self.tc else { return Ok(None) };
+        let placement = match (self.ra, self.dec, self.random_sky) {
+            (Some(ra_rad), Some(dec_rad), None) => SkyPlacement::Fixed { ra_rad, dec_rad },
+            (None, None, Some(seed)) => SkyPlacement::Isotropic { seed },
+            _ => bail!("--tc places the injections on the sky: give --ra and --dec, or --random-sky SEED"),
+        };
+        let detectors = self.detectors.iter().map(|d| d.parse()).collect::<Result<Vec<DetectorName>, _>>()?;
+        Ok(Some(SkySettings { placement, tc_gps_s: tc, distance_mpc: self.distance, detectors }))
+    }
 }
 
 #[derive(Subcommand, Debug)]
@@ -182,6 +216,9 @@ impl InjectCmd {
             }
         };
         set.meta.approximant = common.approximant.clone();
+        if let Some(sky) = common.sky()? {
+            set.place_on_sky(&sky)?;
+        }
         set.validate()?;
         if let Err((i, e)) = set.check_models() {
             let inj = &set.injections[i];
@@ -321,7 +358,10 @@ impl ScanCmd {
 
 pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
     let input = fitfactor::bank::read_bank_input(&c.bank)?;
-    let injections = InjectionSet::read(&c.injections)?;
+    let (injections, notes) = InjectionSet::read_noting(&c.injections)?;
+    if !out.quiet && !out.json {
+        notes.iter().for_each(|n| eprintln!("note: {n}"));
+    }
     let bank =
         ScanBank::from_input(input, &c.family_choice()?).with_context(|| format!("the bank {}", c.bank.display()))?;
     // (the settings include the checkpoint exit code's check)

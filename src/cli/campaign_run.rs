@@ -127,7 +127,13 @@ fn campaign_of(cfg: &Config, out: Output) -> Result<Campaign> {
     };
     let inj_cli = parse_stage("injections", "inject", &[], &cfg.injections.args, &["--out", "injections.ffi"], out)?;
     let injections = match &inj_cli.command {
-        super::Command::Inject(i) => InjectionStage::of(&i.build_set().context("the injections stage")?),
+        super::Command::Inject(i) => {
+            let set = i.build_set().context("the injections stage")?;
+            if set.injections.iter().any(|j| j.ra.is_some()) {
+                return Err(refuse("inject", "--tc, --ra, --dec or --random-sky (sky positions)"));
+            }
+            InjectionStage::of(&set)
+        }
         _ => unreachable!("parsed as inject"),
     };
     let scan_paths = ["--bank", "bank.ffb", "--injections", "injections.ffi", "--out", "run"];

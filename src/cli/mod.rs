@@ -10,6 +10,7 @@ mod model_maps;
 mod overlap;
 mod psd;
 mod report;
+mod strain;
 mod submit;
 mod waveform;
 
@@ -52,6 +53,8 @@ pub enum Command {
     Match(matching::MatchCmd),
     /// Write an injection set (eccentric ax signals by default).
     Inject(campaign::InjectCmd),
+    /// An injection set (with sky positions) in one detector's data, as PyCBC's InjectionSet.apply: columns `t h`.
+    Strain(strain::StrainCmd),
     /// Fitting factors of every injection against a bank (resumable, shardable).
     Scan(campaign::ScanCmd),
     /// Combine the results of a run's shards exactly.
@@ -232,6 +235,7 @@ pub fn run(cli: Cli) -> Result<i32> {
     let done = |r: Result<()>| r.map(|()| 0);
     match cli.command {
         Command::Psd(c) => done(psd::run(c, out)),
+        Command::Strain(c) => done(strain::run(c, out)),
         Command::Overlap(c) => done(overlap::run(c, out)),
         Command::Waveform(c) => done(waveform::run(c, out)),
         Command::Match(c) => done(matching::run(c, out)),

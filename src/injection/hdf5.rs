@@ -12,7 +12,7 @@
 //! `polarization` (rad), `distance` (Mpc; the fitting factor does not depend on it), `tc` (0 s:
 //! PyCBC requires it) and, when some injection has a sky position, fitfactor's detector-frame
 //! angles `theta_det`, `phi_det` (rad; NaN for an optimally oriented injection); static arguments
-//! `approximant`, `f_lower`, `f_ref` (= f_lower, as the scan uses it) and `f_ecc` (Hz). The root
+//! `approximant`, `f_lower`, `f_ecc` (Hz) and, when the set has one, `f_ref`. The root
 //! attribute `fitfactor_injections` holds the set's metadata as JSON (how it was made), so that
 //! reading the file back gives the identical set.
 //!
@@ -71,9 +71,14 @@ fn write_to(set: &InjectionSet, path: &Path) -> Result<(), FormatError> {
         ("coa_phase", col(|i| i.coa_phase)),
         ("inclination", col(|i| i.inclination)),
         ("polarization", col(|i| i.polarization)),
-        ("distance", vec![distance; n]),
-        ("tc", vec![0.0; n]),
+        ("distance", col(|i| i.distance.unwrap_or(BinaryParams::new(1.0, 1.0).distance))),
+        ("tc", col(|i| i.tc.unwrap_or(0.0))),
     ];
+    let _ = distance;
+    if inj.iter().any(|i| i.ra.is_some()) {
+        columns.push(("ra", col(|i| i.ra.unwrap_or(f64::NAN))));
+        columns.push(("dec", col(|i| i.dec.unwrap_or(f64::NAN))));
+    }
     if inj.iter().any(|i| i.theta_det.is_some() || i.phi_det.is_some()) {
         columns.push(("theta_det", col(|i| i.theta_det.unwrap_or(f64::NAN))));
         columns.push(("phi_det", col(|i| i.phi_det.unwrap_or(f64::NAN))));
@@ -90,12 +95,19 @@ fn write_to(set: &InjectionSet, path: &Path) -> Result<(), FormatError> {
         a.write_scalar(&value).map_err(e)
     };
     scalar_str("injtype", "cbc")?;
-    let statics = ["approximant", "f_lower", "f_ref", "f_ecc"];
+    // f_ref only when the set has one: PyCBC then generates the signals as `fitfactor strain` does
+    // (with none, PyCBC's default f_ref = 0, the phase at the last sample)
+    let mut statics = vec!["approximant", "f_lower", "f_ecc"];
+    if set.meta.f_ref_hz.is_some() {
+        statics.push("f_ref");
+    }
     let names: Vec<VarLenUnicode> = statics.iter().map(|s| vlen(s, path)).collect::<Result<_, _>>()?;
     f.new_attr_builder().with_data(&names).create("static_args").map_err(e)?;
     scalar_str("approximant", &set.meta.approximant)?;
     scalar_f64("f_lower", set.meta.f_lower_hz)?;
-    scalar_f64("f_ref", set.meta.f_lower_hz)?;
+    if let Some(f_ref) = set.meta.f_ref_hz {
+        scalar_f64("f_ref", f_ref)?;
+    }
     scalar_f64("f_ecc", set.meta.f_ecc_hz)?;
     let json = serde_json::to_string(&set.meta).map_err(|x| invalid(path, x))?;
     scalar_str(METADATA_ATTR, &json)?;
@@ -166,6 +178,13 @@ impl Source<'_> {
 
 /// Read a PyCBC-style HDF5 injection file.
 pub fn read(path: &Path) -> Result<InjectionSet, FormatError> {
+    read_noting(path).map(|(set, _)| set)
+}
+
+/// Read a PyCBC-style HDF5 injection file, with notes on how it was read (an f_ecc taken from
+/// PyCBC's f_ref).
+pub fn read_noting(path: &Path) -> Result<(InjectionSet, Vec<String>), FormatError> {
+    let mut notes = Vec::new();
     let file = h5::File::open(path).map_err(|x| invalid(path, format!("not a readable HDF5 file: {x}")))?;
     let attrs = file.attr_names().map_err(|x| invalid(path, x))?;
     let mut src = Source { file: &file, path, attrs, statics: Vec::new() };
@@ -199,14 +218,16 @@ pub fn read(path: &Path) -> Result<InjectionSet, FormatError> {
     if theta.is_some() != phi.is_some() {
         return Err(invalid(path, "theta_det and phi_det go together"));
     }
-    if theta.is_none() && (src.container("ra")?.is_some() || src.container("dec")?.is_some()) {
-        return Err(invalid(
-            path,
-            "the sky position is given as ra/dec: F+, F× would need a detector and a GPS time, which fitfactor \
-             does not model; give the detector-frame angles theta_det, phi_det, or drop ra/dec for optimally \
-             oriented signals",
-        ));
+    let ra = src.floats("ra", Some(n))?;
+    let dec = src.floats("dec", Some(n))?;
+    if ra.is_some() != dec.is_some() {
+        return Err(invalid(path, "ra and dec go together"));
     }
+    if ra.is_some() && theta.is_some() {
+        return Err(invalid(path, "the sky position is given twice (ra/dec and theta_det/phi_det): give one"));
+    }
+    let tc = src.floats("tc", Some(n))?;
+    let distance = src.floats("distance", Some(n))?;
     let meta_json = if src.attrs.iter().any(|a| a == METADATA_ATTR) {
         let a = file.attr(METADATA_ATTR).map_err(|x| invalid(path, x))?;
         let s: VarLenUnicode = a.read_scalar().map_err(|x| invalid(path, format!("{METADATA_ATTR}: {x}")))?;
@@ -217,15 +238,29 @@ pub fn read(path: &Path) -> Result<InjectionSet, FormatError> {
     } else {
         None
     };
-    let meta = InjectionMeta {
-        approximant: src.common_string("approximant")?.unwrap_or_else(|| "ax".into()),
-        f_lower_hz: src.common_float("f_lower")?.unwrap_or(DEFAULT_F_LOWER_HZ),
-        f_ecc_hz: src.common_float("f_ecc")?.unwrap_or(DEFAULT_F_ECC_HZ),
-        builder: meta_json
+    let f_ref_hz = src.common_float("f_ref")?;
+    let f_ecc_hz = match (src.common_float("f_ecc")?, f_ref_hz) {
+        (Some(f), _) => f,
+        (None, Some(f)) if f > 0.0 => {
+            notes.push(format!(
+                "{}: no f_ecc; the eccentricity and mean anomaly are taken at PyCBC's f_ref = {f} Hz",
+                path.display()
+            ));
+            f
+        }
+        _ => DEFAULT_F_ECC_HZ,
+    };
+    let mut meta = InjectionMeta::new(
+        &src.common_string("approximant")?.unwrap_or_else(|| "ax".into()),
+        src.common_float("f_lower")?.unwrap_or(DEFAULT_F_LOWER_HZ),
+        f_ecc_hz,
+        meta_json
             .as_ref()
             .map(|m| m.builder.clone())
             .unwrap_or_else(|| InjectionBuilder::Imported { source: path.display().to_string() }),
-    };
+    );
+    meta.f_ref_hz = f_ref_hz;
+    meta.detectors = meta_json.as_ref().map(|m| m.detectors.clone()).unwrap_or_default();
     if let Some(m) = &meta_json {
         if (m.approximant.as_str(), m.f_lower_hz, m.f_ecc_hz)
             != (meta.approximant.as_str(), meta.f_lower_hz, meta.f_ecc_hz)
@@ -246,6 +281,12 @@ pub fn read(path: &Path) -> Result<InjectionSet, FormatError> {
             polarization: polarization[i],
             theta_det: opt(&theta),
             phi_det: opt(&phi),
+            ra: opt(&ra),
+            dec: opt(&dec),
+            // PyCBC requires tc and distance in every file: kept only where they mean something
+            // (with a sky position), so files without one read as the sets they were written from
+            tc: opt(&tc).filter(|_| ra.is_some()),
+            distance: opt(&distance).filter(|_| ra.is_some()),
         };
         let values = [inj.mass1, inj.mass2, inj.eccentricity, inj.mean_per_ano, inj.coa_phase, inj.inclination];
         if values.iter().chain([&inj.polarization]).any(|x| !x.is_finite()) {
@@ -256,7 +297,7 @@ pub fn read(path: &Path) -> Result<InjectionSet, FormatError> {
         }
         injections.push(inj);
     }
-    Ok(InjectionSet { meta, injections })
+    Ok((InjectionSet { meta, injections }, notes))
 }
 
 #[cfg(test)]
@@ -304,7 +345,7 @@ mod tests {
     }
 
     #[test]
-    fn spins_and_ra_dec_are_refused() {
+    fn spins_are_refused_and_ra_dec_read() {
         let set = InjectionSet::grid(&[10.0], &[10.0], &[0.1], 15.0, 14.0);
         let p = dir().join("refuse.hdf");
         write(&set, &p).unwrap();
@@ -320,6 +361,15 @@ mod tests {
             f.new_dataset_builder().with_data(&[1.0f64]).create("ra").unwrap();
             f.new_dataset_builder().with_data(&[0.5f64]).create("dec").unwrap();
         }
-        assert!(read(&p).unwrap_err().to_string().contains("ra/dec"));
+        let back = read(&p).unwrap();
+        let i = &back.injections[0];
+        assert_eq!((i.ra, i.dec, i.tc), (Some(1.0), Some(0.5), Some(0.0)));
+        back.validate().unwrap();
+        {
+            let f = h5::File::open_rw(&p).unwrap();
+            f.new_dataset_builder().with_data(&[0.2f64]).create("theta_det").unwrap();
+            f.new_dataset_builder().with_data(&[0.1f64]).create("phi_det").unwrap();
+        }
+        assert!(read(&p).unwrap_err().to_string().contains("given twice"));
     }
 }

@@ -2,15 +2,20 @@
 //! bank. Only parameters are stored; waveforms are generated during the scan.
 //!
 //! Parameter names follow PyCBC's injection files (`pycbc_create_injections`): mass1, mass2,
-//! eccentricity, mean_per_ano, coa_phase, inclination, polarization, and the sky position. Here the
-//! sky position is given in the detector frame (θ, ϕ) of Huerta et al. 2017 Eqs. f+/fx, as `theta_det`, `phi_det`;
-//! with none given the signal is optimally oriented (F₊ = 1, F× = 0), as in Huerta et al. 2017.
+//! eccentricity, mean_per_ano, coa_phase, inclination, polarization, distance, and the sky
+//! position, given one of two ways:
+//! - as PyCBC gives it, `ra`, `dec` (rad) and the geocentric GPS time `tc`: the detector's antenna
+//!   pattern at tc ([`crate::detector`], LAL's), for the set's first detector (`detectors`, H1 when
+//!   none is named);
+//! - in the detector frame (θ, ϕ) of Huerta et al. 2017 Eqs. f+/fx, as `theta_det`, `phi_det`.
+//!
+//! With neither the signal is optimally oriented (F₊ = 1, F× = 0), as in Huerta et al. 2017.
 
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::detector::AntennaPattern;
+use crate::detector::{AntennaPattern, DetectorName};
 use crate::error::FormatError;
 use crate::input::{self, InputError};
 use crate::io::csv::{CsvTable, CsvWriter};
@@ -20,6 +25,7 @@ use crate::waveform::ax::inspiral::MAX_ECCENTRICITY;
 use crate::waveform::params::{BinaryParams, DEFAULT_F_ECC_HZ};
 use crate::waveform::Approximant;
 
+pub mod apply;
 #[cfg(feature = "hdf5")]
 pub mod hdf5;
 
@@ -30,10 +36,12 @@ pub fn is_hdf5_name(path: &Path) -> bool {
 
 /// Native file kind and schema version of injection sets.
 pub const FILE_KIND: &str = "injections";
-/// Version 2 appended [`InjectionBuilder::GridAndPairs`]; nothing else changed.
-pub const SCHEMA_VERSION: u32 = 2;
-/// Schema versions this build reads: a version-1 payload decodes unchanged as version 2.
-pub const READABLE_SCHEMA_VERSIONS: &[u32] = &[1, 2];
+/// Version 2 appended [`InjectionBuilder::GridAndPairs`]; version 3 added the PyCBC sky position
+/// (`ra`, `dec`, `tc`), `distance`, and the set's `f_ref_hz` and `detectors`.
+pub const SCHEMA_VERSION: u32 = 3;
+/// Schema versions this build reads: a version-1 payload decodes unchanged as version 2, and a
+/// version-2 one is converted ([`v2`]).
+pub const READABLE_SCHEMA_VERSIONS: &[u32] = &[1, 2, 3];
 
 /// One injection. Angles in rad, masses in M☉ (detector frame).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -51,6 +59,18 @@ pub struct Injection {
     pub theta_det: Option<f64>,
     /// Detector-frame azimuth ϕ of the source.
     pub phi_det: Option<f64>,
+    /// Right ascension in rad (PyCBC's `ra`); with `dec`, the sky position PyCBC uses.
+    #[serde(default)]
+    pub ra: Option<f64>,
+    /// Declination in rad (PyCBC's `dec`).
+    #[serde(default)]
+    pub dec: Option<f64>,
+    /// Geocentric GPS time of coalescence in s (PyCBC's `tc`).
+    #[serde(default)]
+    pub tc: Option<f64>,
+    /// Luminosity distance in Mpc (PyCBC's `distance`; the fitting factor does not depend on it).
+    #[serde(default)]
+    pub distance: Option<f64>,
 }
 
 impl Injection {
@@ -66,6 +86,10 @@ impl Injection {
             polarization: 0.0,
             theta_det: None,
             phi_det: None,
+            ra: None,
+            dec: None,
+            tc: None,
+            distance: None,
         }
     }
 
@@ -98,14 +122,57 @@ impl Injection {
                 ))
             }
         }
+        match (self.ra, self.dec) {
+            (Some(ra), Some(dec)) => {
+                input::finite("ra", ra)?;
+                input::in_range("dec", dec, -std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2)?;
+                if self.theta_det.is_some() {
+                    return Err(InputError::invalid(
+                        "ra, dec",
+                        format!("{ra}, {dec}"),
+                        "the sky position is given twice (also as theta_det, phi_det): give one",
+                    ));
+                }
+            }
+            (None, None) => {}
+            _ => {
+                return Err(InputError::invalid(
+                    "ra, dec",
+                    format!("{:?}, {:?}", self.ra, self.dec),
+                    "give both or neither (optimal orientation)",
+                ))
+            }
+        }
+        if let Some(tc) = self.tc {
+            input::finite("tc (GPS s)", tc)?;
+            // LAL's GPS times are 32-bit seconds, and its leap-second table starts at GPS 0
+            input::in_range("tc (GPS s)", tc, 0.0, i32::MAX as f64)?;
+        }
+        if self.ra.is_some() && self.tc.is_none() {
+            return Err(InputError::invalid(
+                "tc",
+                "missing",
+                "a sky position as ra/dec needs the GPS time tc (the antenna pattern turns with the Earth)",
+            ));
+        }
+        if let Some(d) = self.distance {
+            input::positive("distance (Mpc)", d)?;
+        }
         Ok(())
     }
 
-    /// F₊, F× for this injection (Huerta et al. 2017 Eqs. f+/fx; optimal when no sky position is given).
-    pub fn antenna(&self) -> AntennaPattern {
-        match (self.theta_det, self.phi_det) {
-            (Some(t), Some(p)) => AntennaPattern::from_angles(t, p, self.polarization),
-            _ => AntennaPattern::OPTIMAL,
+    /// F₊, F× for this injection in the set's first detector (H1 when `meta` names none): LAL's
+    /// antenna pattern at tc for a sky position given as ra/dec ([`crate::detector`]), Huerta et
+    /// al. 2017 Eqs. f+/fx for one given as theta_det/phi_det, optimal when none is given.
+    pub fn antenna(&self, meta: &InjectionMeta) -> Result<AntennaPattern, crate::DetectorError> {
+        match (self.ra, self.dec, self.theta_det, self.phi_det) {
+            (Some(ra), Some(dec), _, _) => {
+                let detector = meta.detectors.first().copied().unwrap_or(DetectorName::H1).detector();
+                let tc = crate::detector::GpsTime::from_seconds(self.tc.unwrap_or(0.0))?;
+                detector.antenna_response_at(ra, dec, self.polarization, tc)
+            }
+            (_, _, Some(t), Some(p)) => Ok(AntennaPattern::from_angles(t, p, self.polarization)),
+            _ => Ok(AntennaPattern::OPTIMAL),
         }
     }
 
@@ -165,6 +232,21 @@ pub struct InjectionMeta {
     /// GW frequency at which e₀ and l₀ are given, in Hz (14 Hz in the paper).
     pub f_ecc_hz: f64,
     pub builder: InjectionBuilder,
+    /// PyCBC's `f_ref` in Hz, as the file gave it (the reference frequency of the phase, and of
+    /// the eccentricity when a file has no `f_ecc`).
+    #[serde(default)]
+    pub f_ref_hz: Option<f64>,
+    /// The detectors whose data the set is for (PyCBC picks them when it applies a set; here the
+    /// first gives the antenna pattern of ra/dec sky positions, H1 when none is named).
+    #[serde(default)]
+    pub detectors: Vec<DetectorName>,
+}
+
+impl InjectionMeta {
+    /// Static arguments with no f_ref and no detectors named.
+    pub fn new(approximant: &str, f_lower_hz: f64, f_ecc_hz: f64, builder: InjectionBuilder) -> Self {
+        Self { approximant: approximant.into(), f_lower_hz, f_ecc_hz, builder, f_ref_hz: None, detectors: Vec::new() }
+    }
 }
 
 impl InjectionMeta {
@@ -321,7 +403,7 @@ impl InjectionSet {
             .iter()
             .flat_map(|&[m1, m2]| eccentricity.iter().map(move |&e| Injection::optimal(m1, m2, e)))
             .collect();
-        Self { meta: InjectionMeta { approximant: "ax".into(), f_lower_hz, f_ecc_hz, builder }, injections }
+        Self { meta: InjectionMeta::new("ax", f_lower_hz, f_ecc_hz, builder), injections }
     }
 
     /// Seeded random draws (rejection sampling on the mass constraints, deterministic per index).
@@ -366,12 +448,7 @@ impl InjectionSet {
             })?);
         }
         Ok(Self {
-            meta: InjectionMeta {
-                approximant: "ax".into(),
-                f_lower_hz,
-                f_ecc_hz,
-                builder: InjectionBuilder::Random { spec: spec.clone(), seed },
-            },
+            meta: InjectionMeta::new("ax", f_lower_hz, f_ecc_hz, InjectionBuilder::Random { spec: spec.clone(), seed }),
             injections,
         })
     }
@@ -417,14 +494,33 @@ impl InjectionSet {
     /// Every set read is validated ([`Self::validate`]): a field out of range is refused with the
     /// file, the injection's index (its line, for CSV) and the limit.
     pub fn read(path: &Path) -> Result<Self, FormatError> {
-        let set: Self = match path.extension().and_then(|e| e.to_str()) {
-            Some("csv") => Self::read_csv(path)?,
-            _ if is_hdf5_name(path) => Self::read_hdf5(path)?,
-            _ => native::read_of_versions(path, FILE_KIND, READABLE_SCHEMA_VERSIONS)?,
+        Self::read_noting(path).map(|(set, _)| set)
+    }
+
+    /// [`Self::read`], with notes on how the file was read for the user (an HDF5 file's f_ecc
+    /// taken from PyCBC's f_ref).
+    pub fn read_noting(path: &Path) -> Result<(Self, Vec<String>), FormatError> {
+        let (set, notes): (Self, Vec<String>) = match path.extension().and_then(|e| e.to_str()) {
+            Some("csv") => (Self::read_csv(path)?, Vec::new()),
+            _ if is_hdf5_name(path) => {
+                #[cfg(feature = "hdf5")]
+                {
+                    hdf5::read_noting(path)?
+                }
+                #[cfg(not(feature = "hdf5"))]
+                return Err(no_hdf5(path));
+            }
+            _ => (
+                native::read_migrating(path, FILE_KIND, READABLE_SCHEMA_VERSIONS, |version, payload| match version {
+                    1 | 2 => native::decode_payload::<v2::InjectionSet>(payload).map(Self::from),
+                    _ => native::decode_payload(payload),
+                })?,
+                Vec::new(),
+            ),
         };
         set.validate()
             .map_err(|e| FormatError::Invalid { path: path.display().to_string(), message: e.to_string() })?;
-        Ok(set)
+        Ok((set, notes))
     }
 
     /// Read a PyCBC-style HDF5 injection file (module `hdf5`; needs the `hdf5` feature).
@@ -484,12 +580,12 @@ impl InjectionSet {
         let textual = crate::io::read_input_text(path)?;
         // the family of `meta.approximant`, parsed where the header comment gives it
         let mut approximant = Approximant::Ax;
-        let mut meta = InjectionMeta {
-            approximant: "ax".into(),
-            f_lower_hz: crate::waveform::params::DEFAULT_F_LOWER_HZ,
-            f_ecc_hz: DEFAULT_F_ECC_HZ,
-            builder: InjectionBuilder::Imported { source: p.clone() },
-        };
+        let mut meta = InjectionMeta::new(
+            "ax",
+            crate::waveform::params::DEFAULT_F_LOWER_HZ,
+            DEFAULT_F_ECC_HZ,
+            InjectionBuilder::Imported { source: p.clone() },
+        );
         // the static arguments, from the `#` comment lines (given once)
         let mut meta_line: Option<usize> = None;
         for (n, line) in textual.lines().enumerate() {
@@ -552,11 +648,169 @@ impl InjectionSet {
                 polarization: v[6],
                 theta_det: opt(v[7]),
                 phi_det: opt(v[8]),
+                ..Injection::optimal(v[0], v[1], v[2])
             };
             inj.validate(approximant).map_err(|e| malformed(e.to_string()))?;
             injections.push(inj);
         }
         Ok(Self { meta, injections })
+    }
+}
+
+/// How [`InjectionSet::place_on_sky`] places the injections.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SkyPlacement {
+    /// Every injection at (ra, dec) in rad, with its own polarization kept.
+    Fixed { ra_rad: f64, dec_rad: f64 },
+    /// Isotropic: ra uniform in [0, 2π), sin(dec) uniform in [−1, 1], polarization uniform in
+    /// [0, 2π), drawn per injection index from the RNG seed (the same whatever the order).
+    Isotropic { seed: u64 },
+}
+
+/// Where a set's injections are in detector data ([`InjectionSet::place_on_sky`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkySettings {
+    pub placement: SkyPlacement,
+    /// Geocentric GPS time of coalescence of every injection, s (PyCBC's `tc`).
+    pub tc_gps_s: f64,
+    /// Luminosity distance in Mpc.
+    pub distance_mpc: f64,
+    /// The detectors the set is for (the first gives the scan's antenna pattern).
+    pub detectors: Vec<DetectorName>,
+}
+
+impl InjectionSet {
+    /// Give every injection a sky position as PyCBC does (ra, dec, tc, distance), replacing a
+    /// detector-frame one; the result is validated (tc a GPS time LAL handles, |dec| ≤ π/2).
+    pub fn place_on_sky(&mut self, sky: &SkySettings) -> Result<(), InputError> {
+        let two_pi = 2.0 * std::f64::consts::PI;
+        for (i, inj) in self.injections.iter_mut().enumerate() {
+            let (ra, dec) = match sky.placement {
+                SkyPlacement::Fixed { ra_rad, dec_rad } => (ra_rad, dec_rad),
+                SkyPlacement::Isotropic { seed } => {
+                    let u = |k: u64| uniform(seed, i as u64, 100 + k);
+                    inj.polarization = two_pi * u(2);
+                    (two_pi * u(0), (2.0 * u(1) - 1.0).asin())
+                }
+            };
+            inj.ra = Some(ra);
+            inj.dec = Some(dec);
+            inj.theta_det = None;
+            inj.phi_det = None;
+            inj.tc = Some(sky.tc_gps_s);
+            inj.distance = Some(sky.distance_mpc);
+        }
+        self.meta.detectors = sky.detectors.clone();
+        self.validate()
+    }
+
+    /// The content hash a run records for this set: that of its schema-2 form when it has none of
+    /// the fields schema 3 added (so the runs recorded before keep their identity), of the set
+    /// itself otherwise.
+    pub fn content_hash(&self) -> String {
+        match v2::InjectionSet::try_from(self) {
+            Ok(old) => crate::campaign::content_hash(&old),
+            Err(()) => crate::campaign::content_hash(self),
+        }
+    }
+
+    /// Every injection with a sky position given as ra/dec (and tc).
+    pub fn has_sky_positions(&self) -> bool {
+        !self.injections.is_empty() && self.injections.iter().all(|i| i.ra.is_some())
+    }
+}
+
+/// The schema-2 layout (also what schema 1 decodes as), read and converted.
+pub mod v2 {
+    use serde::{Deserialize, Serialize};
+
+    use super::InjectionBuilder;
+
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct Injection {
+        pub mass1: f64,
+        pub mass2: f64,
+        pub eccentricity: f64,
+        pub mean_per_ano: f64,
+        pub coa_phase: f64,
+        pub inclination: f64,
+        pub polarization: f64,
+        pub theta_det: Option<f64>,
+        pub phi_det: Option<f64>,
+    }
+
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct InjectionMeta {
+        pub approximant: String,
+        pub f_lower_hz: f64,
+        pub f_ecc_hz: f64,
+        pub builder: InjectionBuilder,
+    }
+
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    pub struct InjectionSet {
+        pub meta: InjectionMeta,
+        pub injections: Vec<Injection>,
+    }
+
+    impl From<InjectionSet> for super::InjectionSet {
+        fn from(s: InjectionSet) -> Self {
+            let m = s.meta;
+            Self {
+                meta: super::InjectionMeta::new(&m.approximant, m.f_lower_hz, m.f_ecc_hz, m.builder),
+                injections: s
+                    .injections
+                    .into_iter()
+                    .map(|i| super::Injection {
+                        mean_per_ano: i.mean_per_ano,
+                        coa_phase: i.coa_phase,
+                        inclination: i.inclination,
+                        polarization: i.polarization,
+                        theta_det: i.theta_det,
+                        phi_det: i.phi_det,
+                        ..super::Injection::optimal(i.mass1, i.mass2, i.eccentricity)
+                    })
+                    .collect(),
+            }
+        }
+    }
+
+    /// The schema-2 form of a set that has none of the fields schema 3 added.
+    impl TryFrom<&super::InjectionSet> for InjectionSet {
+        type Error = ();
+        fn try_from(s: &super::InjectionSet) -> Result<Self, ()> {
+            let m = &s.meta;
+            if m.f_ref_hz.is_some() || !m.detectors.is_empty() {
+                return Err(());
+            }
+            let injections = s
+                .injections
+                .iter()
+                .map(|i| {
+                    if i.ra.is_some() || i.dec.is_some() || i.tc.is_some() || i.distance.is_some() {
+                        return Err(());
+                    }
+                    Ok(Injection {
+                        mass1: i.mass1,
+                        mass2: i.mass2,
+                        eccentricity: i.eccentricity,
+                        mean_per_ano: i.mean_per_ano,
+                        coa_phase: i.coa_phase,
+                        inclination: i.inclination,
+                        polarization: i.polarization,
+                        theta_det: i.theta_det,
+                        phi_det: i.phi_det,
+                    })
+                })
+                .collect::<Result<Vec<_>, ()>>()?;
+            let meta = InjectionMeta {
+                approximant: m.approximant.clone(),
+                f_lower_hz: m.f_lower_hz,
+                f_ecc_hz: m.f_ecc_hz,
+                builder: m.builder.clone(),
+            };
+            Ok(Self { meta, injections })
+        }
     }
 }
 
@@ -606,11 +860,15 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let s = InjectionSet::grid(&[5.0, 10.0], &[5.0], &[0.0, 0.1], 15.0, 14.0);
         let p = dir.join("v1.ffi");
-        native::write(&p, FILE_KIND, 1, &s).unwrap();
+        let old = v2::InjectionSet::try_from(&s).unwrap();
+        native::write(&p, FILE_KIND, 1, &old).unwrap();
         assert_eq!(InjectionSet::read(&p).unwrap(), s);
-        native::write(&p, FILE_KIND, 3, &s).unwrap();
+        native::write(&p, FILE_KIND, 2, &old).unwrap();
+        assert_eq!(InjectionSet::read(&p).unwrap(), s);
+        assert_eq!(s.content_hash(), crate::campaign::content_hash(&old), "the identity of earlier runs kept");
+        native::write(&p, FILE_KIND, 4, &s).unwrap();
         let e = InjectionSet::read(&p).unwrap_err().to_string();
-        assert!(e.contains("schema version 3") && e.contains("1 or 2"), "{e}");
+        assert!(e.contains("schema version 4"), "{e}");
         let listed = InjectionSet::grid_and_pairs(&[5.0], &[5.0], &[[36.0, 29.0]], &[0.2], 15.0, 14.0).unwrap();
         listed.write(&p).unwrap();
         assert_eq!(InjectionSet::read(&p).unwrap(), listed);
