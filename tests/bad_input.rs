@@ -294,7 +294,9 @@ fn wrong_files_and_bad_rows_are_refused_with_their_line() {
         ("neg.csv", "mass1,mass2\n10,10\n10,-1\n", "line 3"),
         ("spin.csv", "mass1,mass2,spin1z\n10,10,1.5\n", "spin1z = 1.5"),
         ("approx.csv", "mass1,mass2,approximant\n10,10,IMRPhenomXAS\n", "contradicts"),
-        ("flow.csv", "mass1,mass2,f_lower\n10,10,20\n", "f_lower column says 20"),
+        ("flow.csv", "mass1,mass2,f_lower\n10,10,20\n", "gives 20 for 1 of its 1 templates"),
+        ("flow0.csv", "mass1,mass2,f_lower\n10,10,0\n", "f_lower = 0"),
+        ("spa.csv", "mass1,mass2,approximant\n10,10,SPAtmplt\n", "--override-approximant"),
     ];
     for (name, text, needle) in cases {
         let f = d.join(name);
@@ -302,6 +304,9 @@ fn wrong_files_and_bad_rows_are_refused_with_their_line() {
         let mut args = scan(&f);
         if name == "approx.csv" {
             args.extend(["--template-approximant".into(), "IMRPhenomD".into()]);
+        }
+        if name == "flow.csv" {
+            args.extend(["--f-lower".into(), "15".into()]);
         }
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         refused(&args, &[needle, name]);

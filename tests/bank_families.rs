@@ -253,6 +253,15 @@ fn contradicting_options_are_refused_unless_overridden() {
         overridden.results[0].recovery().unwrap().fitting_factor,
         "another family, another FF"
     );
+    // a name fitfactor cannot generate (PyCBC's SPAtmplt) is refused, and can be overridden
+    let spa = dir.join("spa.csv");
+    std::fs::write(&spa, "mass1,mass2,approximant\n17,15,SPAtmplt\n16,14,SPAtmplt\n").unwrap();
+    let out = scan_cli(&spa, &inj, &dir.join("spa"), &[]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("SPAtmplt") && err.contains("--override-approximant"), "{err}");
+    let out =
+        scan_cli(&spa, &inj, &dir.join("spa2"), &["--template-approximant", "TaylorF2", "--override-approximant"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     // an override without the value it overrides with is a usage error
     let out = scan_cli(&csv, &inj, &dir.join("bad"), &["--override-approximant"]);
     assert!(!out.status.success());

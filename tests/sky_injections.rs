@@ -67,6 +67,11 @@ fn sky_placed_quasicircular_injections_keep_their_fitting_factor() {
     let p = tmp("native").join("placed.ffi");
     placed.write(&p).unwrap();
     assert_eq!(InjectionSet::read(&p).unwrap(), placed);
+    let c = tmp("csv").join("placed.csv");
+    placed.write_csv(&c).unwrap();
+    let mut back = InjectionSet::read(&c).unwrap();
+    back.meta.builder = placed.meta.builder.clone(); // a CSV records no builder
+    assert_eq!(back, placed, "CSV keeps ra, dec, tc, distance, f_ref and the detectors");
     assert_ne!(placed.content_hash(), optimal.content_hash());
 }
 

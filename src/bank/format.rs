@@ -25,8 +25,10 @@ pub struct ImportedTable {
     pub templates: Vec<Template>,
     /// Each template's f_lower in Hz, when the file has the column (else empty).
     pub f_lower_per_template_hz: Vec<f64>,
-    /// Each template's approximant, when the file has the column (else empty).
-    pub approximant_per_template: Vec<Approximant>,
+    /// Each template's approximant name as the file gives it (NUL and space padding removed),
+    /// when the file has the column (else empty). Parsed where it is used, so that a name
+    /// fitfactor cannot generate (PyCBC's `SPAtmplt`, `SEOBNRv4_ROM`) can still be overridden.
+    pub approximant_per_template: Vec<String>,
     /// A complete fitfactor bank description stored with the table (fitfactor's own HDF5 exports);
     /// its parameter table is replaced by `templates`.
     pub metadata: Option<Bank>,
@@ -46,7 +48,9 @@ impl ImportedTable {
     /// The templates' common approximant (`None` without the column); an error naming the
     /// spread when templates differ.
     pub fn common_approximant(&self, path: &str) -> Result<Option<Approximant>, BankError> {
-        common_value(&self.approximant_per_template, "approximant", path)
+        common_value(&self.approximant_per_template, "approximant", path)?
+            .map(|name| parse_approximant(&name, path))
+            .transpose()
     }
 }
 
@@ -82,10 +86,16 @@ pub(crate) fn common_value<T: PartialEq + Clone + std::fmt::Debug>(
     Ok(Some(first.clone()))
 }
 
+/// An approximant name as stored in bank files, without the NUL or space padding.
+pub(crate) fn approximant_name(s: &str) -> String {
+    s.trim_matches(|c: char| c == '\0' || c.is_whitespace()).to_string()
+}
+
 /// Parse an approximant name as stored in bank files (bytes may be NUL- or space-padded).
 pub(crate) fn parse_approximant(s: &str, path: &str) -> Result<Approximant, BankError> {
-    let name = s.trim_matches(|c: char| c == '\0' || c.is_whitespace());
-    name.parse::<Approximant>().map_err(|e| BankError::Import { path: path.to_string(), message: e.to_string() })
+    approximant_name(s)
+        .parse::<Approximant>()
+        .map_err(|e| BankError::Import { path: path.to_string(), message: e.to_string() })
 }
 
 /// The bank of an imported table: the stored fitfactor metadata when present (and `force` is not
@@ -201,7 +211,7 @@ pub fn parse_csv(text: &str, path: &str) -> Result<ImportedTable, BankError> {
             f_lowers.push(f);
         }
         if let Some(j) = i_ap {
-            approximants.push(parse_approximant(&fields[j], path)?);
+            approximants.push(approximant_name(&fields[j]));
         }
         if let Some(j) = i_hash {
             hashes.push(fields[j].parse::<i64>().map_err(|_| bad(i + 1, format!("template_hash = '{}'", fields[j])))?);

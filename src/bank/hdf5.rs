@@ -19,7 +19,7 @@ use std::path::Path;
 use h5::types::VarLenUnicode;
 use hdf5_metno as h5;
 
-use super::format::{parse_approximant, ImportedTable};
+use super::format::{approximant_name, ImportedTable};
 use super::hash::template_hash;
 use super::{Bank, BankError};
 
@@ -118,7 +118,7 @@ pub fn read(path: &Path) -> Result<ImportedTable, BankError> {
     let approximant = if f.link_exists("approximant") {
         let ds = f.dataset("approximant").map_err(|x| err(path, x))?;
         let names = read_strings(&ds, path, "approximant")?;
-        names.iter().map(|s| parse_approximant(s, &path.display().to_string())).collect::<Result<Vec<_>, _>>()?
+        names.iter().map(|s| approximant_name(s)).collect::<Vec<_>>()
     } else {
         Vec::new()
     };

@@ -83,9 +83,11 @@ pub enum BankError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct BankInput {
     pub templates: Vec<Template>,
-    /// Each template's approximant as the file records it (empty when it records none: a CSV
-    /// table or HDF5 file without the column). A native bank records one for all.
-    pub approximant_per_template: Vec<Approximant>,
+    /// Each template's approximant name as the file records it (empty when it records none: a
+    /// CSV table or HDF5 file without the column). A native bank records one for all. Names are
+    /// parsed when the scan resolves the families (an override may replace one fitfactor cannot
+    /// generate).
+    pub approximant_per_template: Vec<String>,
     /// Each template's f_lower in Hz as the file records it (empty when it records none).
     pub f_lower_per_template_hz: Vec<f64>,
     /// What was read: "native bank", "CSV", "PyCBC HDF5", "sbank HDF5".
@@ -127,7 +129,7 @@ pub fn read_bank_input(path: &Path) -> Result<BankInput, BankError> {
     let bank = Bank::read(path)?;
     let n = bank.templates.len();
     Ok(BankInput {
-        approximant_per_template: vec![bank.settings.approximant; n],
+        approximant_per_template: vec![bank.settings.approximant.name().to_string(); n],
         f_lower_per_template_hz: vec![bank.settings.f_lower_hz; n],
         templates: bank.templates,
         source_format: "native bank".into(),

@@ -133,14 +133,14 @@ impl ScanBank {
             return None;
         }
         let mut families: Vec<TemplateFamily> = Vec::new();
+        let mut index_of: std::collections::HashMap<(Approximant, u64), usize> = std::collections::HashMap::new();
         let family_index = per_template
             .iter()
-            .map(|f| match families.iter().position(|g| g == f) {
-                Some(k) => k,
-                None => {
+            .map(|f| {
+                *index_of.entry((f.approximant, f.f_lower_hz.to_bits())).or_insert_with(|| {
                     families.push(*f);
                     families.len() - 1
-                }
+                })
             })
             .collect();
         if families.is_empty() {
@@ -247,7 +247,7 @@ impl FamilyChoice {
     pub fn resolve(&self, recorded: TemplateFamily) -> Result<TemplateFamily, InputError> {
         let input = crate::bank::BankInput {
             templates: vec![Template::new(1.0, 1.0, 0.0, 0.0)],
-            approximant_per_template: vec![recorded.approximant],
+            approximant_per_template: vec![recorded.approximant.name().to_string()],
             f_lower_per_template_hz: vec![recorded.f_lower_hz],
             source_format: "campaign bank stage".into(),
         };
@@ -260,8 +260,27 @@ impl ScanBank {
     /// checked by `choice` ([`FamilyChoice`]).
     pub fn from_input(input: crate::bank::BankInput, choice: &FamilyChoice) -> Result<Self, InputError> {
         let n = input.templates.len();
+        // the file's names, parsed unless every template gets the override
+        let recorded: Vec<Approximant> = if choice.override_approximant {
+            Vec::new()
+        } else {
+            input
+                .approximant_per_template
+                .iter()
+                .enumerate()
+                .map(|(i, name)| {
+                    name.parse::<Approximant>().map_err(|e| {
+                        InputError::invalid(
+                            format!("template {i}'s approximant"),
+                            name,
+                            format!("{e}; give --template-approximant A --override-approximant to filter with A"),
+                        )
+                    })
+                })
+                .collect::<Result<_, _>>()?
+        };
         let approximants = resolve_column(
-            &input.approximant_per_template,
+            &recorded,
             n,
             choice.approximant,
             choice.override_approximant,

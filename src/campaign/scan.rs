@@ -127,6 +127,9 @@ struct GridTools {
     grid: FdGrid,
 }
 
+/// At most this many (grid, template family) filters are kept between injections.
+const MAX_CACHED_GRIDS: usize = 64;
+
 /// The scan state shared across injections.
 struct Engine<'a> {
     bank: &'a ScanBank,
@@ -160,6 +163,11 @@ impl<'a> Engine<'a> {
                 .map_err(|e| e.to_string())?;
         let generator = QuasiCircularGenerator::new(approximant, &grid).map_err(|e| e.to_string())?;
         let tools = Arc::new(GridTools { filter, generator, grid });
+        // a bank with a family per template (PyCBC's duration-capped f_lower) would otherwise
+        // keep a filter per family and grid for the whole scan: the cache is bounded
+        if cache.len() >= MAX_CACHED_GRIDS {
+            cache.clear();
+        }
         cache.insert((n_bins, family), tools.clone());
         Ok(tools)
     }

@@ -106,7 +106,7 @@ pub struct PsdArgs {
     pub asd: bool,
     /// Read the noise from a two-column ASD file `f asd` (PyCBC's `--asd-file`; the same as
     /// `--psd-file FILE --asd`).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "psd")]
     pub asd_file: Option<PathBuf>,
 }
 

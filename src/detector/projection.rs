@@ -111,6 +111,12 @@ pub struct TargetGrid {
     pub length: usize,
 }
 
+/// The same sample spacing up to rounding (1e-12 relative: 1/(1/Δt) may differ from Δt in the
+/// last bit); anything more is a different rate, which is refused, not resampled.
+fn same_delta_t(a_s: f64, b_s: f64) -> bool {
+    (a_s - b_s).abs() <= 1e-12 * b_s.abs()
+}
+
 fn check_delta_t(delta_t_s: f64) -> Result<(), DetectorError> {
     if !(delta_t_s.is_finite() && delta_t_s > 0.0) {
         return Err(DetectorError::BadDeltaT { delta_t_s });
@@ -279,7 +285,7 @@ pub fn add_injection(
     signal: &DetectorStrain,
 ) -> Result<(), DetectorError> {
     check_delta_t(target_delta_t_s)?;
-    if signal.delta_t_s != target_delta_t_s {
+    if !same_delta_t(signal.delta_t_s, target_delta_t_s) {
         return Err(DetectorError::DeltaTMismatch { signal_s: signal.delta_t_s, target_s: target_delta_t_s });
     }
     let dt = target_delta_t_s;
@@ -376,7 +382,7 @@ impl SkyInjection {
         target_delta_t_s: f64,
     ) -> Result<(), DetectorError> {
         check_delta_t(target_delta_t_s)?;
-        if pol.delta_t_s != target_delta_t_s {
+        if !same_delta_t(pol.delta_t_s, target_delta_t_s) {
             return Err(DetectorError::DeltaTMismatch { signal_s: pol.delta_t_s, target_s: target_delta_t_s });
         }
         let s = self.project(detector, pol)?;

@@ -60,7 +60,6 @@ fn write_to(set: &InjectionSet, path: &Path) -> Result<(), FormatError> {
     let inj = &set.injections;
     let n = inj.len();
     let col = |g: fn(&Injection) -> f64| inj.iter().map(g).collect::<Vec<f64>>();
-    let distance = BinaryParams::new(1.0, 1.0).distance;
     let mut columns = vec![
         ("mass1", col(|i| i.mass1)),
         ("mass2", col(|i| i.mass2)),
@@ -71,10 +70,10 @@ fn write_to(set: &InjectionSet, path: &Path) -> Result<(), FormatError> {
         ("coa_phase", col(|i| i.coa_phase)),
         ("inclination", col(|i| i.inclination)),
         ("polarization", col(|i| i.polarization)),
+        // PyCBC needs a distance and a tc for every row: the defaults where an injection has none
         ("distance", col(|i| i.distance.unwrap_or(BinaryParams::new(1.0, 1.0).distance))),
         ("tc", col(|i| i.tc.unwrap_or(0.0))),
     ];
-    let _ = distance;
     if inj.iter().any(|i| i.ra.is_some()) {
         columns.push(("ra", col(|i| i.ra.unwrap_or(f64::NAN))));
         columns.push(("dec", col(|i| i.dec.unwrap_or(f64::NAN))));
@@ -259,7 +258,12 @@ pub fn read_noting(path: &Path) -> Result<(InjectionSet, Vec<String>), FormatErr
             .map(|m| m.builder.clone())
             .unwrap_or_else(|| InjectionBuilder::Imported { source: path.display().to_string() }),
     );
-    meta.f_ref_hz = f_ref_hz;
+    // fitfactor's own files say in their metadata whether the set has an f_ref (files written
+    // before it could store f_lower there as the attribute); foreign files by the attribute
+    meta.f_ref_hz = match &meta_json {
+        Some(m) => m.f_ref_hz,
+        None => f_ref_hz,
+    };
     meta.detectors = meta_json.as_ref().map(|m| m.detectors.clone()).unwrap_or_default();
     if let Some(m) = &meta_json {
         if (m.approximant.as_str(), m.f_lower_hz, m.f_ecc_hz)
@@ -285,8 +289,8 @@ pub fn read_noting(path: &Path) -> Result<(InjectionSet, Vec<String>), FormatErr
             dec: opt(&dec),
             // PyCBC requires tc and distance in every file: kept only where they mean something
             // (with a sky position), so files without one read as the sets they were written from
-            tc: opt(&tc).filter(|_| ra.is_some()),
-            distance: opt(&distance).filter(|_| ra.is_some()),
+            tc: opt(&tc).filter(|_| opt(&ra).is_some()),
+            distance: opt(&distance).filter(|_| opt(&ra).is_some()),
         };
         let values = [inj.mass1, inj.mass2, inj.eccentricity, inj.mean_per_ano, inj.coa_phase, inj.inclination];
         if values.iter().chain([&inj.polarization]).any(|x| !x.is_finite()) {

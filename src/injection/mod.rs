@@ -258,6 +258,12 @@ impl InjectionMeta {
             .map_err(|e: crate::WaveformError| InputError::invalid("approximant", &self.approximant, e.to_string()))?;
         input::positive("f_lower (Hz)", self.f_lower_hz)?;
         input::positive("f_ecc (Hz)", self.f_ecc_hz)?;
+        if let Some(f) = self.f_ref_hz {
+            input::at_least("f_ref (Hz)", f, 0.0)?;
+        }
+        if let Some((i, d)) = self.detectors.iter().enumerate().find(|(i, d)| self.detectors[..*i].contains(d)) {
+            return Err(InputError::invalid("detectors", d.prefix(), format!("listed twice (entry {})", i + 1)));
+        }
         Ok(approximant)
     }
 }
@@ -542,23 +548,42 @@ impl InjectionSet {
         }
     }
 
-    /// CSV columns of [`Self::write_csv`].
+    /// CSV columns of [`Self::write_csv`] for a set without PyCBC sky positions.
     pub const CSV_HEADER: &'static str =
         "mass1,mass2,eccentricity,mean_per_ano,coa_phase,inclination,polarization,theta_det,phi_det";
+    /// The columns a set with PyCBC sky positions adds (in this order, after [`Self::CSV_HEADER`]).
+    pub const CSV_SKY_COLUMNS: &'static str = "ra,dec,tc,distance";
 
-    /// One row per injection (`nan` for an absent sky position), full f64 precision; the static
-    /// arguments in `#` comment lines.
+    /// Any injection with a field of schema 3 (ra, dec, tc, distance).
+    fn has_sky_fields(&self) -> bool {
+        self.injections.iter().any(|i| i.ra.is_some() || i.dec.is_some() || i.tc.is_some() || i.distance.is_some())
+    }
+
+    /// One row per injection (`nan` for an absent value), full f64 precision, with the sky
+    /// columns when the set has them; the static arguments (f_ref and the detectors when the set
+    /// has them) in a `#` comment line.
     pub fn write_csv(&self, path: &Path) -> Result<(), FormatError> {
         let p = path.display().to_string();
-        let comment = format!(
+        let mut comment = format!(
             "fitfactor injections: approximant={} f_lower={} f_ecc={}",
             self.meta.approximant, self.meta.f_lower_hz, self.meta.f_ecc_hz
         );
-        let header: Vec<&str> = Self::CSV_HEADER.split(',').collect();
+        if let Some(f) = self.meta.f_ref_hz {
+            comment += &format!(" f_ref={f}");
+        }
+        if !self.meta.detectors.is_empty() {
+            let d: Vec<&str> = self.meta.detectors.iter().map(|d| d.prefix()).collect();
+            comment += &format!(" detectors={}", d.join(","));
+        }
+        let sky = self.has_sky_fields();
+        let mut header: Vec<&str> = Self::CSV_HEADER.split(',').collect();
+        if sky {
+            header.extend(Self::CSV_SKY_COLUMNS.split(','));
+        }
         let mut w = CsvWriter::new(&[comment], &header);
         for i in &self.injections {
             let o = |x: Option<f64>| x.map(fmt_f64).unwrap_or_else(|| "nan".into());
-            w.row([
+            let mut row = vec![
                 fmt_f64(i.mass1),
                 fmt_f64(i.mass2),
                 fmt_f64(i.eccentricity),
@@ -568,7 +593,11 @@ impl InjectionSet {
                 fmt_f64(i.polarization),
                 o(i.theta_det),
                 o(i.phi_det),
-            ]);
+            ];
+            if sky {
+                row.extend([o(i.ra), o(i.dec), o(i.tc), o(i.distance)]);
+            }
+            w.row(row);
         }
         native::write_atomic(path, &w.into_bytes())
             .map_err(|e| FormatError::Invalid { path: p, message: e.to_string() })
@@ -591,7 +620,9 @@ impl InjectionSet {
         for (n, line) in textual.lines().enumerate() {
             let Some(c) = line.trim().strip_prefix('#') else { continue };
             let malformed = |message: String| FormatError::Malformed { path: p.clone(), line: n + 1, message };
-            if c.split_whitespace().any(|kv| ["f_lower=", "f_ecc=", "approximant="].iter().any(|k| kv.starts_with(k))) {
+            if c.split_whitespace().any(|kv| {
+                ["f_lower=", "f_ecc=", "approximant=", "f_ref=", "detectors="].iter().any(|k| kv.starts_with(k))
+            }) {
                 if let Some(first) = meta_line {
                     return Err(malformed(format!(
                         "a second line of static arguments (the first is line {first}): give them once"
@@ -609,6 +640,14 @@ impl InjectionSet {
                 match kv.split_once('=') {
                     Some(("f_lower", v)) => meta.f_lower_hz = number("f_lower", v)?,
                     Some(("f_ecc", v)) => meta.f_ecc_hz = number("f_ecc", v)?,
+                    Some(("f_ref", v)) => meta.f_ref_hz = Some(number("f_ref", v)?),
+                    Some(("detectors", v)) => {
+                        meta.detectors = v
+                            .split(',')
+                            .map(|d| d.parse::<DetectorName>())
+                            .collect::<Result<_, _>>()
+                            .map_err(|e| malformed(e.to_string()))?
+                    }
                     Some(("approximant", v)) => {
                         approximant = v.parse().map_err(|e: crate::WaveformError| malformed(e.to_string()))?;
                         meta.approximant = v.to_string()
@@ -618,23 +657,26 @@ impl InjectionSet {
             }
         }
         let table = CsvTable::parse(&textual, &p)?;
-        if table.header.join(",") != Self::CSV_HEADER {
+        let with_sky = format!("{},{}", Self::CSV_HEADER, Self::CSV_SKY_COLUMNS);
+        let sky = table.header.join(",") == with_sky;
+        if !sky && table.header.join(",") != Self::CSV_HEADER {
             return Err(FormatError::Malformed {
                 path: p,
                 line: table.header_line,
-                message: format!("expected the header '{}'", Self::CSV_HEADER),
+                message: format!("expected the header '{}' or '{with_sky}'", Self::CSV_HEADER),
             });
         }
+        let n_columns = table.header.len();
         let mut injections = Vec::with_capacity(table.records.len());
         for (line, fields) in &table.records {
             let malformed = |message: String| FormatError::Malformed { path: p.clone(), line: *line, message };
-            if fields.len() != 9 {
-                return Err(malformed(format!("expected 9 columns, found {}", fields.len())));
+            if fields.len() != n_columns {
+                return Err(malformed(format!("expected {n_columns} columns, found {}", fields.len())));
             }
-            let columns: Vec<&str> = Self::CSV_HEADER.split(',').collect();
+            let columns = &table.header;
             let v = fields
                 .iter()
-                .zip(&columns)
+                .zip(columns.iter())
                 .map(|(f, name)| f.parse::<f64>().map_err(|_| malformed(format!("{name} = '{f}' is not a number"))))
                 .collect::<Result<Vec<f64>, _>>()?;
             let opt = |x: f64| if x.is_nan() { None } else { Some(x) };
@@ -648,7 +690,10 @@ impl InjectionSet {
                 polarization: v[6],
                 theta_det: opt(v[7]),
                 phi_det: opt(v[8]),
-                ..Injection::optimal(v[0], v[1], v[2])
+                ra: if sky { opt(v[9]) } else { None },
+                dec: if sky { opt(v[10]) } else { None },
+                tc: if sky { opt(v[11]) } else { None },
+                distance: if sky { opt(v[12]) } else { None },
             };
             inj.validate(approximant).map_err(|e| malformed(e.to_string()))?;
             injections.push(inj);
@@ -656,6 +701,9 @@ impl InjectionSet {
         Ok(Self { meta, injections })
     }
 }
+
+/// Mixed into the RNG seed of sky draws, so they never share a stream with the mass draws.
+const SKY_STREAM_SALT: u64 = 0x5EED_0F5C_7000_0001;
 
 /// How [`InjectionSet::place_on_sky`] places the injections.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -688,7 +736,8 @@ impl InjectionSet {
             let (ra, dec) = match sky.placement {
                 SkyPlacement::Fixed { ra_rad, dec_rad } => (ra_rad, dec_rad),
                 SkyPlacement::Isotropic { seed } => {
-                    let u = |k: u64| uniform(seed, i as u64, 100 + k);
+                    // a stream of its own: not one the mass draws of `random` use with the same seed
+                    let u = |k: u64| uniform(seed ^ SKY_STREAM_SALT, i as u64, k);
                     inj.polarization = two_pi * u(2);
                     (two_pi * u(0), (2.0 * u(1) - 1.0).asin())
                 }

@@ -191,8 +191,10 @@ pub fn render_all(
         y_lo = pts.iter().map(|p| p.1).fold(y_lo, f64::min);
         let name = format!("{} ({} + {} M☉)", spec.name, mass(spec.mass1), mass(spec.mass2));
         let injections: Vec<usize> = table.rows.iter().map(|r| r.injection_index).collect();
+        let mut color = color;
         if let Some(&(_, at)) = drawn.iter().find(|(inj, _)| *inj == injections) {
             series[at].label = format!("{} = {name}: the same injections", series[at].label);
+            color = series[at].color; // its quoted values in the colour of the line it shares
         } else if !pts.is_empty() {
             let near = table.rows.iter().all(|r| r.near);
             drawn.push((injections, series.len()));

@@ -224,10 +224,10 @@ pub fn text_tables(t: &Tables) -> Vec<TextTable> {
         };
         let mut rows = Vec::new();
         for sys in &t.systems {
-            let Some(other) = c.other_systems.iter().find(|o| o.name == sys.name) else { continue };
+            let other = c.other_systems.iter().find(|o| o.name == sys.name);
             for r in &sys.rows {
                 // the other run's row only where it is of the same injection masses
-                let o = other.rows.iter().find(|o| {
+                let o = other.into_iter().flat_map(|o| &o.rows).find(|o| {
                     (o.e0 - r.e0).abs() < 1e-12
                         && (o.injection_mass1 - r.injection_mass1).abs() < 1e-9
                         && (o.injection_mass2 - r.injection_mass2).abs() < 1e-9

@@ -146,6 +146,9 @@ pub struct RunData {
     /// The injection family from summary.json (`None`: not recorded, as by versions before it
     /// was, or after a merge), or the name the report was told to use.
     pub injection_approximant: Option<String>,
+    /// The template families (approximant from f_lower) summary.json lists: more than one for
+    /// a PyCBC or sbank bank that mixes them (empty: not recorded, as before it was, or after a merge).
+    pub template_families: Vec<String>,
     /// Problems with summary.json, reported in the notes.
     pub warnings: Vec<String>,
 }
@@ -172,6 +175,7 @@ impl RunData {
             wall_time_s: None,
             pairs_per_s: None,
             injection_approximant: None,
+            template_families: Vec::new(),
             warnings: Vec::new(),
         };
         let summary_path = dir.join(SUMMARY_JSON);
@@ -184,6 +188,16 @@ impl RunData {
                     run.pairs_per_s = v.get("pairs_per_s").and_then(serde_json::Value::as_f64);
                     run.injection_approximant =
                         v.get("injection_approximant").and_then(serde_json::Value::as_str).map(str::to_string);
+                    if let Some(families) = v.get("template_families").and_then(serde_json::Value::as_array) {
+                        run.template_families = families
+                            .iter()
+                            .filter_map(|f| {
+                                let a = f.get("approximant")?.as_str()?;
+                                let fl = f.get("f_lower_hz")?.as_f64()?;
+                                Some(format!("{a} from {fl} Hz"))
+                            })
+                            .collect();
+                    }
                     let n = v.pointer("/summary/n_injections").and_then(serde_json::Value::as_u64);
                     if n.is_some_and(|n| n as usize != run.results.results.len()) {
                         run.warnings.push(format!(

@@ -757,7 +757,12 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
         f_lower_hz: id.settings.f_lower_hz,
         f_upper_hz: id.settings.f_upper_hz,
         sample_rate_hz: id.settings.sample_rate_hz,
-        template_approximant: id.settings.template_approximant.to_string(),
+        // a bank mixing families is labelled with all of them, not with its first template's
+        template_approximant: if run.template_families.len() > 1 {
+            format!("mixed: {}", run.template_families.join(", "))
+        } else {
+            id.settings.template_approximant.to_string()
+        },
         injection_family: run.injection_approximant.clone(),
         mchirp_window: id.settings.mchirp_window,
         exhaustive: id.settings.exhaustive,
@@ -922,6 +927,7 @@ pub fn build(run: &RunData, mass_bin_edges: &[f64], other: Option<&RunData>) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::campaign::results::SkipReason;
 
     #[test]
     fn e0_labels_and_percentiles() {
@@ -943,6 +949,29 @@ mod tests {
         assert!((mismatch_recovered(0.78, 0.75).unwrap() - 0.12).abs() < 1e-12);
         assert!((mismatch_recovered(0.95, 0.96).unwrap() + 0.25).abs() < 1e-12, "a loss is negative");
         assert_eq!(mismatch_recovered(1.0, 1.0), None);
+    }
+
+    /// A run without injections near a system leaves the system out (no FF against e0, no
+    /// difference against the seed's value from a far injection); near ones stay.
+    #[test]
+    fn systems_without_a_near_injection_are_left_out() {
+        let skipped = |i: usize, m1: f64, m2: f64, e0: f64| InjectionResult {
+            injection_index: i,
+            mass1: m1,
+            mass2: m2,
+            eccentricity: e0,
+            mean_per_ano: 0.0,
+            outcome: Outcome::Skipped { reason: SkipReason::Recorded { message: "test".into() } },
+            n_overlaps: 0,
+        };
+        let res: Vec<InjectionResult> = [(36.0, 29.0), (10.0, 10.0)]
+            .iter()
+            .enumerate()
+            .flat_map(|(k, &(m1, m2))| [0.0, 0.1].into_iter().enumerate().map(move |(j, e)| (2 * k + j, m1, m2, e)))
+            .map(|(i, m1, m2, e)| skipped(i, m1, m2, e))
+            .collect();
+        let names: Vec<String> = system_tables(&res, &e0_groups(&res)).into_iter().map(|t| t.name).collect();
+        assert_eq!(names, vec!["GW150914-like", "BBH 10+10"], "GW151226-like, 5+5 and the NSBH have none near");
     }
 
     #[test]
