@@ -376,4 +376,23 @@ mod tests {
         }
         assert!(read(&p).unwrap_err().to_string().contains("given twice"));
     }
+
+    /// A foreign file without f_ecc: the eccentricity is taken at PyCBC's f_ref, and the reader
+    /// says so.
+    #[test]
+    fn f_ref_stands_in_for_a_missing_f_ecc() {
+        let p = dir().join("fref.hdf");
+        {
+            let f = h5::File::create(&p).unwrap();
+            f.new_dataset_builder().with_data(&[12.0f64]).create("mass1").unwrap();
+            f.new_dataset_builder().with_data(&[10.0f64]).create("mass2").unwrap();
+            f.new_dataset_builder().with_data(&[0.1f64]).create("eccentricity").unwrap();
+            let a = f.new_attr_builder().empty::<f64>().create("f_ref").unwrap();
+            a.write_scalar(&20.0f64).unwrap();
+        }
+        let (set, notes) = read_noting(&p).unwrap();
+        assert_eq!((set.meta.f_ecc_hz, set.meta.f_ref_hz), (20.0, Some(20.0)));
+        assert_eq!(notes.len(), 1);
+        assert!(notes[0].contains("f_ref = 20"), "{notes:?}");
+    }
 }
