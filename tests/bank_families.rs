@@ -1,5 +1,6 @@
 //! Banks whose templates carry their own approximant and f_lower, as PyCBC and sbank banks do: a
-//! bank made by sbank itself from 20 Hz, and a PyCBC bank of IMRPhenomD and TaylorF2 templates
+//! bank made by sbank itself from 20 Hz, a PyCBC bank of IMRPhenomD and TaylorF2 templates, and
+//! one whose templates start from 15, 20 and 25 Hz and compete for the same injections
 //! (`tests/fixtures/make_bank_family_fixtures.py`, committed as `tests/fixtures/bank/*.hdf` and
 //! `tests/fixtures/bank_families_pycbc.json`). The scan filters each template with its own
 //! approximant from its own f_lower, and every overlap — hence the FF and the best template —
@@ -99,7 +100,7 @@ fn settings(doc: &Value, bank: &ScanBank) -> ScanSettings {
 fn each_template_is_filtered_with_its_own_approximant_and_f_lower() {
     let doc = fixture();
     let banks = doc["banks"].as_array().unwrap();
-    assert_eq!(banks.len(), 2);
+    assert_eq!(banks.len(), 3);
     let mut worst = 0.0f64;
     for bank_doc in banks {
         let name = bank_doc["file"].as_str().unwrap();
@@ -118,7 +119,8 @@ fn each_template_is_filtered_with_its_own_approximant_and_f_lower() {
                 &[TemplateFamily { approximant: Approximant::IMRPhenomD, f_lower_hz: 20.0 }],
                 "sbank's bank: one family, from 20 Hz"
             ),
-            _ => assert_eq!(bank.families().len(), 2, "{name}: IMRPhenomD and TaylorF2"),
+            "pycbc_two_approximants.hdf" => assert_eq!(bank.families().len(), 2, "{name}: IMRPhenomD and TaylorF2"),
+            _ => assert_eq!(bank.families().len(), 5, "{name}: two approximants from 15, 20 and 25 Hz"),
         }
         for (k, inj) in bank_doc["injections"].as_array().unwrap().iter().enumerate() {
             let set = injection_set(&doc, inj);
