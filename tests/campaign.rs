@@ -119,6 +119,15 @@ fn shards_merge_to_the_single_process_result() {
     assert!(merge_runs(&parts[..2], &merged_dir, false).is_err(), "an incomplete set of shards is refused");
     merge_runs(&parts, &merged_dir, false).unwrap();
     assert_eq!(std::fs::read(merged_dir.join(RESULTS_CSV)).unwrap(), std::fs::read(whole.join(RESULTS_CSV)).unwrap());
+    // the merged summary keeps what every shard's records: the injection and template families
+    let summary = |d: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
+    };
+    let (single, merged) = (summary(&whole), summary(&merged_dir));
+    for key in ["injection_approximant", "template_families"] {
+        assert!(!single[key].is_null(), "{key} recorded by the scan");
+        assert_eq!(merged[key], single[key], "{key} kept by the merge");
+    }
 }
 
 #[test]

@@ -498,15 +498,36 @@ pub fn run_scan_bank(
     Ok(ScanEnd::Finished { results, wall_time_s: wall, pairs_per_s, resumed })
 }
 
-/// Merge the results files of a run's shards into `out_dir` (native, CSV, summary).
-/// `force` as for a scan's output directory ([`ScanControl::force`]); a part inside `out_dir`
-/// under a name the merge writes is refused.
+/// What a part's `summary.json` (beside its results file) records that the results file does
+/// not: the injection family and the template families (`None` where it is absent or unreadable).
+fn recorded_families(results_file: &Path) -> (Option<String>, Option<Vec<TemplateFamily>>) {
+    let summary = results_file.parent().map(|d| d.join(SUMMARY_JSON));
+    let value: Option<serde_json::Value> =
+        summary.and_then(|p| crate::io::read_input_text(&p).ok()).and_then(|text| serde_json::from_str(&text).ok());
+    let Some(v) = value else { return (None, None) };
+    let injection = v.get("injection_approximant").and_then(|a| a.as_str()).map(str::to_string);
+    let templates = v.get("template_families").and_then(|f| serde_json::from_value(f.clone()).ok());
+    (injection, templates)
+}
+
+/// The value every part records, or `None` when one records none or they differ.
+fn common_record<T: Clone + PartialEq>(values: &[Option<T>]) -> Option<T> {
+    let first = values.first()?.as_ref()?;
+    values.iter().all(|v| v.as_ref() == Some(first)).then(|| first.clone())
+}
+
+/// Merge the results files of a run's shards into `out_dir` (native, CSV, summary). The merged
+/// summary keeps the injection and template families when every part's `summary.json` records
+/// the same. `force` as for a scan's output directory ([`ScanControl::force`]); a part inside
+/// `out_dir` under a name the merge writes is refused.
 pub fn merge_runs(parts: &[PathBuf], out_dir: &Path, force: bool) -> Result<ScanResults, ScanError> {
     let inputs: Vec<&Path> = parts.iter().map(PathBuf::as_path).collect();
     crate::io::output::refuse_overwriting_inputs(out_dir, RUN_FILES, &inputs)?;
     let loaded: Result<Vec<ScanResults>, FormatError> = parts.iter().map(|p| ScanResults::read(p)).collect();
     let merged = ScanResults::merge(loaded?)?;
+    let (injection, templates): (Vec<_>, Vec<_>) = parts.iter().map(|p| recorded_families(p)).unzip();
+    let (injection, templates) = (common_record(&injection), common_record(&templates));
     let _out = RunDirectory::claim(out_dir, RUN_FILES, &[], ClaimOptions { resume: false, force })?;
-    write_outputs(out_dir, &merged, f64::NAN, f64::NAN, None, None)?;
+    write_outputs(out_dir, &merged, f64::NAN, f64::NAN, injection.as_deref(), templates.as_deref())?;
     Ok(merged)
 }
