@@ -33,13 +33,11 @@ Usage (needs `pip install lalsuite pycbc teobresums` and, with libgsl-dev,
 
 import argparse
 import os
-import subprocess
 import sys
-import tempfile
 from multiprocessing import Pool
 
 import numpy as np
-from zdhp_overlap import zdhp_overlap
+from zdhp_overlap import fitfactor_hplus, zdhp_overlap
 
 SAMPLE_RATE = 8192.0
 F_ECC = 14.0
@@ -53,12 +51,7 @@ GRIDS = {
 
 
 def family(exe, approximant, m1, m2, e0):
-    with tempfile.TemporaryDirectory() as d:
-        out = os.path.join(d, "h.txt")
-        subprocess.run([exe, "waveform", "--approximant", approximant, "--mass1", str(m1), "--mass2", str(m2),
-                        "--eccentricity", str(e0), "--f-ecc", str(F_ECC), "--f-lower", str(F_ECC),
-                        "--sample-rate", str(SAMPLE_RATE), "--quiet", "--out", out], check=True)
-        return np.loadtxt(out)[:, 1]
+    return fitfactor_hplus(exe, approximant, m1, m2, e0, F_ECC, F_ECC, SAMPLE_RATE)
 
 
 def teobresums(m1, m2, e, anomaly):

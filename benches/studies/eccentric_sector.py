@@ -21,14 +21,12 @@ Usage (needs `pip install lalsuite pycbc`; about 3 minutes on 2 cores):
 
 import argparse
 import json
-import os
 import subprocess
-import tempfile
 
 import lal
 import lalsimulation as ls
 import numpy as np
-from zdhp_overlap import zdhp_overlap
+from zdhp_overlap import fitfactor_hplus, zdhp_overlap
 
 SAMPLE_RATE = 8192.0
 F_LOWER = 15.0
@@ -44,12 +42,7 @@ def ff_match(exe, signal, template):
 
 
 def waveform(exe, approximant, m1, m2, e0):
-    with tempfile.TemporaryDirectory() as d:
-        out = os.path.join(d, "h.txt")
-        subprocess.run([exe, "waveform", "--approximant", approximant, "--mass1", str(m1), "--mass2", str(m2),
-                        "--eccentricity", str(e0), "--f-ecc", str(F_ECC), "--f-lower", str(F_LOWER),
-                        "--sample-rate", str(SAMPLE_RATE), "--quiet", "--out", out], check=True)
-        return np.loadtxt(out)[:, 1]
+    return fitfactor_hplus(exe, approximant, m1, m2, e0, F_ECC, F_LOWER, SAMPLE_RATE)
 
 
 def seobnrv2(m1, m2):

@@ -245,13 +245,35 @@ fn resolve_column<T: Copy + PartialEq + std::fmt::Display>(
 impl FamilyChoice {
     /// The family of a bank whose templates are all of `recorded` (a campaign's bank stage).
     pub fn resolve(&self, recorded: TemplateFamily) -> Result<TemplateFamily, InputError> {
-        let input = crate::bank::BankInput {
-            templates: vec![Template::new(1.0, 1.0, 0.0, 0.0)],
-            approximant_per_template: vec![recorded.approximant.name().to_string()],
-            f_lower_per_template_hz: vec![recorded.f_lower_hz],
-            source_format: "campaign bank stage".into(),
-        };
-        Ok(ScanBank::from_input(input, self)?.families()[0])
+        let (approximants, f_lowers) = self.resolve_columns(&[recorded.approximant], &[recorded.f_lower_hz], 1)?;
+        Ok(TemplateFamily { approximant: approximants[0], f_lower_hz: f_lowers[0] })
+    }
+
+    /// The approximant and f_lower of each of `n` templates from the file's columns (empty:
+    /// not recorded) and these options.
+    fn resolve_columns(
+        &self,
+        approximants: &[Approximant],
+        f_lowers_hz: &[f64],
+        n: usize,
+    ) -> Result<(Vec<Approximant>, Vec<f64>), InputError> {
+        let approximants = resolve_column(
+            approximants,
+            n,
+            self.approximant,
+            self.override_approximant,
+            Approximant::IMRPhenomD,
+            ("--template-approximant", "--override-approximant"),
+        )?;
+        let f_lowers = resolve_column(
+            f_lowers_hz,
+            n,
+            self.f_lower_hz,
+            self.override_f_lower,
+            DEFAULT_TEMPLATE_F_LOWER_HZ,
+            ("--f-lower", "--override-f-lower"),
+        )?;
+        Ok((approximants, f_lowers))
     }
 }
 
@@ -279,22 +301,7 @@ impl ScanBank {
                 })
                 .collect::<Result<_, _>>()?
         };
-        let approximants = resolve_column(
-            &recorded,
-            n,
-            choice.approximant,
-            choice.override_approximant,
-            Approximant::IMRPhenomD,
-            ("--template-approximant", "--override-approximant"),
-        )?;
-        let f_lowers = resolve_column(
-            &input.f_lower_per_template_hz,
-            n,
-            choice.f_lower_hz,
-            choice.override_f_lower,
-            DEFAULT_TEMPLATE_F_LOWER_HZ,
-            ("--f-lower", "--override-f-lower"),
-        )?;
+        let (approximants, f_lowers) = choice.resolve_columns(&recorded, &input.f_lower_per_template_hz, n)?;
         let per_template: Vec<TemplateFamily> = approximants
             .into_iter()
             .zip(f_lowers)

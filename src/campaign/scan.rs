@@ -282,15 +282,14 @@ impl<'a> Engine<'a> {
         }
         let family =
             |i: usize| per_family[self.bank.family_index(i)].as_ref().expect("every candidate's family set up");
+        // each worker thread's own copy of every family's signal filter
+        let thread_filters = || per_family.iter().map(|f| f.as_ref().map(|(_, sf)| sf.clone())).collect::<Vec<_>>();
         let mut screened: Vec<(usize, crate::filter::Overlap)> = candidates
             .par_iter()
-            .map_init(
-                || per_family.iter().map(|f| f.as_ref().map(|(_, sf)| sf.clone())).collect::<Vec<_>>(),
-                |sfs, &i| {
-                    let sf = sfs[self.bank.family_index(i)].as_mut().expect("every candidate's family set up");
-                    self.screen_one(&family(i).0, sf, i).map(|o| (i, o))
-                },
-            )
+            .map_init(thread_filters, |sfs, &i| {
+                let sf = sfs[self.bank.family_index(i)].as_mut().expect("every candidate's family set up");
+                self.screen_one(&family(i).0, sf, i).map(|o| (i, o))
+            })
             .flatten()
             .collect();
         // best first; ties by template index, so the order never depends on thread scheduling
@@ -310,11 +309,15 @@ impl<'a> Engine<'a> {
         }
         let mut exact: Vec<(usize, crate::filter::Overlap)> = top
             .par_iter()
-            .map(|&i| {
-                let (tools, sf) = family(i);
-                let mut buf = vec![Complex64::new(0.0, 0.0); tools.grid.band.len()];
-                self.exact_one(tools, &mut sf.clone(), &mut buf, i).map(|o| (i, o))
-            })
+            .map_init(
+                || (thread_filters(), Vec::new()),
+                |(sfs, buf), &i| {
+                    let sf = sfs[self.bank.family_index(i)].as_mut().expect("every candidate's family set up");
+                    buf.clear();
+                    buf.resize(family(i).0.grid.band.len(), Complex64::new(0.0, 0.0));
+                    self.exact_one(&family(i).0, sf, buf, i).map(|o| (i, o))
+                },
+            )
             .flatten()
             .collect();
         exact.sort_by(|a, b| b.1.overlap.total_cmp(&a.1.overlap).then(a.0.cmp(&b.0)));
