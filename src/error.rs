@@ -32,6 +32,8 @@ pub enum FilterError {
     FftTooShort { n_fft: usize, n_samples: usize },
     #[error("PSD: {0}")]
     Psd(#[from] PsdError),
+    #[error("relative binning: {0}")]
+    RelativeBinning(String),
 }
 
 /// Faults of PSD models and PSD/ASD files.

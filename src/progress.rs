@@ -3,13 +3,13 @@
 //! library never prints.
 
 /// Receives a long call's status after each unit of work (an injection, a batch of proposals, a
-/// test point). Called from worker threads, hence `Sync`; it must be cheap.
-pub trait Observer<S>: Sync {
+/// test point). Called from worker threads, hence `Send + Sync`; it must be cheap.
+pub trait Observer<S>: Send + Sync {
     fn update(&self, status: &S);
 }
 
-/// Any `Fn(&S) + Sync` closure observes.
-impl<S, F: Fn(&S) + Sync> Observer<S> for F {
+/// Any `Fn(&S) + Send + Sync` closure observes.
+impl<S, F: Fn(&S) + Send + Sync> Observer<S> for F {
     fn update(&self, status: &S) {
         self(status)
     }

@@ -9,6 +9,7 @@
 
 pub mod checkpoint;
 pub mod config;
+pub mod profile;
 pub mod refine;
 pub mod results;
 pub mod scan;
@@ -74,6 +75,9 @@ pub struct ScanSettings {
     pub exact_top: usize,
     /// Continue from the best templates with a continuous maximisation over (m₁, m₂, χ₁, χ₂).
     pub refine: bool,
+    /// How that maximisation evaluates overlaps while it searches (the FF it reports is always
+    /// an exact overlap).
+    pub refine_method: refine::RefineMethod,
 }
 
 impl Default for ScanSettings {
@@ -88,6 +92,7 @@ impl Default for ScanSettings {
             exhaustive: false,
             exact_top: 4,
             refine: false,
+            refine_method: refine::RefineMethod::RelativeBinning,
         }
     }
 }

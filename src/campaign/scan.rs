@@ -5,7 +5,7 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -13,6 +13,7 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 
 use super::checkpoint::CheckpointLog;
+use super::profile::{ProfileReport, ScanProfile, Stage};
 use super::results::{InjectionResult, Outcome, Recovery, ScanResults, SkipReason, Summary};
 use super::{RunIdentity, ScanBank, ScanSettings, Shard, Template, TemplateFamily};
 use crate::error::FormatError;
@@ -51,9 +52,15 @@ pub enum ScanError {
 #[allow(clippy::large_enum_variant)]
 pub enum ScanEnd {
     /// Every injection of the shard is done; the results are written.
-    Finished { results: ScanResults, wall_time_s: f64, pairs_per_s: f64, resumed: Option<Resumed> },
+    Finished {
+        results: ScanResults,
+        wall_time_s: f64,
+        pairs_per_s: f64,
+        resumed: Option<Resumed>,
+        profile: ProfileReport,
+    },
     /// Stopped early (SIGINT, `--max-time`); everything finished so far is in the checkpoint.
-    Interrupted { done: usize, remaining: usize, resumed: Option<Resumed> },
+    Interrupted { done: usize, remaining: usize, resumed: Option<Resumed>, profile: ProfileReport },
 }
 
 /// What a resumed scan found in its checkpoint.
@@ -142,6 +149,7 @@ struct Engine<'a> {
     grids: Mutex<HashMap<(usize, usize), Arc<GridTools>>>,
     /// Any template has a spin: `--refine` then searches the spins too.
     bank_has_spins: bool,
+    profile: &'a ScanProfile,
 }
 
 fn chirp_mass(m1: f64, m2: f64) -> f64 {
@@ -201,8 +209,9 @@ impl<'a> Engine<'a> {
     /// buffer (no copy), parabolic peak.
     fn screen_one(&self, tools: &GridTools, sf: &mut SignalFilter, index: usize) -> Option<crate::filter::Overlap> {
         let p = self.template_params(index);
-        tools.generator.plus_band(&p, sf.template_slot()).ok()?;
-        sf.overlap_slot().ok()
+        let profile = self.profile;
+        profile.time(Stage::ScreenTemplates, || tools.generator.plus_band(&p, sf.template_slot())).ok()?;
+        profile.time(Stage::ScreenFilter, || sf.overlap_slot()).ok()
     }
 
     /// Re-evaluate one candidate with the exact peak refinement.
@@ -214,8 +223,9 @@ impl<'a> Engine<'a> {
         index: usize,
     ) -> Option<crate::filter::Overlap> {
         let p = self.template_params(index);
-        tools.generator.plus_band(&p, buf).ok()?;
-        sf.overlap_band(buf, PeakRefinement::Exact).ok()
+        let profile = self.profile;
+        profile.time(Stage::ExactTemplates, || tools.generator.plus_band(&p, buf)).ok()?;
+        profile.time(Stage::ExactFilter, || sf.overlap_band(buf, PeakRefinement::Exact)).ok()
     }
 
     fn scan_one(&self, index: usize, inj: &Injection, set: &InjectionSet) -> InjectionResult {
@@ -270,6 +280,7 @@ impl<'a> Engine<'a> {
                 Ok(a) => a,
                 Err(e) => return skip(result, SkipReason::Analysis { message: e.to_string() }),
             };
+            let signal_start = Instant::now();
             let signal = match strain_band(self.signal_approximant, &params, &tools.grid, antenna) {
                 Ok(s) => s,
                 Err(e) => return skip(result, SkipReason::from_signal(&e)),
@@ -278,6 +289,7 @@ impl<'a> Engine<'a> {
                 Ok(s) => s,
                 Err(e) => return skip(result, SkipReason::Analysis { message: e.to_string() }),
             };
+            self.profile.add(Stage::Signal, signal_start.elapsed());
             per_family[k] = Some((tools, sf));
         }
         let family =
@@ -331,11 +343,11 @@ impl<'a> Engine<'a> {
         let best_family = self.bank.family_index(best_index);
         let (tools, sf) = family(best_index);
         let refined = if self.settings.refine {
-            let starts: Vec<(Template, f64)> = exact
+            let starts: Vec<super::refine::Start> = exact
                 .iter()
                 .filter(|&&(i, _)| self.bank.family_index(i) == best_family)
                 .take(2)
-                .map(|&(i, o)| (self.templates[i], o.overlap))
+                .map(|&(i, o)| super::refine::Start { template: self.templates[i], overlap: o })
                 .collect();
             let r = super::refine::refine(
                 &starts,
@@ -344,6 +356,8 @@ impl<'a> Engine<'a> {
                 self.bank.families()[best_family].f_lower_hz,
                 0.99,
                 self.bank_has_spins,
+                self.settings.refine_method,
+                self.profile,
             );
             if let Some(r) = &r {
                 result.n_overlaps += r.evaluations;
@@ -373,25 +387,28 @@ impl<'a> Engine<'a> {
     }
 }
 
-/// Write the finished run's files: native results, CSV table, summary JSON.
-fn write_outputs(
-    out_dir: &Path,
-    results: &ScanResults,
+/// What `summary.json` records beside the results' summary.
+struct SummaryExtras<'a> {
     wall_time_s: f64,
     pairs_per_s: f64,
-    injection_approximant: Option<&str>,
-    template_families: Option<&[TemplateFamily]>,
-) -> Result<(), FormatError> {
+    injection_approximant: Option<&'a str>,
+    template_families: Option<&'a [TemplateFamily]>,
+    profile: Option<&'a ProfileReport>,
+}
+
+/// Write the finished run's files: native results, CSV table, summary JSON.
+fn write_outputs(out_dir: &Path, results: &ScanResults, extras: &SummaryExtras) -> Result<(), FormatError> {
     results.write(&out_dir.join(RESULTS_FILE))?;
     crate::io::native::write_atomic(&out_dir.join(RESULTS_CSV), results.to_csv().as_bytes())?;
     let summary = Summary::of(&results.results);
     let json = serde_json::json!({
         "identity": results.identity,
         "summary": summary,
-        "wall_time_s": wall_time_s,
-        "pairs_per_s": pairs_per_s,
-        "injection_approximant": injection_approximant,
-        "template_families": template_families,
+        "wall_time_s": extras.wall_time_s,
+        "pairs_per_s": extras.pairs_per_s,
+        "injection_approximant": extras.injection_approximant,
+        "template_families": extras.template_families,
+        "profile": extras.profile,
     });
     crate::io::native::write_atomic(
         &out_dir.join(SUMMARY_JSON),
@@ -443,7 +460,7 @@ pub fn run_scan_bank(
     let identity = run_identity(bank, injections, settings, shard);
     let ckpt_path: PathBuf = out_dir.join(CHECKPOINT_FILE);
     let mut resumed = None;
-    let (mut log, mut done): (CheckpointLog, Vec<InjectionResult>) = if ckpt_path.exists() {
+    let (log, done): (CheckpointLog, Vec<InjectionResult>) = if ckpt_path.exists() {
         let (log, rec) = CheckpointLog::open::<_, InjectionResult>(&ckpt_path, &identity)?;
         let mut seen = std::collections::HashSet::new();
         let n_read = rec.records.len();
@@ -464,6 +481,7 @@ pub fn run_scan_bank(
         (CheckpointLog::create(&ckpt_path, &identity)?, Vec::new())
     };
     let psd = settings.psd.load()?;
+    let profile = ScanProfile::default();
     let engine = Engine {
         bank,
         templates,
@@ -473,32 +491,77 @@ pub fn run_scan_bank(
         signal_approximant,
         grids: Mutex::new(HashMap::new()),
         bank_has_spins: templates.iter().any(|t| t.spin1z != 0.0 || t.spin2z != 0.0),
+        profile: &profile,
     };
     let done_set: std::collections::HashSet<usize> = done.iter().map(|r| r.injection_index).collect();
     let todo: Vec<usize> = (0..injections.len()).filter(|&i| shard.contains(i) && !done_set.contains(&i)).collect();
-    let mut pairs = 0usize;
-    for (n_new, &i) in todo.iter().enumerate() {
-        if control.stop.load(Ordering::SeqCst)
+    let threads = rayon::current_num_threads();
+    // Injections run side by side (each worker thread takes the next one; each is parallel
+    // inside too), and each result is appended to the checkpoint as soon as it is done, so an
+    // interruption loses only the injections in progress.
+    let state = Mutex::new(Progress { log, done, pairs: 0, n_new: 0, failure: None });
+    let started = AtomicUsize::new(0);
+    let stop_starting = AtomicBool::new(false);
+    todo.par_iter().with_max_len(1).for_each(|&i| {
+        let n = started.fetch_add(1, Ordering::SeqCst);
+        if stop_starting.load(Ordering::SeqCst)
+            || control.stop.load(Ordering::SeqCst)
             || control.max_time.is_some_and(|t| start.elapsed() >= t)
-            || control.max_injections.is_some_and(|m| n_new >= m)
+            || control.max_injections.is_some_and(|m| n >= m)
         {
-            return Ok(ScanEnd::Interrupted { done: done.len(), remaining: todo.len() - n_new, resumed });
+            stop_starting.store(true, Ordering::SeqCst);
+            return;
         }
         let r = engine.scan_one(i, &injections.injections[i], injections);
-        log.append(&r)?;
-        pairs += r.n_overlaps;
-        done.push(r);
-        if let Some(p) = &control.progress {
-            let pairs_per_s = pairs as f64 / start.elapsed().as_secs_f64();
-            p.update(&ScanProgress { done: n_new + 1, total: todo.len(), pairs_per_s });
+        let mut guard = state.lock().expect("scan state lock");
+        let g = &mut *guard;
+        if g.failure.is_some() {
+            return;
         }
+        if let Err(e) = profile.time(Stage::Checkpoint, || g.log.append(&r)) {
+            g.failure = Some(e);
+            stop_starting.store(true, Ordering::SeqCst);
+            return;
+        }
+        g.pairs += r.n_overlaps;
+        g.n_new += 1;
+        g.done.push(r);
+        if let Some(p) = &control.progress {
+            let pairs_per_s = g.pairs as f64 / start.elapsed().as_secs_f64();
+            p.update(&ScanProgress { done: g.n_new, total: todo.len(), pairs_per_s });
+        }
+    });
+    let Progress { mut done, pairs, n_new, failure, .. } = state.into_inner().expect("scan state lock");
+    if let Some(e) = failure {
+        return Err(e.into());
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let profile = profile.report(wall, threads);
+    if n_new < todo.len() {
+        return Ok(ScanEnd::Interrupted { done: done.len(), remaining: todo.len() - n_new, resumed, profile });
     }
     done.sort_by_key(|r| r.injection_index);
     let results = ScanResults { identity, results: done };
-    let wall = start.elapsed().as_secs_f64();
     let pairs_per_s = pairs as f64 / wall.max(1e-9);
-    write_outputs(out_dir, &results, wall, pairs_per_s, Some(signal_approximant.name()), Some(bank.families()))?;
-    Ok(ScanEnd::Finished { results, wall_time_s: wall, pairs_per_s, resumed })
+    let summary = SummaryExtras {
+        wall_time_s: wall,
+        pairs_per_s,
+        injection_approximant: Some(signal_approximant.name()),
+        template_families: Some(bank.families()),
+        profile: Some(&profile),
+    };
+    write_outputs(out_dir, &results, &summary)?;
+    Ok(ScanEnd::Finished { results, wall_time_s: wall, pairs_per_s, resumed, profile })
+}
+
+/// A scan's state shared by the worker threads: the checkpoint, the results so far, the counts,
+/// and the first checkpoint failure (which stops the run).
+struct Progress {
+    log: CheckpointLog,
+    done: Vec<InjectionResult>,
+    pairs: usize,
+    n_new: usize,
+    failure: Option<FormatError>,
 }
 
 /// What a part's `summary.json` (beside its results file) records that the results file does
@@ -531,6 +594,13 @@ pub fn merge_runs(parts: &[PathBuf], out_dir: &Path, force: bool) -> Result<Scan
     let (injection, templates): (Vec<_>, Vec<_>) = parts.iter().map(|p| recorded_families(p)).unzip();
     let (injection, templates) = (common_record(&injection), common_record(&templates));
     let _out = RunDirectory::claim(out_dir, RUN_FILES, &[], ClaimOptions { resume: false, force })?;
-    write_outputs(out_dir, &merged, f64::NAN, f64::NAN, injection.as_deref(), templates.as_deref())?;
+    let extras = SummaryExtras {
+        wall_time_s: f64::NAN,
+        pairs_per_s: f64::NAN,
+        injection_approximant: injection.as_deref(),
+        template_families: templates.as_deref(),
+        profile: None,
+    };
+    write_outputs(out_dir, &merged, &extras)?;
     Ok(merged)
 }

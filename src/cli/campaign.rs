@@ -275,6 +275,13 @@ pub struct ScanCmd {
     /// a spinning bank): the bank-independent FF.
     #[arg(long)]
     pub refine: bool,
+    /// How --refine evaluates overlaps while it searches: `relative-binning` (Zackay, Dai &
+    /// Venumadhav 2018: the overlap on a few hundred frequency bins around a reference template
+    /// that follows the search, each search's optimum evaluated exactly; exact evaluations where
+    /// the two disagree, and for TaylorF2) or `exact` (every evaluation on the full grid). The FF
+    /// reported is an exact overlap either way.
+    #[arg(long, value_enum, default_value = "relative-binning", requires = "refine")]
+    pub refine_method: RefineMethodArg,
     /// Best screened candidates re-evaluated with the exact peak refinement.
     #[arg(long, default_value_t = 4)]
     pub exact_top: usize,
@@ -311,6 +318,11 @@ pub struct ScanCmd {
     /// Stop after this many new injections.
     #[arg(long)]
     pub max_injections: Option<usize>,
+    /// Print where the time went: thread time per stage (signal, screen, exact stage,
+    /// refinement, checkpoint), summed over threads, against wall time × threads (always
+    /// recorded in summary.json).
+    #[arg(long)]
+    pub profile: bool,
 }
 
 impl ScanCmd {
@@ -338,6 +350,7 @@ impl ScanCmd {
             exhaustive: c.exhaustive,
             exact_top: c.exact_top,
             refine: c.refine,
+            refine_method: c.refine_method.into(),
         };
         settings.validate()?;
         let shard = Shard::parse(&c.shard)?;
@@ -398,15 +411,22 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
             eprintln!("checkpoint: {} duplicate record(s) dropped (the first of each kept)", r.duplicates_dropped);
         }
     }
+    let profile = match &end {
+        ScanEnd::Finished { profile, .. } | ScanEnd::Interrupted { profile, .. } => profile.clone(),
+    };
+    if c.profile && !out.quiet && !out.json {
+        eprint!("{}", render_profile(&profile));
+    }
     match end {
         ScanEnd::Finished { results, wall_time_s, pairs_per_s, .. } => {
             let s = fitfactor::campaign::results::Summary::of(&results.results);
             if out.json {
-                println!(
-                    "{}",
-                    serde_json::json!({"finished": true, "summary": s, "wall_time_s": wall_time_s,
-                        "pairs_per_s": pairs_per_s, "out": c.out})
-                );
+                let mut v = serde_json::json!({"finished": true, "summary": s, "wall_time_s": wall_time_s,
+                        "pairs_per_s": pairs_per_s, "out": c.out});
+                if c.profile {
+                    v["profile"] = serde_json::to_value(&profile)?;
+                }
+                println!("{v}");
             } else if !out.quiet {
                 println!(
                     "{} injections ({} skipped): FF min {:.4}, median {:.4}; effective FF {:.4}; {:.1} s, {:.0} pairs/s",
@@ -425,6 +445,24 @@ pub fn run_scan_cmd(c: ScanCmd, out: Output) -> Result<i32> {
             Ok(c.checkpoint_exit_code)
         }
     }
+}
+
+/// The `--profile` table: thread time per stage, its share, and the steps it counted.
+fn render_profile(p: &fitfactor::campaign::profile::ProfileReport) -> String {
+    let budget = p.wall_time_s * p.threads as f64;
+    let mut s = format!(
+        "profile: {:.2} s wall x {} threads = {:.2} thread-s; timed stages {:.2} thread-s\n",
+        p.wall_time_s,
+        p.threads,
+        budget,
+        p.timed_s()
+    );
+    s += &format!("  {:<44} {:>12} {:>8} {:>10}\n", "stage", "thread-s", "share", "steps");
+    for st in &p.stages {
+        let share = if budget > 0.0 { 100.0 * st.thread_time_s / budget } else { 0.0 };
+        s += &format!("  {:<44} {:>12.3} {:>7.1}% {:>10}\n", st.stage, st.thread_time_s, share, st.steps);
+    }
+    s
 }
 
 #[derive(Args, Debug)]
@@ -447,4 +485,20 @@ pub fn run_merge(c: MergeCmd, out: Output) -> Result<()> {
         println!("merged {} shards, {} injections, into {}", files.len(), merged.results.len(), c.out.display());
     }
     Ok(())
+}
+
+/// `--refine-method` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RefineMethodArg {
+    RelativeBinning,
+    Exact,
+}
+
+impl From<RefineMethodArg> for fitfactor::campaign::refine::RefineMethod {
+    fn from(m: RefineMethodArg) -> Self {
+        match m {
+            RefineMethodArg::RelativeBinning => Self::RelativeBinning,
+            RefineMethodArg::Exact => Self::Exact,
+        }
+    }
 }

@@ -25,6 +25,8 @@ use crate::psd::{psd_on_bins, PsdModel};
 pub use crate::series::Band;
 use crate::series::{fast_fft_length, FdGrid};
 
+pub mod relative_binning;
+
 /// PyCBC's `get_cutoff_indices`: k_lower = ⌊f_lower/Δf⌋, k_upper = ⌊f_upper/Δf⌋ (exclusive), for a
 /// one-sided series of `n_bins` bins (time length 2(n_bins − 1)). `f_upper = None` means "up to,
 /// but excluding, the Nyquist bin". An f_upper above the last bin is an error, not a clamp.
@@ -491,42 +493,14 @@ impl SignalFilter {
         [m[0] * inv, m[1] * inv, m[2] * inv]
     }
 
-    /// Maximise |ẑ(t)|² continuously, starting from the parabolic estimate: Newton steps on the
-    /// exact derivatives g′ = 2 Re(ẑ*ẑ′), g″ = 2(|ẑ′|² + Re(ẑ*ẑ″)); Brent's method on the bracket
-    /// of ± one lag if Newton leaves it or the curvature has the wrong sign.
+    /// Maximise |ẑ(t)|² continuously within one lag of the parabolic estimate
+    /// ([`maximise_correlation`] on the exact direct sums).
     fn refine_exact(&self, template_band: &[Complex64], sigma_sq_template: f64, result: &mut Overlap) {
-        let lag = self.lag_spacing_s();
-        let t_guess = result.t_c_s;
-        let mut t = t_guess;
-        let mut converged = false;
-        for _ in 0..12 {
-            let [z, z1, z2] = self.correlation_at(template_band, sigma_sq_template, t);
-            let g1 = 2.0 * (z.conj() * z1).re;
-            let g2 = 2.0 * (z1.norm_sqr() + (z.conj() * z2).re);
-            if !(g2 < 0.0) {
-                break;
-            }
-            let step = -g1 / g2;
-            t += step;
-            if (t - t_guess).abs() > lag {
-                break;
-            }
-            if step.abs() < 1e-9 * lag {
-                converged = true;
-                break;
-            }
-        }
-        if !converged {
-            let (t_best, _) = crate::numerics::optimise::brent_minimize(
-                |t| -self.correlation_at(template_band, sigma_sq_template, t)[0].norm_sqr(),
-                t_guess - lag,
-                t_guess + lag,
-                t_guess,
-                1e-7 * lag,
-            );
-            t = t_best;
-        }
-        let z = self.correlation_at(template_band, sigma_sq_template, t)[0];
+        let (t, z) = maximise_correlation(
+            |t| self.correlation_at(template_band, sigma_sq_template, t),
+            result.t_c_s,
+            self.lag_spacing_s(),
+        );
         result.overlap = z.norm();
         result.t_c_s = t;
         result.phi_c_rad = z.arg();
@@ -651,6 +625,47 @@ impl SignalFilter {
         let z = self.correlation_at(band_view, sigma_sq, t_c_s)[0];
         Ok((z * Complex64::from_polar(1.0, -phi_c_rad)).re)
     }
+}
+
+/// The maximum of |ẑ(t)|² within `half_window_s` of `t_guess_s`, for a correlation given with its
+/// first two time derivatives (`moments(t)` = [ẑ, ẑ′, ẑ″]): Newton steps on g′ = 2 Re(ẑ*ẑ′),
+/// g″ = 2(|ẑ′|² + Re(ẑ*ẑ″)), Brent's method on the window if Newton leaves it or the curvature has
+/// the wrong sign. Returns (t, ẑ(t)).
+pub(crate) fn maximise_correlation(
+    moments: impl Fn(f64) -> [Complex64; 3],
+    t_guess_s: f64,
+    half_window_s: f64,
+) -> (f64, Complex64) {
+    let mut t = t_guess_s;
+    let mut converged = false;
+    for _ in 0..12 {
+        let [z, z1, z2] = moments(t);
+        let g1 = 2.0 * (z.conj() * z1).re;
+        let g2 = 2.0 * (z1.norm_sqr() + (z.conj() * z2).re);
+        if !(g2 < 0.0) {
+            break;
+        }
+        let step = -g1 / g2;
+        t += step;
+        if (t - t_guess_s).abs() > half_window_s {
+            break;
+        }
+        if step.abs() < 1e-9 * half_window_s {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        let (t_best, _) = crate::numerics::optimise::brent_minimize(
+            |t| -moments(t)[0].norm_sqr(),
+            t_guess_s - half_window_s,
+            t_guess_s + half_window_s,
+            t_guess_s,
+            1e-7 * half_window_s,
+        );
+        t = t_best;
+    }
+    (t, moments(t)[0])
 }
 
 /// Wrap an angle into (−π, π].

@@ -244,6 +244,34 @@ impl Model {
     }
 }
 
+/// A few bins of an [`FdGrid`] (absolute indices) with their frequencies' powers precomputed, for
+/// [`QuasiCircularGenerator::plus_at_bins`].
+#[derive(Debug, Clone)]
+pub struct SparseBins {
+    delta_f_hz: f64,
+    bins: Vec<usize>,
+    grid: FrequencyGrid,
+}
+
+impl SparseBins {
+    /// Bins `bins` (increasing, all > 0) of a grid of spacing `delta_f_hz`.
+    pub fn new(delta_f_hz: f64, bins: Vec<usize>) -> Result<Self, FilterError> {
+        if !(delta_f_hz.is_finite() && delta_f_hz > 0.0) {
+            return Err(FilterError::BadDeltaF { delta_f_hz });
+        }
+        if bins.first() == Some(&0) || bins.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(FilterError::RelativeBinning("bins must be increasing and above f = 0".into()));
+        }
+        let freqs: Vec<f64> = bins.iter().map(|&k| k as f64 * delta_f_hz).collect();
+        Ok(Self { delta_f_hz, grid: FrequencyGrid::new(&freqs), bins })
+    }
+
+    /// The bins (absolute indices).
+    pub fn bins(&self) -> &[usize] {
+        &self.bins
+    }
+}
+
 /// Generates IMRPhenomD, IMRPhenomXAS or TaylorF2 templates on the band of one [`FdGrid`], with the
 /// frequency powers precomputed once. `Sync`: share one generator between threads.
 #[derive(Debug, Clone)]
@@ -401,6 +429,48 @@ impl QuasiCircularGenerator {
         }
         self.apply_tf2_tc_residual(&mut out[keep.clone()], active.start);
         Self::zero_outside(out, keep);
+        Ok(())
+    }
+
+    /// h̃₊ at a chosen set of the grid's bins (absolute indices, increasing, inside the band):
+    /// the same values [`Self::plus_band`] writes at those bins (each frequency is evaluated on its
+    /// own, so the values are bit-identical), zero where the model is zero. For relative binning,
+    /// which needs a template only at the bin edges ([`crate::filter::relative_binning`]).
+    pub fn plus_at_bins(
+        &self,
+        p: &BinaryParams,
+        bins: &SparseBins,
+        out: &mut [Complex64],
+    ) -> Result<(), WaveformError> {
+        if out.len() != bins.bins.len() {
+            return Err(FilterError::LengthMismatch { a: out.len(), b: bins.bins.len() }.into());
+        }
+        if bins.delta_f_hz != self.grid.delta_f_hz {
+            return Err(WaveformError::Invalid {
+                model: self.approximant.name(),
+                message: format!("sparse bins of spacing {} Hz on a {} Hz grid", bins.delta_f_hz, self.grid.delta_f_hz),
+            });
+        }
+        validate(self.approximant, p)?;
+        if self.f_max_hz > 0.0 {
+            WaveformError::check_max(self.approximant.name(), "f_lower", p.f_lower, self.f_max_hz, true)?;
+        }
+        let model = Model::new(self.approximant, p)?;
+        let active = self.active_bins(p);
+        let cos_i = p.inclination.cos();
+        let plus_factor = (1.0 + cos_i * cos_i) / 2.0;
+        model.face_on(&bins.grid, crate::waveform::params::wrap_angle_rad(p.coa_phase), out);
+        let eps = self.tf2_tc_residual_s;
+        for (h, &k) in out.iter_mut().zip(&bins.bins) {
+            if !active.contains(&k) {
+                *h = Complex64::new(0.0, 0.0);
+                continue;
+            }
+            *h *= plus_factor;
+            if eps != 0.0 {
+                *h *= Complex64::from_polar(1.0, -2.0 * PI * eps * k as f64 * self.grid.delta_f_hz);
+            }
+        }
         Ok(())
     }
 
