@@ -1,6 +1,7 @@
 //! Overlap of one signal against one template (band-limited inverse FFT + product + peak search +
 //! parabolic refinement) beside a bare rustfft inverse FFT of the same length, N = 2^16 … 2^19.
-//! Target: overlap ≤ 1.3 × bare inverse FFT.
+//! Target: overlap ≤ 1.3 × bare inverse FFT, for the f64 filter and for the f32 screen (each against
+//! the bare inverse FFT of its own precision).
 //!
 //! The grid is the campaign's: 8192 Hz sampling, f_lower 15 Hz, f_upper 4096 Hz, so a one-sided
 //! series has N + 1 bins and the inverse FFT over [0, f_upper) has length N.
@@ -9,7 +10,7 @@
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use fitfactor::filter::{MatchedFilter, NoiseWeighting, PeakRefinement};
 use fitfactor::psd::ZdhpPsd;
-use num_complex::Complex64;
+use num_complex::{Complex32, Complex64};
 use rustfft::FftPlanner;
 
 fn chirp(n_bins: usize, delta_f: f64, m: f64) -> Vec<Complex64> {
@@ -37,6 +38,18 @@ fn bench_overlap(c: &mut Criterion) {
         let mut sf = mf.with_signal(&signal).unwrap();
         group.bench_with_input(BenchmarkId::new("overlap", n), &n, |b, _| {
             b.iter(|| black_box(sf.overlap(black_box(&template), PeakRefinement::Quadratic).unwrap()))
+        });
+        let mut screen = mf.screen_with_signal(&signal).unwrap();
+        group.bench_with_input(BenchmarkId::new("screen_f32", n), &n, |b, _| {
+            b.iter(|| black_box(screen.overlap(black_box(&template)).unwrap()))
+        });
+        let ifft32 = FftPlanner::<f32>::new().plan_fft_inverse(n);
+        let mut buf32 = vec![Complex32::new(0.0, 0.0); n];
+        let mut scratch32 = vec![Complex32::new(0.0, 0.0); ifft32.get_inplace_scratch_len()];
+        group.bench_with_input(BenchmarkId::new("bare_ifft_f32", n), &n, |b, _| {
+            b.iter(|| {
+                ifft32.process_with_scratch(black_box(&mut buf32), &mut scratch32);
+            })
         });
         let ifft = FftPlanner::<f64>::new().plan_fft_inverse(n);
         let mut buf = vec![Complex64::new(0.0, 0.0); n];

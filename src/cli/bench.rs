@@ -15,8 +15,9 @@ pub struct BenchCmd {
 
 #[derive(Subcommand, Debug)]
 pub enum BenchWhat {
-    /// One overlap (product + band-limited inverse FFT + peak search) against a bare rustfft
-    /// inverse FFT of the same length, measured in the same run.
+    /// One overlap (product + band-limited inverse FFT + peak search), in f64 and in the f32
+    /// screen, each against a bare rustfft inverse FFT of the same length and precision, measured
+    /// in the same run (interleaved).
     Filter {
         /// log2 of the inverse-FFT lengths to measure.
         #[arg(long, value_delimiter = ',', default_value = "16,17,18,19")]
@@ -72,6 +73,161 @@ fn bench_families(mass1: f64, mass2: f64, eccentricity: f64, repeats: usize, out
         println!("{what}");
         println!("ax         {:10.3} ms", t_ax * 1e3);
         println!("axPhenomD  {:10.3} ms  ({:.3}x ax)", t_d * 1e3, t_d / t_ax);
+    }
+    Ok(())
+}
+
+/// Medians of each of `fs`, measured in rounds (each round runs every one once, in turn), so
+/// all of them see the same machine state (steal time, another job's load) and their ratios are
+/// fair.
+fn interleaved_medians(fs: &mut [&mut dyn FnMut()], repeats: usize) -> Vec<f64> {
+    fs.iter_mut().for_each(|f| f()); // warm up
+    let mut t = vec![Vec::with_capacity(repeats); fs.len()];
+    for _ in 0..repeats {
+        for (f, ti) in fs.iter_mut().zip(&mut t) {
+            let s = std::time::Instant::now();
+            f();
+            ti.push(s.elapsed().as_secs_f64());
+        }
+    }
+    t.into_iter()
+        .map(|mut v| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        })
+        .collect()
+}
+
+/// One filter benchmark row, every time measured in the same run (interleaved).
+struct FilterRow {
+    n: usize,
+    overlap: f64,
+    slot: f64,
+    exact: f64,
+    ifft: f64,
+    ifft_oop: f64,
+    screen_slot: f64,
+    ifft_f32: f64,
+    ifft_f32_oop: f64,
+}
+
+/// The f64 overlap (from a full template, and in the slot as a scan does it), the f32 screen in
+/// the slot, and bare rustfft inverse FFTs of the same length in both precisions (in place, the
+/// reference, and out of place, which the filters use).
+fn bench_filter(log2n: &[u32], repeats: usize, out: Output) -> Result<()> {
+    use num_complex::Complex32;
+    let mut rows = Vec::new();
+    for &l in log2n {
+        let n = 1usize << l;
+        let delta_f = 4096.0 / n as f64;
+        let signal = test_chirp(n + 1, delta_f, 20.0);
+        let template = test_chirp(n + 1, delta_f, 20.2);
+        let w = NoiseWeighting::new(&ZdhpPsd, delta_f, n + 1, 15.0, Some(4096.0))?;
+        let mf = MatchedFilter::new(w);
+        let mut sf = mf.with_signal(&signal)?;
+        let mut sf_slot = sf.clone();
+        let mut screen = mf.screen_with_signal(&signal)?;
+        let band = mf.weighting().band();
+        let t_band = &template[band.range()];
+        let ifft = FftPlanner::<f64>::new().plan_fft_inverse(n);
+        let mut buf = vec![Complex64::new(0.0, 0.0); n];
+        let (mut buf_in, mut buf_out) = (buf.clone(), buf.clone());
+        let mut scratch = vec![Complex64::new(0.0, 0.0); ifft.get_inplace_scratch_len()];
+        let mut scratch_oop = vec![Complex64::new(0.0, 0.0); ifft.get_outofplace_scratch_len()];
+        let ifft32 = FftPlanner::<f32>::new().plan_fft_inverse(n);
+        let mut b32 = vec![Complex32::new(0.0, 0.0); n];
+        let (mut b32_in, mut b32_out) = (b32.clone(), b32.clone());
+        let mut s32 = vec![Complex32::new(0.0, 0.0); ifft32.get_inplace_scratch_len()];
+        let mut s32_oop = vec![Complex32::new(0.0, 0.0); ifft32.get_outofplace_scratch_len()];
+        let t = interleaved_medians(
+            &mut [
+                &mut || {
+                    std::hint::black_box(sf.overlap(&template, PeakRefinement::Quadratic).unwrap());
+                },
+                // as a scan does it: the generator writes the template into the filter's slot
+                &mut || {
+                    sf_slot.template_slot().copy_from_slice(t_band);
+                    std::hint::black_box(sf_slot.overlap_slot().unwrap());
+                },
+                &mut || ifft.process_with_scratch(&mut buf, &mut scratch),
+                &mut || ifft.process_outofplace_with_scratch(&mut buf_in, &mut buf_out, &mut scratch_oop),
+                &mut || {
+                    screen.template_slot().copy_from_slice(t_band);
+                    std::hint::black_box(screen.overlap_slot().unwrap());
+                },
+                &mut || ifft32.process_with_scratch(&mut b32, &mut s32),
+                &mut || ifft32.process_outofplace_with_scratch(&mut b32_in, &mut b32_out, &mut s32_oop),
+            ],
+            repeats,
+        );
+        let exact = median_seconds(
+            || {
+                std::hint::black_box(sf.overlap(&template, PeakRefinement::Exact).unwrap());
+            },
+            repeats.div_ceil(3),
+        );
+        rows.push(FilterRow {
+            n,
+            overlap: t[0],
+            slot: t[1],
+            ifft: t[2],
+            ifft_oop: t[3],
+            screen_slot: t[4],
+            ifft_f32: t[5],
+            ifft_f32_oop: t[6],
+            exact,
+        });
+    }
+    if out.json {
+        let v: Vec<_> = rows
+            .iter()
+            .map(|r| {
+                serde_json::json!({"n": r.n, "overlap_s": r.overlap, "overlap_slot_s": r.slot, "bare_ifft_s": r.ifft,
+                    "ratio": r.overlap / r.ifft, "ratio_slot": r.slot / r.ifft, "overlap_exact_s": r.exact,
+                    "bare_ifft_outofplace_s": r.ifft_oop,
+                    "screen_f32_slot_s": r.screen_slot, "bare_ifft_f32_s": r.ifft_f32,
+                    "bare_ifft_f32_outofplace_s": r.ifft_f32_oop, "ratio_f32_slot": r.screen_slot / r.ifft_f32,
+                    "speed_f32_over_f64_slot": r.slot / r.screen_slot})
+            })
+            .collect();
+        println!("{}", serde_json::Value::Array(v));
+    } else if !out.quiet {
+        println!("N = inverse-FFT length; the data it filters have 2N samples (8192 Hz, band 15-4096 Hz)");
+        println!("times [ms] are medians of interleaved rounds; ratios are to the bare in-place inverse FFT of the same precision");
+        println!(
+            "{:>7} | {:>8} {:>6} {:>8} {:>6} {:>9} {:>9} {:>8} | {:>8} {:>6} {:>9} {:>9} | {:>7}",
+            "N",
+            "overlap",
+            "ratio",
+            "in-slot",
+            "ratio",
+            "IFFT",
+            "IFFT oop",
+            "+exact",
+            "f32 slot",
+            "ratio",
+            "IFFT f32",
+            "oop f32",
+            "f64/f32"
+        );
+        for r in rows {
+            println!(
+                "{:>7} | {:>8.3} {:>6.3} {:>8.3} {:>6.3} {:>9.3} {:>9.3} {:>8.3} | {:>8.3} {:>6.3} {:>9.3} {:>9.3} | {:>7.2}",
+                r.n,
+                r.overlap * 1e3,
+                r.overlap / r.ifft,
+                r.slot * 1e3,
+                r.slot / r.ifft,
+                r.ifft * 1e3,
+                r.ifft_oop * 1e3,
+                r.exact * 1e3,
+                r.screen_slot * 1e3,
+                r.screen_slot / r.ifft_f32,
+                r.ifft_f32 * 1e3,
+                r.ifft_f32_oop * 1e3,
+                r.slot / r.screen_slot
+            );
+        }
     }
     Ok(())
 }
@@ -163,72 +319,6 @@ pub fn run(c: BenchCmd, out: Output) -> Result<()> {
         BenchWhat::Families { mass1, mass2, eccentricity, repeats } => {
             bench_families(mass1, mass2, eccentricity, repeats, out)
         }
-        BenchWhat::Filter { log2n, repeats } => {
-            let mut rows = Vec::new();
-            for l in log2n {
-                let n = 1usize << l;
-                let delta_f = 4096.0 / n as f64;
-                let signal = test_chirp(n + 1, delta_f, 20.0);
-                let template = test_chirp(n + 1, delta_f, 20.2);
-                let w = NoiseWeighting::new(&ZdhpPsd, delta_f, n + 1, 15.0, Some(4096.0))?;
-                let mf = MatchedFilter::new(w);
-                let mut sf = mf.with_signal(&signal)?;
-                let band = mf.weighting().band();
-                let t_overlap = median_seconds(
-                    || {
-                        std::hint::black_box(sf.overlap(&template, PeakRefinement::Quadratic).unwrap());
-                    },
-                    repeats,
-                );
-                // as a scan does it: the generator writes the template into the filter's buffer
-                let t_slot = median_seconds(
-                    || {
-                        sf.template_slot().copy_from_slice(&template[band.range()]);
-                        std::hint::black_box(sf.overlap_slot().unwrap());
-                    },
-                    repeats,
-                );
-                let t_exact = median_seconds(
-                    || {
-                        std::hint::black_box(sf.overlap(&template, PeakRefinement::Exact).unwrap());
-                    },
-                    repeats.div_ceil(3),
-                );
-                let ifft = FftPlanner::<f64>::new().plan_fft_inverse(n);
-                let mut buf = vec![Complex64::new(0.0, 0.0); n];
-                let mut scratch = vec![Complex64::new(0.0, 0.0); ifft.get_inplace_scratch_len()];
-                let t_ifft = median_seconds(|| ifft.process_with_scratch(&mut buf, &mut scratch), repeats);
-                rows.push((n, t_overlap, t_slot, t_ifft, t_exact));
-            }
-            if out.json {
-                let v: Vec<_> = rows
-                    .iter()
-                    .map(|(n, o, sl, i, e)| {
-                        serde_json::json!({"n": n, "overlap_s": o, "overlap_slot_s": sl, "bare_ifft_s": i,
-                            "ratio": o / i, "ratio_slot": sl / i, "overlap_exact_s": e})
-                    })
-                    .collect();
-                println!("{}", serde_json::Value::Array(v));
-            } else if !out.quiet {
-                println!("N = inverse-FFT length; the data it filters have 2N samples (8192 Hz, band 15-4096 Hz)");
-                println!(
-                    "{:>8} {:>13} {:>8} {:>16} {:>8} {:>15} {:>17}",
-                    "N", "overlap [ms]", "ratio", "in-slot [ms]", "ratio", "bare IFFT [ms]", "+exact peak [ms]"
-                );
-                for (n, o, sl, i, e) in rows {
-                    println!(
-                        "{:>8} {:>13.3} {:>8.3} {:>16.3} {:>8.3} {:>15.3} {:>17.3}",
-                        n,
-                        o * 1e3,
-                        o / i,
-                        sl * 1e3,
-                        sl / i,
-                        i * 1e3,
-                        e * 1e3
-                    );
-                }
-            }
-            Ok(())
-        }
+        BenchWhat::Filter { log2n, repeats } => bench_filter(&log2n, repeats, out),
     }
 }

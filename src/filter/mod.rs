@@ -14,11 +14,18 @@
 //! FFT runs over bins 0 … k_upper only (length ≥ k_upper, the band actually used), not over the full
 //! sample rate: z(t) is the same band-limited function, sampled at lags 1/(n_fft Δf) apart, and the
 //! peak is refined between lags.
+//!
+//! [`ScreenFilter`] (in `screen.rs`) is the same filter in single precision (complex64 data, as
+//! PyCBC filters): an approximate overlap for ranking templates only.
 
-use std::sync::Arc;
+mod screen;
+
+use std::sync::{Arc, OnceLock};
 
 use num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
+
+pub use screen::{ScreenFilter, SCREEN_OVERLAP_TOLERANCE};
 
 use crate::error::FilterError;
 use crate::psd::{psd_on_bins, PsdModel};
@@ -283,10 +290,16 @@ pub struct Overlap {
 pub struct SignalFilter {
     weighting: Arc<NoiseWeighting>,
     ifft: Arc<dyn Fft<f64>>,
+    /// The matched filter's single-precision plan, for [`Self::screen`].
+    ifft_f32: Arc<OnceLock<Arc<dyn Fft<f32>>>>,
     /// 4 Δf s̃_k / (S_k σ_s) on the band bins.
     signal_weighted: Arc<Vec<Complex64>>,
     sigma_sq_signal: f64,
+    /// The inverse FFT's input: the template, then the product, on the band bins; zero outside.
+    /// The out-of-place transform uses it as workspace.
     buffer: Vec<Complex64>,
+    /// The inverse FFT's output: the unnormalised z(t_j) at every lag.
+    lags: Vec<Complex64>,
     scratch: Vec<Complex64>,
 }
 
@@ -295,9 +308,11 @@ impl Clone for SignalFilter {
         Self {
             weighting: self.weighting.clone(),
             ifft: self.ifft.clone(),
+            ifft_f32: self.ifft_f32.clone(),
             signal_weighted: self.signal_weighted.clone(),
             sigma_sq_signal: self.sigma_sq_signal,
             buffer: vec![Complex64::new(0.0, 0.0); self.buffer.len()],
+            lags: vec![Complex64::new(0.0, 0.0); self.lags.len()],
             scratch: vec![Complex64::new(0.0, 0.0); self.scratch.len()],
         }
     }
@@ -357,6 +372,9 @@ impl MatchSetup {
 pub struct MatchedFilter {
     weighting: Arc<NoiseWeighting>,
     ifft: Arc<dyn Fft<f64>>,
+    /// The single-precision inverse FFT of the same length for [`ScreenFilter`]s: planned on first
+    /// use, shared by every clone and every signal filter handed out.
+    ifft_f32: Arc<OnceLock<Arc<dyn Fft<f32>>>>,
 }
 
 impl MatchedFilter {
@@ -372,7 +390,7 @@ impl MatchedFilter {
             return Err(FilterError::FftTooShort { n_fft, n_samples: weighting.band.k_upper });
         }
         let ifft = FftPlanner::<f64>::new().plan_fft_inverse(n_fft);
-        Ok(Self { weighting: Arc::new(weighting), ifft })
+        Ok(Self { weighting: Arc::new(weighting), ifft, ifft_f32: Arc::new(OnceLock::new()) })
     }
 
     pub fn weighting(&self) -> &NoiseWeighting {
@@ -396,20 +414,44 @@ impl MatchedFilter {
 
     /// Prepare a signal given on the band bins only.
     pub fn with_signal_band(&self, signal_band: &[Complex64]) -> Result<SignalFilter, FilterError> {
-        let w = &self.weighting;
-        let sigma_sq = w.nonzero_sigma_sq(signal_band, "signal")?;
-        let scale = 4.0 * w.delta_f_hz / sigma_sq.sqrt();
-        let signal_weighted = signal_band.iter().zip(&w.inv_psd).map(|(s, iw)| s * (iw * scale)).collect();
+        let (signal_weighted, sigma_sq) = self.weighted_signal(signal_band)?;
         let n_fft = self.ifft.len();
         Ok(SignalFilter {
             weighting: self.weighting.clone(),
             ifft: self.ifft.clone(),
+            ifft_f32: self.ifft_f32.clone(),
             signal_weighted: Arc::new(signal_weighted),
             sigma_sq_signal: sigma_sq,
             buffer: vec![Complex64::new(0.0, 0.0); n_fft],
-            scratch: vec![Complex64::new(0.0, 0.0); self.ifft.get_inplace_scratch_len()],
+            lags: vec![Complex64::new(0.0, 0.0); n_fft],
+            scratch: vec![Complex64::new(0.0, 0.0); self.ifft.get_outofplace_scratch_len()],
         })
     }
+
+    /// The single-precision screen ([`ScreenFilter`]) of a signal given as a full one-sided series.
+    pub fn screen_with_signal(&self, signal: &[Complex64]) -> Result<ScreenFilter, FilterError> {
+        self.screen_with_signal_band(self.weighting.band_view(signal)?)
+    }
+
+    /// The single-precision screen ([`ScreenFilter`]) of a signal given on the band bins only:
+    /// the same whitened, normalised signal as [`Self::with_signal_band`], rounded to complex64.
+    pub fn screen_with_signal_band(&self, signal_band: &[Complex64]) -> Result<ScreenFilter, FilterError> {
+        let (signal_weighted, sigma_sq) = self.weighted_signal(signal_band)?;
+        ScreenFilter::new(self.weighting.clone(), plan_f32(&self.ifft_f32, self.ifft.len()), &signal_weighted, sigma_sq)
+    }
+
+    /// 4 Δf s̃_k/(S_k σ_s) on the band bins and σ_s².
+    fn weighted_signal(&self, signal_band: &[Complex64]) -> Result<(Vec<Complex64>, f64), FilterError> {
+        let w = &self.weighting;
+        let sigma_sq = w.nonzero_sigma_sq(signal_band, "signal")?;
+        let scale = 4.0 * w.delta_f_hz / sigma_sq.sqrt();
+        Ok((signal_band.iter().zip(&w.inv_psd).map(|(s, iw)| s * (iw * scale)).collect(), sigma_sq))
+    }
+}
+
+/// The single-precision inverse FFT of length `n` held in `cell`, planned there on first use.
+fn plan_f32(cell: &OnceLock<Arc<dyn Fft<f32>>>, n: usize) -> Arc<dyn Fft<f32>> {
+    cell.get_or_init(|| FftPlanner::<f32>::new().plan_fft_inverse(n)).clone()
 }
 
 impl SignalFilter {
@@ -431,6 +473,18 @@ impl SignalFilter {
         1.0 / (self.n_fft() as f64 * self.weighting.delta_f_hz)
     }
 
+    /// The single-precision screen of this filter's signal (the whitened signal rounded to
+    /// complex64, the matched filter's f32 plan, planned once and shared): a cheap way for a scan
+    /// holding a `SignalFilter` to rank templates in complex64 ([`ScreenFilter`]).
+    pub fn screen(&self) -> Result<ScreenFilter, FilterError> {
+        ScreenFilter::new(
+            self.weighting.clone(),
+            plan_f32(&self.ifft_f32, self.n_fft()),
+            &self.signal_weighted,
+            self.sigma_sq_signal,
+        )
+    }
+
     /// Fill the buffer with the normalised correlation ẑ_j = z(t_j)/(σ_a σ_s) at lags
     /// t_j = j/(n_fft Δf); returns σ_a².
     fn correlate(&mut self, template_band: &[Complex64]) -> Result<f64, FilterError> {
@@ -446,8 +500,9 @@ impl SignalFilter {
         &mut self.buffer[band.range()]
     }
 
-    /// Turn the template in the slot into ẑ(t_j) in place (product with the whitened signal,
-    /// zero outside the band, inverse FFT); returns σ_a².
+    /// Turn the template in the slot into z(t_j) in `lags` (product with the whitened signal in
+    /// place, zero outside the band, out-of-place inverse FFT, which skips the copy back an
+    /// in-place transform makes and gives the same bits); returns σ_a².
     fn correlate_slot(&mut self) -> Result<f64, FilterError> {
         let w = &*self.weighting;
         let band = w.band;
@@ -467,19 +522,13 @@ impl SignalFilter {
                 f_upper_hz: w.f_upper_hz,
             });
         }
-        self.ifft.process_with_scratch(&mut self.buffer, &mut self.scratch);
+        self.ifft.process_outofplace_with_scratch(&mut self.buffer, &mut self.lags, &mut self.scratch);
         Ok(sigma_sq)
     }
 
-    /// Index and |ẑ|² of the largest sample of the buffer.
+    /// Index and |z|² of the largest lag sample.
     fn peak_index(&self) -> (usize, f64) {
-        kernels::peak(&self.buffer)
-    }
-
-    fn lag_to_time(&self, lag: f64) -> f64 {
-        let n = self.buffer.len() as f64;
-        let wrapped = if lag >= n / 2.0 { lag - n } else { lag };
-        wrapped * self.lag_spacing_s()
+        kernels::peak(&self.lags)
     }
 
     /// The exact normalised correlation ẑ(t) = z(t)/(σ_a σ_s) and its first two time derivatives,
@@ -562,7 +611,7 @@ impl SignalFilter {
     fn candidate_peaks(&self) -> Vec<usize> {
         let (j_max, max) = self.peak_index();
         let floor = SECONDARY_PEAK_FRACTION * SECONDARY_PEAK_FRACTION * max;
-        let b = &self.buffer;
+        let b = &self.lags;
         let n = b.len();
         let mut peaks: Vec<(usize, f64)> = (0..n)
             .filter_map(|j| {
@@ -590,38 +639,9 @@ impl SignalFilter {
 
     /// The parabola's estimate of the peak of |ẑ| at lag sample `j`.
     fn peak_at(&self, j: usize, sigma_sq_template: f64) -> Overlap {
-        let inv_sigma = 1.0 / sigma_sq_template.sqrt();
-        let n = self.buffer.len();
-        let z0 = self.buffer[j] * inv_sigma;
-        let zm = self.buffer[(j + n - 1) % n] * inv_sigma;
-        let zp = self.buffer[(j + 1) % n] * inv_sigma;
-        // Parabola through ln|ẑ| at lags −1, 0, +1 (exact for a Gaussian-shaped peak; on a
-        // critically sampled band-limited lag grid it reads ~1e-3 low at worst — the Exact mode
-        // removes that).
-        let (y0, ym, yp) = (z0.norm().ln(), zm.norm().ln(), zp.norm().ln());
-        let denom = ym - 2.0 * y0 + yp;
-        let (delta, peak) = if denom < 0.0 {
-            let d = (0.5 * (ym - yp) / denom).clamp(-0.5, 0.5);
-            (d, y0 - 0.25 * (ym - yp) * d)
-        } else {
-            (0.0, y0)
-        };
-        // phase: parabola through the unwrapped arguments
-        let a0 = z0.arg();
-        let unwrap = |a: f64| {
-            let mut d = a - a0;
-            d -= (d / (2.0 * std::f64::consts::PI)).round() * 2.0 * std::f64::consts::PI;
-            d
-        };
-        let (am, ap) = (unwrap(zm.arg()), unwrap(zp.arg()));
-        let phase = a0 + 0.5 * (ap - am) * delta + 0.5 * (ap + am) * delta * delta;
-        let peak = peak.exp();
-        Overlap {
-            overlap: peak,
-            t_c_s: self.lag_to_time(j as f64 + delta),
-            phi_c_rad: wrap_phase(phase),
-            sigma_sq_template,
-        }
+        let n = self.lags.len();
+        let samples = [self.lags[(j + n - 1) % n], self.lags[j], self.lags[(j + 1) % n]];
+        parabolic_peak(samples, j, n, self.lag_spacing_s(), sigma_sq_template)
     }
 
     /// Overlap maximised over t_c and φ_c against a full one-sided template.
@@ -640,7 +660,7 @@ impl SignalFilter {
         let sigma_sq = self.correlate(band_view)?;
         let inv = 1.0 / sigma_sq.sqrt();
         out.clear();
-        out.extend(self.buffer.iter().map(|z| z * inv));
+        out.extend(self.lags.iter().map(|z| z * inv));
         Ok(())
     }
 
@@ -653,6 +673,48 @@ impl SignalFilter {
     }
 }
 
+/// The parabola's estimate of the peak of |ẑ| from the unnormalised samples z at lags j − 1, j,
+/// j + 1 of an n-lag series spaced `lag_spacing_s` (the maximum over t_c and φ_c of
+/// Huerta et al. 2017 Eq. over, between lags).
+fn parabolic_peak(samples: [Complex64; 3], j: usize, n: usize, lag_spacing_s: f64, sigma_sq_template: f64) -> Overlap {
+    let inv_sigma = 1.0 / sigma_sq_template.sqrt();
+    let [zm, z0, zp] = samples.map(|z| z * inv_sigma);
+    // Parabola through ln|ẑ| at lags −1, 0, +1 (exact for a Gaussian-shaped peak; on a
+    // critically sampled band-limited lag grid it reads ~1e-3 low at worst — the Exact mode
+    // removes that).
+    let (y0, ym, yp) = (z0.norm().ln(), zm.norm().ln(), zp.norm().ln());
+    let denom = ym - 2.0 * y0 + yp;
+    let (delta, peak) = if denom < 0.0 {
+        let d = (0.5 * (ym - yp) / denom).clamp(-0.5, 0.5);
+        (d, y0 - 0.25 * (ym - yp) * d)
+    } else {
+        (0.0, y0)
+    };
+    // phase: parabola through the unwrapped arguments
+    let a0 = z0.arg();
+    let unwrap = |a: f64| {
+        let mut d = a - a0;
+        d -= (d / (2.0 * std::f64::consts::PI)).round() * 2.0 * std::f64::consts::PI;
+        d
+    };
+    let (am, ap) = (unwrap(zm.arg()), unwrap(zp.arg()));
+    let phase = a0 + 0.5 * (ap - am) * delta + 0.5 * (ap + am) * delta * delta;
+    let peak = peak.exp();
+    Overlap {
+        overlap: peak,
+        t_c_s: lag_to_time(j as f64 + delta, n, lag_spacing_s),
+        phi_c_rad: wrap_phase(phase),
+        sigma_sq_template,
+    }
+}
+
+/// Lag (in samples, fractional) to time shift in s, wrapped into [−T/2, T/2).
+fn lag_to_time(lag: f64, n: usize, lag_spacing_s: f64) -> f64 {
+    let n = n as f64;
+    let wrapped = if lag >= n / 2.0 { lag - n } else { lag };
+    wrapped * lag_spacing_s
+}
+
 /// Wrap an angle into (−π, π].
 fn wrap_phase(a: f64) -> f64 {
     let two_pi = 2.0 * std::f64::consts::PI;
@@ -663,11 +725,11 @@ fn wrap_phase(a: f64) -> f64 {
     x
 }
 
-/// The two per-template loops of the filter, compiled twice — for the baseline target and with
+/// The per-template loops of the filter (and of the single-precision screen), compiled twice — for the baseline target and with
 /// AVX2 — and chosen at run time. The summation order is fixed by the code (four partial sums), not
 /// by the vector width, so both versions give bit-identical results.
 mod kernels {
-    use num_complex::Complex64;
+    use num_complex::{Complex, Complex32, Complex64};
 
     /// buf_k ← conj(buf_k) s_k in place (in place: no write-allocate traffic for a second
     /// buffer); returns Σ |buf_k|² w_k of the template it held.
@@ -694,32 +756,89 @@ mod kernels {
         (norm[0] + norm[1]) + (norm[2] + norm[3])
     }
 
-    /// A branch-free lane-wise maximum of |z|² per chunk (vectorises); the index is looked up only
-    /// in chunks that raise the maximum.
+    /// The index and value of the largest |z|², in one pass: a branch-free lane-wise maximum
+    /// (eight lanes, which vectorises) per block of [`PEAK_BLOCK`] samples, the block that holds
+    /// the largest kept, and the index looked up only in that block at the end. Ties go to the
+    /// first index; NaN samples are skipped (a comparison with NaN is false).
     #[inline(always)]
-    fn peak_body(buffer: &[Complex64]) -> (usize, f64) {
-        const CHUNK: usize = 64;
-        let norm = |z: &Complex64| z.re * z.re + z.im * z.im;
-        let mut best = (0usize, -1.0f64);
-        for (c, chunk) in buffer.chunks(CHUNK).enumerate() {
-            let mut lanes = [0.0f64; 4];
-            let main = chunk.len() / 4 * 4;
-            for z4 in chunk[..main].chunks_exact(4) {
-                for l in 0..4 {
-                    let v = norm(&z4[l]);
+    pub(super) fn peak_body<T: PeakSample>(buffer: &[Complex<T>]) -> (usize, T) {
+        const LANES: usize = 8;
+        let norm = |z: &Complex<T>| z.re * z.re + z.im * z.im;
+        let (mut best, mut best_block) = (T::ZERO, 0usize);
+        for (c, block) in buffer.chunks(PEAK_BLOCK).enumerate() {
+            let mut lanes = [T::ZERO; LANES];
+            let main = block.len() / LANES * LANES;
+            for z8 in block[..main].chunks_exact(LANES) {
+                for l in 0..LANES {
+                    let v = norm(&z8[l]);
                     lanes[l] = if v > lanes[l] { v } else { lanes[l] };
                 }
             }
-            let mut m = lanes[0].max(lanes[1]).max(lanes[2].max(lanes[3]));
-            for z in &chunk[main..] {
-                m = m.max(norm(z));
+            let mut m = T::ZERO;
+            for v in lanes.into_iter().chain(block[main..].iter().map(norm)) {
+                m = if v > m { v } else { m };
             }
-            if m > best.1 {
-                let i = chunk.iter().position(|z| norm(z) == m).unwrap_or(0);
-                best = (c * CHUNK + i, m);
+            if m > best {
+                (best, best_block) = (m, c);
             }
         }
-        best
+        let start = best_block * PEAK_BLOCK;
+        let i = buffer[start..].iter().take(PEAK_BLOCK).position(|z| norm(z) == best).unwrap_or(0);
+        (start + i, best)
+    }
+
+    /// Samples per block of the peak search (a block's maximum is compared once).
+    const PEAK_BLOCK: usize = 512;
+
+    /// f64 or f32: what [`peak_body`] needs of a sample type.
+    pub(super) trait PeakSample:
+        Copy + PartialOrd + std::ops::Add<Output = Self> + std::ops::Mul<Output = Self>
+    {
+        const ZERO: Self;
+    }
+    impl PeakSample for f64 {
+        const ZERO: Self = 0.0;
+    }
+    impl PeakSample for f32 {
+        const ZERO: Self = 0.0;
+    }
+
+    /// The screen's fused convert-and-multiply: out_k ← f32(conj(t_k) s_k · scale), the product formed in
+    /// f64 from the f64 template and the f32 signal (so no template value is rounded to f32 before
+    /// the product) and rounded once; returns Σ|t_k|² w_k in f64, with the four partial sums of
+    /// [`product_body`], so the same bits as the f64 path.
+    #[inline(always)]
+    pub(super) fn product_f32_body(
+        out: &mut [Complex32],
+        template: &[Complex64],
+        signal: &[Complex32],
+        inv_psd: &[f64],
+        scale: f64,
+    ) -> f64 {
+        let mut norm = [0.0f64; 4];
+        let n_main = out.len() / 4 * 4;
+        let mul = |t: Complex64, s: Complex32| {
+            let (sr, si) = (f64::from(s.re), f64::from(s.im));
+            Complex32::new(((t.re * sr + t.im * si) * scale) as f32, ((t.re * si - t.im * sr) * scale) as f32)
+        };
+        for (((o4, t4), s4), w4) in out[..n_main]
+            .chunks_exact_mut(4)
+            .zip(template[..n_main].chunks_exact(4))
+            .zip(signal[..n_main].chunks_exact(4))
+            .zip(inv_psd[..n_main].chunks_exact(4))
+        {
+            for l in 0..4 {
+                let t = t4[l];
+                norm[l] += (t.re * t.re + t.im * t.im) * w4[l];
+                o4[l] = mul(t, s4[l]);
+            }
+        }
+        for k in n_main..out.len() {
+            let t = template[k];
+            norm[0] += (t.re * t.re + t.im * t.im) * inv_psd[k];
+            out[k] = mul(t, signal[k]);
+        }
+        (norm[0] + norm[1]) + (norm[2] + norm[3])
     }
 
     crate::numerics::simd::dispatch_avx2! {
@@ -735,6 +854,28 @@ mod kernels {
     crate::numerics::simd::dispatch_avx2! {
         /// The index and value of the largest |z|².
         pub(super) fn peak(buffer: &[Complex64]) -> (usize, f64) => peak_body
+    }
+
+    crate::numerics::simd::dispatch_avx2! {
+        /// The index and value of the largest |z|² of a single-precision series.
+        pub(super) fn peak_f32(buffer: &[Complex32]) -> (usize, f32) => peak_body
+    }
+
+    crate::numerics::simd::dispatch_avx2! {
+        /// f32(conj(t) s) into `out` and the template's Σ|t|² w (f64).
+        fn product_f32_kernel(out: &mut [Complex32], template: &[Complex64], signal: &[Complex32], inv_psd: &[f64], scale: f64) -> f64 => product_f32_body
+    }
+
+    /// The screen's product (see [`product_f32_body`]).
+    pub(super) fn product_f32(
+        out: &mut [Complex32],
+        template: &[Complex64],
+        signal: &[Complex32],
+        inv_psd: &[f64],
+        scale: f64,
+    ) -> f64 {
+        assert!(template.len() == out.len() && signal.len() == out.len() && inv_psd.len() == out.len());
+        product_f32_kernel(out, template, signal, inv_psd, scale)
     }
 }
 
@@ -752,6 +893,64 @@ mod tests {
         assert!(matches!(cutoff_bins(15.0, Some(4096.0), 0.25, 100), Err(FilterError::BandAboveNyquist { .. })));
         assert!(matches!(cutoff_bins(15.0, Some(20.0), 0.0, 100), Err(FilterError::BadDeltaF { .. })));
         assert!(matches!(cutoff_bins(-1.0, Some(20.0), 0.25, 100), Err(FilterError::NegativeFrequency { .. })));
+    }
+
+    /// The dispatched kernels give the portable bodies' bits; the peak search finds the first
+    /// index of the largest |z|² (checked against a plain scan) across block boundaries.
+    #[test]
+    fn kernels_are_bit_identical_and_peak_is_the_argmax() {
+        use num_complex::Complex32;
+        let n = 5000;
+        let t: Vec<Complex64> =
+            (0..n).map(|k| Complex64::new((k as f64 * 0.37).sin(), (k as f64 * 0.11).cos()) * 1e-21).collect();
+        let s: Vec<Complex32> =
+            (0..n).map(|k| Complex32::new((k as f32 * 0.07).cos(), (k as f32 * 0.3).sin())).collect();
+        let w: Vec<f64> = (0..n).map(|k| 1e42 / (1.0 + k as f64)).collect();
+        let (mut a, mut b) = (vec![Complex32::new(0.0, 0.0); n], vec![Complex32::new(0.0, 0.0); n]);
+        let na = kernels::product_f32(&mut a, &t, &s, &w, 0.5);
+        let nb = kernels::product_f32_body(&mut b, &t, &s, &w, 0.5);
+        assert_eq!(na.to_bits(), nb.to_bits());
+        assert!(a.iter().zip(&b).all(|(x, y)| x.re.to_bits() == y.re.to_bits() && x.im.to_bits() == y.im.to_bits()));
+        // σ² of the f32 product is the f64 path's, bit for bit
+        let mut t64 = t.clone();
+        let s64: Vec<Complex64> = s.iter().map(|c| Complex64::new(c.re.into(), c.im.into())).collect();
+        assert_eq!(kernels::product_in_place(&mut t64, &s64, &w).to_bits(), na.to_bits());
+        for j_max in [0, 1, 511, 512, 513, 4095, 4999] {
+            let mut z: Vec<Complex64> = (0..n).map(|k| Complex64::new((k as f64 * 0.9).sin(), 0.5)).collect();
+            z[j_max] = Complex64::new(3.0, -1.0);
+            z[(j_max + 700) % n] = Complex64::new(-1.0, 3.0); // a tie later: the first index wins
+            let plain = (0..n).fold(0, |b, k| if z[k].norm_sqr() > z[b].norm_sqr() { k } else { b });
+            let first = plain.min(j_max);
+            assert_eq!(kernels::peak(&z), (first, 10.0));
+            assert_eq!(kernels::peak(&z), kernels::peak_body(&z));
+            let z32: Vec<Complex32> = z.iter().map(|c| Complex32::new(c.re as f32, c.im as f32)).collect();
+            assert_eq!(kernels::peak_f32(&z32), (first, 10.0));
+        }
+    }
+
+    /// The out-of-place inverse FFT the filter uses gives the bits of an in-place one, on a
+    /// 2·3·5-smooth length that is not a power of two.
+    #[test]
+    fn out_of_place_transform_gives_in_place_bits() {
+        let (df, n_bins) = (0.5, 3001);
+        let w = NoiseWeighting::new(&crate::psd::ZdhpPsd, df, n_bins, 15.0, Some(1400.0)).unwrap();
+        let mf = MatchedFilter::new(w);
+        assert_ne!(mf.n_fft().count_ones(), 1, "n_fft = {}", mf.n_fft());
+        let band = mf.weighting().band();
+        let sig: Vec<Complex64> =
+            (0..n_bins).map(|k| Complex64::from_polar(1e-22, (k as f64).powf(1.4) * 1e-2)).collect();
+        let tmpl: Vec<Complex64> =
+            (0..n_bins).map(|k| Complex64::from_polar(1e-22, (k as f64).powf(1.41) * 1e-2)).collect();
+        let mut sf = mf.with_signal(&sig).unwrap();
+        let mut z = Vec::new();
+        sf.correlation_series(&tmpl, &mut z).unwrap();
+        let mut buf = vec![Complex64::new(0.0, 0.0); mf.n_fft()];
+        buf[band.range()].copy_from_slice(&tmpl[band.range()]);
+        let norm = kernels::product_in_place(&mut buf[band.range()], &sf.signal_weighted, &mf.weighting().inv_psd);
+        let mut scratch = vec![Complex64::new(0.0, 0.0); mf.ifft.get_inplace_scratch_len()];
+        mf.ifft.process_with_scratch(&mut buf, &mut scratch);
+        let inv = 1.0 / (4.0 * df * norm).sqrt();
+        assert!(z.iter().zip(&buf).all(|(a, b)| *a == b * inv));
     }
 
     #[test]
