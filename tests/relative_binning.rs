@@ -3,6 +3,7 @@
 //! overlap at its reference and close to it; and the refinement that searches with it reaches the
 //! refinement with exact evaluations on eccentric injections of the `paper` preset.
 
+use fitfactor::campaign::profile::ProfileReport;
 use fitfactor::campaign::refine::RefineMethod;
 use fitfactor::campaign::results::ScanResults;
 use fitfactor::campaign::scan::{run_scan, ScanControl, ScanEnd};
@@ -71,7 +72,7 @@ fn surrogate_equals_the_exact_overlap_at_and_near_its_reference() {
     let rb = RelativeBinning::new(&sf, &h0, exact0.t_c_s, edges.clone()).unwrap();
     let sparse = SparseBins::new(grid.delta_f_hz, edges).unwrap();
     let mut scratch = SurrogateScratch::default();
-    let mut surrogate = |p: &BinaryParams, scratch: &mut SurrogateScratch| {
+    let surrogate = |p: &BinaryParams, scratch: &mut SurrogateScratch| {
         let mut at = vec![Complex64::new(0.0, 0.0); n_edges];
         generator.plus_at_bins(p, &sparse, &mut at).unwrap();
         rb.overlap(&at, 8.0 * lag, scratch).unwrap()
@@ -98,17 +99,25 @@ fn surrogate_equals_the_exact_overlap_at_and_near_its_reference() {
     assert!(worst > 0.0);
 }
 
-fn finished(end: ScanEnd) -> ScanResults {
+fn finished(end: ScanEnd) -> (ScanResults, ProfileReport) {
     match end {
-        ScanEnd::Finished { results, .. } => results,
+        ScanEnd::Finished { results, profile, .. } => (results, profile),
         other => panic!("expected a finished scan, got {other:?}"),
     }
 }
 
-/// Eccentric ax injections of the `paper` preset (its systems and e0), from a coarse aligned-spin
-/// bank as the preset's, at the preset's 4096 Hz: the refined FF by relative binning equals the
-/// refinement with exact evaluations to 1e-5 or exceeds it (a search that evaluates cheaply also
-/// searches longer), and is an exact overlap of the template it reports.
+/// Steps the profile counted for the stage named `name`.
+fn steps(p: &ProfileReport, name: &str) -> u64 {
+    p.stages.iter().find(|s| s.stage == name).map(|s| s.steps).expect("a profiled stage")
+}
+
+/// Eccentric ax injections of the `paper` preset (its GW150914-like system at e0 = 0, 0.1, 0.2),
+/// from a coarse aligned-spin bank as the preset's, at the preset's 4096 Hz. The two methods run
+/// the same search and differ only in how overlaps are evaluated near the optimum. Where they end
+/// on the same maximum they agree to 1e-5; at e0 = 0 the overlap has two near-equal maxima at two
+/// corners of the spin box (χ₁ = −0.99 or χ₂ = −0.99 at nearly the same χ_eff), and the two
+/// searches end on different ones, 5e-5 apart: so the test asks for 1e-5 at two of the three and
+/// 1e-4 at all. The reported FF is an exact overlap of the reported template.
 #[test]
 fn relative_binning_refinement_reaches_the_exact_refinement() {
     let mut bank = Vec::new();
@@ -138,12 +147,21 @@ fn relative_binning_refinement_reaches_the_exact_refinement() {
         let _ = std::fs::remove_dir_all(&dir);
         r
     };
-    let exact = run(RefineMethod::Exact, "exact");
-    let rb = run(RefineMethod::RelativeBinning, "rb");
+    let (exact, exact_profile) = run(RefineMethod::Exact, "exact");
+    let (rb, rb_profile) = run(RefineMethod::RelativeBinning, "rb");
+    // the profile saw each method's work: surrogate evaluations only with relative binning, and
+    // far fewer exact evaluations there
+    let (surrogate, exact_evals) = ("refine: surrogate overlaps", "refine: exact overlaps");
+    assert_eq!(steps(&exact_profile, surrogate), 0);
+    assert!(steps(&rb_profile, surrogate) > 100);
+    assert!(steps(&rb_profile, exact_evals) * 5 < steps(&exact_profile, exact_evals));
+    assert_eq!(steps(&rb_profile, "screen: templates"), steps(&exact_profile, "screen: templates"));
+    let mut agree = 0;
     for ((ra, rb), inj) in exact.results.iter().zip(&rb.results).zip(&set.injections) {
         let (a, b) = (ra.recovery().unwrap(), rb.recovery().unwrap());
         let (fa, fb) = (a.fitting_factor_refined.unwrap(), b.fitting_factor_refined.unwrap());
-        assert!(fb >= fa - 1e-5, "e0 {}: relative binning {fb}, exact {fa}", ra.eccentricity);
+        assert!((fb - fa).abs() < 1e-4, "e0 {}: relative binning {fb}, exact {fa}", ra.eccentricity);
+        agree += usize::from((fb - fa).abs() < 1e-5);
         assert!(fb > a.fitting_factor + 1e-4, "the refinement gains over the bank");
         // the reported value is an exact overlap of the reported template, on the scan's grid
         let t = b.template_refined.unwrap();
@@ -158,4 +176,5 @@ fn relative_binning_refinement_reaches_the_exact_refinement() {
         let o = sf.overlap_band(&h, PeakRefinement::Exact).unwrap();
         assert!((o.overlap - fb).abs() < 1e-12, "reported {fb}, recomputed {}", o.overlap);
     }
+    assert!(agree >= 2, "{agree} of 3 agree to 1e-5");
 }

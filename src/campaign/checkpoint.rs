@@ -21,8 +21,9 @@ use crate::io::native;
 
 const KIND: &str = "scan-ckpt";
 /// Version 2: the scan's records carry typed skip reasons and the analysis grid (results schema 2);
-/// a version-1 log is refused by name rather than read as damaged records.
-const SCHEMA: u32 = 2;
+/// version 3: the identity's settings carry the refinement method and the screen's precision.
+/// Logs of earlier versions are refused by name rather than read as damaged records.
+const SCHEMA: u32 = 3;
 
 /// An open checkpoint log.
 pub struct CheckpointLog {

@@ -78,6 +78,21 @@ pub struct ScanSettings {
     /// How that maximisation evaluates overlaps while it searches (the FF it reports is always
     /// an exact overlap).
     pub refine_method: refine::RefineMethod,
+    /// The precision of the screening stage's products and inverse FFTs (every reported
+    /// overlap is the exact f64 one).
+    pub screen_precision: ScreenPrecision,
+}
+
+/// The arithmetic of the screening stage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ScreenPrecision {
+    /// complex64 products and inverse FFTs, as PyCBC filters ([`crate::filter::ScreenFilter`]):
+    /// overlaps within [`crate::filter::screen::SCREEN_OVERLAP_TOLERANCE`] of the f64 ones, used
+    /// only to rank candidates.
+    #[default]
+    Single,
+    /// complex128 throughout.
+    Double,
 }
 
 impl Default for ScanSettings {
@@ -93,6 +108,7 @@ impl Default for ScanSettings {
             exact_top: 4,
             refine: false,
             refine_method: refine::RefineMethod::RelativeBinning,
+            screen_precision: ScreenPrecision::Single,
         }
     }
 }

@@ -18,6 +18,9 @@ pub enum Stage {
     ExactTemplates,
     /// Exact stage: product, inverse FFT and the exact (Newton) peak.
     ExactFilter,
+    /// Refinement, relative binning: the exploration's full-grid overlaps (t_c over the whole
+    /// period, parabolic peak).
+    RefineExplore,
     /// Refinement, relative binning: summary data of a reference (its template on the full grid
     /// and one pass over the band).
     RefineSummaryData,
@@ -28,21 +31,26 @@ pub enum Stage {
     /// Refinement: exact evaluations (template on the full grid, product, inverse FFT, exact
     /// peak): each search's optimum, and every evaluation of the exact method.
     RefineExact,
+    /// Refinement searches that fell back from relative binning to exact evaluations (counted
+    /// only; their time is in [`Stage::RefineExact`]).
+    RefineFallbacks,
     /// Appending results to the checkpoint.
     Checkpoint,
 }
 
 impl Stage {
-    pub const ALL: [Stage; 10] = [
+    pub const ALL: [Stage; 12] = [
         Stage::Signal,
         Stage::ScreenTemplates,
         Stage::ScreenFilter,
         Stage::ExactTemplates,
         Stage::ExactFilter,
+        Stage::RefineExplore,
         Stage::RefineSummaryData,
         Stage::RefineSurrogateTemplates,
         Stage::RefineSurrogateOverlap,
         Stage::RefineExact,
+        Stage::RefineFallbacks,
         Stage::Checkpoint,
     ];
 
@@ -53,10 +61,12 @@ impl Stage {
             Stage::ScreenFilter => "screen: product + inverse FFT + peak",
             Stage::ExactTemplates => "exact: templates",
             Stage::ExactFilter => "exact: product + inverse FFT + exact peak",
+            Stage::RefineExplore => "refine: exploration (full grid, parabolic peak)",
             Stage::RefineSummaryData => "refine: relative-binning summary data",
             Stage::RefineSurrogateTemplates => "refine: templates at bin edges",
             Stage::RefineSurrogateOverlap => "refine: surrogate overlaps",
             Stage::RefineExact => "refine: exact overlaps",
+            Stage::RefineFallbacks => "refine: fallbacks to exact (count)",
             Stage::Checkpoint => "checkpoint I/O",
         }
     }
@@ -65,8 +75,8 @@ impl Stage {
 /// Thread time per [`Stage`] (ns) and how many steps each counted.
 #[derive(Debug, Default)]
 pub struct ScanProfile {
-    nanos: [AtomicU64; 10],
-    counts: [AtomicU64; 10],
+    nanos: [AtomicU64; 12],
+    counts: [AtomicU64; 12],
 }
 
 impl ScanProfile {

@@ -3,12 +3,22 @@
 //! is smooth and the search box is simple: (ln 𝓜, δ, χ₁, χ₂) with δ = (m₁ − m₂)/M, η = (1 − δ²)/4.
 //! δ runs over (−1, 1) (δ < 0 swaps the bodies' labels, so equal masses are inside the box, not
 //! on its edge, where a simplex would collapse), and each search is restarted from its result with
-//! a fresh simplex while a round gains at least [`RESTART_GAIN`], for at most [`MAX_ROUNDS`]
-//! rounds (Nelder–Mead stalls on the curved 𝓜–η–χ ridge; restarting is the standard remedy).
+//! a fresh simplex while a round gains at least a set amount, for at most a set number of rounds
+//! (Nelder–Mead stalls on the curved 𝓜–η–χ ridge; restarting is the standard remedy).
 //!
-//! The paper needed banks of 10⁶–1.5×10⁶ templates to show its FFs had converged; a few hundred to
-//! a few thousand waveform evaluations per injection (at most 2 starts × 4 rounds × 480) give that
-//! maximum directly.
+//! Two ways to evaluate the overlap while searching ([`RefineMethod`]):
+//! - **relative binning** (the default): the surrogate of [`crate::filter::relative_binning`]
+//!   (templates at a few hundred bin edges, t_c searched on the edge sums) around a reference
+//!   that moves to each search's optimum, evaluated exactly there; the exact search takes over
+//!   where the surrogate and the exact overlap do not come to agree (docs/equations.md §10.1);
+//! - **exact**: every evaluation a template on the full grid, an inverse FFT and the exact peak.
+//!
+//! Both begin with the same exploration (full-grid overlaps with the parabolic peak, t_c free
+//! over the whole period, to a loose tolerance) and then search with the same rule, so they differ
+//! only in how the overlap is evaluated near the optimum.
+//!
+//! The paper needed banks of 10⁶–1.5×10⁶ templates to show its FFs had converged; the refinement
+//! gives that maximum directly. Its FF is always an exact overlap of the template it reports.
 
 use num_complex::Complex64;
 use rayon::prelude::*;
@@ -22,7 +32,9 @@ use crate::waveform::params::chirp_mass;
 use crate::waveform::quasicircular::{QuasiCircularGenerator, SparseBins};
 use crate::waveform::BinaryParams;
 
-/// A restart of the search that raises the overlap by less than this ends it.
+/// Relative binning: a search on the surrogate that gains less than this over its reference (with
+/// the surrogate agreeing with the exact overlap) ends the moves of the reference; the fallback's
+/// rounds stop below it too.
 pub const RESTART_GAIN: f64 = 1e-5;
 
 /// Most searches (the first and its restarts) from one start.
@@ -86,11 +98,11 @@ pub const MAX_REBASES: usize = 16;
 pub const SURROGATE_TOLERANCE: f64 = 1e-6;
 
 /// Relative binning: t_c is searched within this many lags of the reference's peak.
-pub const TIME_WINDOW_LAGS: f64 = 8.0;
+pub const TIME_WINDOW_LAGS: f64 = 32.0;
 
-/// A restart of a relative-binning search that raises the surrogate by less than this ends it
-/// (evaluations are cheap, so the search runs closer to the maximum than the exact one).
-pub const SURROGATE_RESTART_GAIN: f64 = 1e-8;
+/// A restart of the search after the exploration that raises its objective by less than this
+/// ends it.
+pub const SEARCH_RESTART_GAIN: f64 = 1e-8;
 
 /// Result of a continuous maximisation.
 pub struct Refined {
@@ -109,20 +121,29 @@ pub struct Start {
     pub overlap: Overlap,
 }
 
+/// What a refinement searches over and how.
+#[derive(Debug, Clone, Copy)]
+pub struct RefineOptions {
+    /// The templates' starting frequency and the overlaps' lower cutoff, Hz.
+    pub f_lower_hz: f64,
+    /// The largest |χ| searched (the template model's limit).
+    pub spin_max: f64,
+    /// Search the spins too (false keeps χ₁ = χ₂ = 0).
+    pub spins: bool,
+    pub method: RefineMethod,
+}
+
 /// Maximise the overlap from each start (best bank templates, best first; the starts run in
-/// parallel, each on its own copy of `sf`) by `method`; returns the best (the earliest on a tie).
-/// The fitting factor returned is always an exact overlap. `spin_max` bounds |χ| (the template
-/// model's limit); `spins` false keeps χ₁ = χ₂ = 0.
+/// parallel, each on its own copy of `sf`); returns the best (the earliest on a tie). The fitting
+/// factor returned is always an exact overlap.
 pub fn refine(
     starts: &[Start],
     generator: &QuasiCircularGenerator,
     sf: &SignalFilter,
-    f_lower_hz: f64,
-    spin_max: f64,
-    spins: bool,
-    method: RefineMethod,
+    options: RefineOptions,
     profile: &ScanProfile,
 ) -> Option<Refined> {
+    let RefineOptions { f_lower_hz, spin_max, spins, method } = options;
     let search = Search { generator, f_lower_hz, spin_max, dims: if spins { 4 } else { 2 }, profile };
     let relative_binning =
         method == RefineMethod::RelativeBinning && generator.approximant() != crate::waveform::Approximant::TaylorF2;
@@ -130,11 +151,14 @@ pub fn refine(
         .par_iter()
         .map(|start| {
             let mut sf = sf.clone();
-            if relative_binning {
-                search.relative_binning(start, &mut sf)
+            let (explored, explore_evaluations) = search.explore(start, &mut sf);
+            let mut r = if relative_binning {
+                search.relative_binning(&explored, &mut sf)
             } else {
-                search.exact(start.template, start.overlap.overlap, &mut sf)
-            }
+                search.exact(explored.template, explored.overlap.overlap, &mut sf)
+            };
+            r.evaluations += explore_evaluations;
+            r
         })
         .collect();
     let evaluations = runs.iter().map(|r| r.evaluations).sum();
@@ -144,6 +168,44 @@ pub fn refine(
         b.fallbacks = fallbacks;
         b
     })
+}
+
+/// The exploration every start begins with (full-grid overlaps, parabolic peak): one round, to a
+/// simplex spanning 1e-4, at most 40 evaluations per dimension.
+const EXPLORE: SearchRule =
+    SearchRule { f_tol: 1e-4, evaluations_per_dim: 40, min_gain: 1.0, max_rounds: 1, step_scale: 1.0 };
+
+/// The search after it, on the surrogate or on exact overlaps: rounds to a simplex spanning 1e-7,
+/// restarted while a round gains [`SEARCH_RESTART_GAIN`], at most 2 × [`MAX_ROUNDS`] rounds.
+const POLISH: SearchRule = SearchRule {
+    f_tol: 1e-7,
+    evaluations_per_dim: 120,
+    min_gain: SEARCH_RESTART_GAIN,
+    max_rounds: 2 * MAX_ROUNDS,
+    step_scale: 1.0,
+};
+
+/// Where relative binning falls back, the exact search from its best point: restarts while a
+/// round gains [`RESTART_GAIN`], at most [`MAX_ROUNDS`] rounds.
+const FALLBACK: SearchRule = SearchRule { min_gain: RESTART_GAIN, max_rounds: MAX_ROUNDS, ..POLISH };
+
+/// Then restarts with a simplex 6× larger, while they gain: the overlap is nearly flat along the
+/// χ₁–χ₂ direction of constant χ_eff (and along 𝓜–η–χ_eff), where a small simplex stalls short
+/// of the ridge's maximum.
+const WIDE: SearchRule = SearchRule { step_scale: 6.0, max_rounds: MAX_ROUNDS, ..POLISH };
+
+/// When one Nelder–Mead search (with restarts) stops.
+#[derive(Debug, Clone, Copy)]
+struct SearchRule {
+    /// A simplex whose values span less than this has converged.
+    f_tol: f64,
+    /// At most this many evaluations per dimension per round.
+    evaluations_per_dim: usize,
+    /// A round that gains less than this ends the search.
+    min_gain: f64,
+    max_rounds: usize,
+    /// The starting simplex's steps, in units of (0.002, 0.02, 0.05, 0.05) in (ln 𝓜, δ, χ₁, χ₂).
+    step_scale: f64,
 }
 
 /// What every search of one refinement shares.
@@ -170,8 +232,7 @@ impl Search<'_> {
         mut objective: impl FnMut(&Template) -> Option<f64>,
         start: &Template,
         start_value: f64,
-        min_gain: f64,
-        max_rounds: usize,
+        rule: SearchRule,
     ) -> (Template, f64) {
         let dims = self.dims;
         let spin_max = self.spin_max;
@@ -184,19 +245,31 @@ impl Search<'_> {
             for d in 0..dims {
                 let mut p = x.to_vec();
                 // step towards the interior of the δ and spin boxes
-                p[d] += if d >= 1 && p[d] > 0.0 { -steps[d] } else { steps[d] };
+                let step = steps[d] * rule.step_scale;
+                p[d] += if d >= 1 && p[d] > 0.0 { -step } else { step };
                 simplex.push(p);
             }
             simplex
         };
-        let search = |simplex| nelder_mead(&mut f, simplex, 1e-7, 120 * dims);
+        let search = |simplex| nelder_mead(&mut f, simplex, rule.f_tol, rule.evaluations_per_dim * dims);
         let c0 = to_coords(start);
-        let (x, v) =
-            minimise_with_restarts(search, simplex_at, c0[..dims].to_vec(), -start_value, min_gain, max_rounds);
+        let x0 = c0[..dims].to_vec();
+        let (x, v) = minimise_with_restarts(search, simplex_at, x0, -start_value, rule.min_gain, rule.max_rounds);
         match from_coords(&padded(&x), spin_max) {
             Some(t) if -v >= start_value => (t, -v),
             _ => (*start, start_value),
         }
+    }
+
+    /// The search after the exploration: [`POLISH`], then [`WIDE`] restarts from its result.
+    fn polish(
+        &self,
+        mut objective: impl FnMut(&Template) -> Option<f64>,
+        start: &Template,
+        start_value: f64,
+    ) -> (Template, f64) {
+        let (t, v) = self.maximise(&mut objective, start, start_value, POLISH);
+        self.maximise(&mut objective, &t, v, WIDE)
     }
 
     /// The exact overlap of `t` (template on the full band, exact peak).
@@ -215,14 +288,41 @@ impl Search<'_> {
             evaluations += 1;
             self.exact_overlap(t, sf, &mut buf).map(|o| o.overlap)
         };
-        let (template, fitting_factor) = self.maximise(objective, &start, start_ff, RESTART_GAIN, MAX_ROUNDS);
+        let (template, fitting_factor) = self.polish(objective, &start, start_ff);
         Refined { fitting_factor, template, evaluations, fallbacks: 0 }
+    }
+
+    /// The exploration every start begins with: the surrogate is a local model, in the
+    /// parameters and in t_c, while a search from a coarse bank may have to move far, to where
+    /// the overlap peaks at another t_c. So the search first moves with full-grid overlaps whose
+    /// t_c is free over the whole period (inverse FFT and parabolic peak), to a loose tolerance
+    /// ([`EXPLORE`]). Returns the point reached with its exact overlap (the start if that is no
+    /// better), and the evaluations it made.
+    fn explore(&self, start: &Start, sf: &mut SignalFilter) -> (Start, usize) {
+        let mut buf = vec![Complex64::new(0.0, 0.0); self.generator.grid().band.len()];
+        let mut evaluations = 0usize;
+        let explore = |t: &Template| {
+            evaluations += 1;
+            self.profile
+                .time(Stage::RefineExplore, || {
+                    self.generator.plus_band(&self.params(t), &mut buf).ok()?;
+                    sf.overlap_band(&buf, PeakRefinement::Quadratic).ok()
+                })
+                .map(|o| o.overlap)
+        };
+        let (explored, _) = self.maximise(explore, &start.template, start.overlap.overlap, EXPLORE);
+        let exact = self.exact_overlap(&explored, sf, &mut buf);
+        match exact {
+            Some(o) if o.overlap > start.overlap.overlap => (Start { template: explored, overlap: o }, evaluations + 1),
+            _ => (*start, evaluations + 1),
+        }
     }
 
     /// Relative binning around a reference that starts at the bank template and moves to each
     /// search's optimum (evaluated exactly there), until a search gains less than
-    /// [`RESTART_GAIN`] with the surrogate agreeing with the exact overlap to
-    /// [`SURROGATE_TOLERANCE`]; exact evaluations from the best point found where it does not.
+    /// [`RESTART_GAIN`] over its reference with the surrogate agreeing with the exact overlap to
+    /// [`SURROGATE_TOLERANCE`]; exact evaluations from the best point found where that does not
+    /// happen within [`MAX_REBASES`] searches. Returns the best exact overlap met.
     fn relative_binning(&self, start: &Start, sf: &mut SignalFilter) -> Refined {
         let band = self.generator.grid().band;
         let delta_f = self.generator.grid().delta_f_hz;
@@ -230,15 +330,14 @@ impl Search<'_> {
         let mut buf = vec![Complex64::new(0.0, 0.0); band.len()];
         let mut evaluations = 0usize;
         let (mut reference, mut reference_overlap) = (start.template, start.overlap);
+        let mut best = (start.template, start.overlap.overlap);
         let mut agreed = false;
         for _ in 0..MAX_REBASES {
             // the summary data of the reference, on bins over its non-zero range
             let summary = self.profile.time(Stage::RefineSummaryData, || {
                 self.summary_data(&reference, &reference_overlap, sf, &mut buf, delta_f)
             });
-            let Some(summary) = summary else {
-                break;
-            };
+            let Some(summary) = summary else { break };
             let Ok(edges) = SparseBins::new(delta_f, summary.edges().to_vec()) else { break };
             let mut at_edges = vec![Complex64::new(0.0, 0.0); edges.bins().len()];
             let mut scratch = SurrogateScratch::default();
@@ -253,31 +352,31 @@ impl Search<'_> {
                     .time(Stage::RefineSurrogateOverlap, || summary.overlap(&at_edges, half_window, &mut scratch))
                     .map(|(o, _)| o)
             };
-            let (found, surrogate) =
-                self.maximise(objective, &reference, reference_overlap.overlap, SURROGATE_RESTART_GAIN, 2 * MAX_ROUNDS);
+            let (found, surrogate) = self.polish(objective, &reference, reference_overlap.overlap);
             evaluations += 1;
             let Some(exact) = self.exact_overlap(&found, sf, &mut buf) else { break };
-            let gain = exact.overlap - reference_overlap.overlap;
             agreed = (surrogate - exact.overlap).abs() <= SURROGATE_TOLERANCE;
-            if gain > 0.0 {
-                (reference, reference_overlap) = (found, exact);
+            if exact.overlap > best.1 {
+                best = (found, exact.overlap);
             }
-            if gain < RESTART_GAIN && agreed {
+            if agreed && exact.overlap - reference_overlap.overlap < RESTART_GAIN {
                 break;
             }
+            // the next summary data where this search ended: accurate there, whether the
+            // surrogate was right (a further climb) or not (it is corrected around that point)
+            (reference, reference_overlap) = (found, exact);
         }
         if agreed {
-            return Refined {
-                fitting_factor: reference_overlap.overlap,
-                template: reference,
-                evaluations,
-                fallbacks: 0,
-            };
+            return Refined { fitting_factor: best.1, template: best.0, evaluations, fallbacks: 0 };
         }
-        let mut r = self.exact(reference, reference_overlap.overlap, sf);
-        r.evaluations += evaluations;
-        r.fallbacks = 1;
-        r
+        self.profile.add(Stage::RefineFallbacks, std::time::Duration::ZERO);
+        let mut buf = vec![Complex64::new(0.0, 0.0); self.generator.grid().band.len()];
+        let objective = |t: &Template| {
+            evaluations += 1;
+            self.exact_overlap(t, sf, &mut buf).map(|o| o.overlap)
+        };
+        let (template, fitting_factor) = self.maximise(objective, &best.0, best.1, FALLBACK);
+        Refined { fitting_factor, template, evaluations, fallbacks: 1 }
     }
 
     /// Relative-binning summary data of the signal against `reference` (its overlap `overlap`),

@@ -13,9 +13,11 @@ use crate::io::native;
 use crate::waveform::{chi_eff_mass_weighted, chi_pn};
 
 /// Native file kind and schema version of a results file. Version 2 added the analysis grid's
-/// frequency spacing to each recovery and typed skip reasons; version 1 files are still read.
+/// frequency spacing to each recovery and typed skip reasons; version 3 the refinement method and
+/// the screen's precision to the run's settings. Files of versions 1 and 2 are still read (their
+/// runs refined with exact evaluations and screened in f64).
 pub const FILE_KIND: &str = "scan-results";
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// The best template found for one injection.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -206,11 +208,13 @@ impl ScanResults {
         native::write(path, FILE_KIND, SCHEMA_VERSION, self)
     }
 
-    /// Read a results file of the current schema or of version 1 (converted: no grid spacing,
-    /// reasons as recorded text).
+    /// Read a results file of the current schema, of version 2 (converted: the exact refinement
+    /// and the f64 screen those runs used) or of version 1 (also: no grid spacing, reasons as
+    /// recorded text).
     pub fn read(path: &Path) -> Result<Self, FormatError> {
-        native::read_migrating(path, FILE_KIND, &[1, SCHEMA_VERSION], |version, payload| match version {
+        native::read_migrating(path, FILE_KIND, &[1, 2, SCHEMA_VERSION], |version, payload| match version {
             1 => native::decode_payload::<v1::ScanResults>(payload).map(ScanResults::from),
+            2 => native::decode_payload::<v2::ScanResults>(payload).map(ScanResults::from),
             _ => native::decode_payload(payload),
         })
     }
@@ -361,11 +365,87 @@ impl Summary {
     }
 }
 
+/// The payload of schema version 2, read and converted by [`ScanResults::read`]: the settings
+/// without the refinement method and the screen's precision.
+mod v2 {
+    use serde::Deserialize;
+
+    use super::super::refine::RefineMethod;
+    use super::super::{ScreenPrecision, Shard};
+    use crate::psd::PsdSpec;
+    use crate::waveform::Approximant;
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct ScanSettings {
+        psd: PsdSpec,
+        f_lower_hz: f64,
+        f_upper_hz: Option<f64>,
+        sample_rate_hz: f64,
+        template_approximant: Approximant,
+        mchirp_window: f64,
+        exhaustive: bool,
+        exact_top: usize,
+        refine: bool,
+    }
+
+    #[derive(Deserialize)]
+    pub struct RunIdentity {
+        settings: ScanSettings,
+        bank_hash: String,
+        injections_hash: String,
+        n_templates: usize,
+        n_injections: usize,
+        shard: Shard,
+        code_version: String,
+    }
+
+    impl From<RunIdentity> for super::super::RunIdentity {
+        fn from(old: RunIdentity) -> Self {
+            let s = old.settings;
+            Self {
+                settings: super::super::ScanSettings {
+                    psd: s.psd,
+                    f_lower_hz: s.f_lower_hz,
+                    f_upper_hz: s.f_upper_hz,
+                    sample_rate_hz: s.sample_rate_hz,
+                    template_approximant: s.template_approximant,
+                    mchirp_window: s.mchirp_window,
+                    exhaustive: s.exhaustive,
+                    exact_top: s.exact_top,
+                    refine: s.refine,
+                    refine_method: RefineMethod::Exact,
+                    screen_precision: ScreenPrecision::Double,
+                },
+                bank_hash: old.bank_hash,
+                injections_hash: old.injections_hash,
+                n_templates: old.n_templates,
+                n_injections: old.n_injections,
+                shard: old.shard,
+                code_version: old.code_version,
+            }
+        }
+    }
+
+    #[derive(Deserialize)]
+    pub struct ScanResults {
+        identity: RunIdentity,
+        results: Vec<super::InjectionResult>,
+    }
+
+    impl From<ScanResults> for super::ScanResults {
+        fn from(old: ScanResults) -> Self {
+            super::ScanResults { identity: old.identity.into(), results: old.results }
+        }
+    }
+}
+
 /// The payload of schema version 1, read and converted by [`ScanResults::read`].
 mod v1 {
     use serde::Deserialize;
 
-    use super::super::{RunIdentity, Template};
+    use super::super::Template;
+    use super::v2::RunIdentity;
 
     #[derive(Deserialize)]
     pub struct Recovery {
@@ -444,7 +524,7 @@ mod v1 {
                     },
                 })
                 .collect();
-            super::ScanResults { identity: old.identity, results }
+            super::ScanResults { identity: old.identity.into(), results }
         }
     }
 }

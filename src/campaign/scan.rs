@@ -1,7 +1,11 @@
 //! The scan engine: for each injection, generate the signal once, FFT, whiten and normalise it;
 //! choose candidates with a chirp-mass window (widened until non-empty, never a silent FF of 0);
-//! screen every candidate in parallel with the parabolic peak; re-evaluate the best few with the
-//! exact peak refinement; append the result to the checkpoint before moving on.
+//! screen every candidate in parallel with the parabolic peak (in complex64 by default, as PyCBC
+//! filters: a ranking only); re-evaluate the best few with the exact f64 overlap and peak; refine
+//! if asked; append the result to the checkpoint as soon as it is done. Injections run side by
+//! side on the worker threads (each is parallel inside too), so both cores stay busy through the
+//! stages that have little parallelism of their own (the exact stage, the refinement's starts).
+//! Every stage's thread time is counted ([`super::profile`]).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -15,9 +19,9 @@ use rayon::prelude::*;
 use super::checkpoint::CheckpointLog;
 use super::profile::{ProfileReport, ScanProfile, Stage};
 use super::results::{InjectionResult, Outcome, Recovery, ScanResults, SkipReason, Summary};
-use super::{RunIdentity, ScanBank, ScanSettings, Shard, Template, TemplateFamily};
+use super::{RunIdentity, ScanBank, ScanSettings, ScreenPrecision, Shard, Template, TemplateFamily};
 use crate::error::FormatError;
-use crate::filter::{MatchSetup, MatchedFilter, PeakRefinement, SignalFilter};
+use crate::filter::{MatchSetup, MatchedFilter, PeakRefinement, ScreenFilter, SignalFilter};
 use crate::injection::{Injection, InjectionSet};
 use crate::io::output::{ClaimOptions, RunDirectory};
 use crate::progress::{Observer, ScanProgress};
@@ -205,13 +209,22 @@ impl<'a> Engine<'a> {
         self.templates[index].params(self.bank.family_of(index).f_lower_hz)
     }
 
-    /// Screen one candidate: the generator writes the template straight into the filter's FFT
-    /// buffer (no copy), parabolic peak.
-    fn screen_one(&self, tools: &GridTools, sf: &mut SignalFilter, index: usize) -> Option<crate::filter::Overlap> {
+    /// Screen one candidate: the generator writes the template straight into the filter's
+    /// template slot, parabolic peak, in the settings' precision.
+    fn screen_one(&self, tools: &GridTools, sf: &mut Screen, index: usize) -> Option<crate::filter::Overlap> {
         let p = self.template_params(index);
         let profile = self.profile;
-        profile.time(Stage::ScreenTemplates, || tools.generator.plus_band(&p, sf.template_slot())).ok()?;
-        profile.time(Stage::ScreenFilter, || sf.overlap_slot()).ok()
+        let slot = match sf {
+            Screen::Single(s) => s.template_slot(),
+            Screen::Double(s) => s.template_slot(),
+        };
+        profile.time(Stage::ScreenTemplates, || tools.generator.plus_band(&p, slot)).ok()?;
+        profile
+            .time(Stage::ScreenFilter, || match sf {
+                Screen::Single(s) => s.overlap_slot(),
+                Screen::Double(s) => s.overlap_slot(),
+            })
+            .ok()
     }
 
     /// Re-evaluate one candidate with the exact peak refinement.
@@ -296,12 +309,30 @@ impl<'a> Engine<'a> {
             |i: usize| per_family[self.bank.family_index(i)].as_ref().expect("every candidate's family set up");
         // each worker thread's own copy of every family's signal filter
         let thread_filters = || per_family.iter().map(|f| f.as_ref().map(|(_, sf)| sf.clone())).collect::<Vec<_>>();
+        let screens: Vec<Option<Screen>> = match per_family
+            .iter()
+            .map(|f| {
+                f.as_ref()
+                    .map(|(_, sf)| match self.settings.screen_precision {
+                        ScreenPrecision::Single => sf.screen().map(Screen::Single),
+                        ScreenPrecision::Double => Ok(Screen::Double(sf.clone())),
+                    })
+                    .transpose()
+            })
+            .collect::<Result<Vec<_>, _>>()
+        {
+            Ok(s) => s,
+            Err(e) => return skip(result, SkipReason::Analysis { message: e.to_string() }),
+        };
         let mut screened: Vec<(usize, crate::filter::Overlap)> = candidates
             .par_iter()
-            .map_init(thread_filters, |sfs, &i| {
-                let sf = sfs[self.bank.family_index(i)].as_mut().expect("every candidate's family set up");
-                self.screen_one(&family(i).0, sf, i).map(|o| (i, o))
-            })
+            .map_init(
+                || screens.clone(),
+                |sfs, &i| {
+                    let sf = sfs[self.bank.family_index(i)].as_mut().expect("every candidate's family set up");
+                    self.screen_one(&family(i).0, sf, i).map(|o| (i, o))
+                },
+            )
             .flatten()
             .collect();
         // best first; ties by template index, so the order never depends on thread scheduling
@@ -349,16 +380,13 @@ impl<'a> Engine<'a> {
                 .take(2)
                 .map(|&(i, o)| super::refine::Start { template: self.templates[i], overlap: o })
                 .collect();
-            let r = super::refine::refine(
-                &starts,
-                &tools.generator,
-                sf,
-                self.bank.families()[best_family].f_lower_hz,
-                0.99,
-                self.bank_has_spins,
-                self.settings.refine_method,
-                self.profile,
-            );
+            let options = super::refine::RefineOptions {
+                f_lower_hz: self.bank.families()[best_family].f_lower_hz,
+                spin_max: 0.99,
+                spins: self.bank_has_spins,
+                method: self.settings.refine_method,
+            };
+            let r = super::refine::refine(&starts, &tools.generator, sf, options, self.profile);
             if let Some(r) = &r {
                 result.n_overlaps += r.evaluations;
             }
@@ -552,6 +580,13 @@ pub fn run_scan_bank(
     };
     write_outputs(out_dir, &results, &summary)?;
     Ok(ScanEnd::Finished { results, wall_time_s: wall, pairs_per_s, resumed, profile })
+}
+
+/// A screening filter of either precision.
+#[derive(Clone)]
+enum Screen {
+    Single(ScreenFilter),
+    Double(SignalFilter),
 }
 
 /// A scan's state shared by the worker threads: the checkpoint, the results so far, the counts,

@@ -282,6 +282,11 @@ pub struct ScanCmd {
     /// reported is an exact overlap either way.
     #[arg(long, value_enum, default_value = "relative-binning", requires = "refine")]
     pub refine_method: RefineMethodArg,
+    /// Precision of the screening stage's products and inverse FFTs: `single` (complex64, as
+    /// PyCBC filters; overlaps within 1e-5 of double, used only to rank the candidates) or
+    /// `double`. Every reported overlap is the exact double-precision one either way.
+    #[arg(long, value_enum, default_value = "single")]
+    pub screen_precision: ScreenPrecisionArg,
     /// Best screened candidates re-evaluated with the exact peak refinement.
     #[arg(long, default_value_t = 4)]
     pub exact_top: usize,
@@ -351,6 +356,10 @@ impl ScanCmd {
             exact_top: c.exact_top,
             refine: c.refine,
             refine_method: c.refine_method.into(),
+            screen_precision: match c.screen_precision {
+                ScreenPrecisionArg::Single => fitfactor::campaign::ScreenPrecision::Single,
+                ScreenPrecisionArg::Double => fitfactor::campaign::ScreenPrecision::Double,
+            },
         };
         settings.validate()?;
         let shard = Shard::parse(&c.shard)?;
@@ -501,4 +510,11 @@ impl From<RefineMethodArg> for fitfactor::campaign::refine::RefineMethod {
             RefineMethodArg::Exact => Self::Exact,
         }
     }
+}
+
+/// `--screen-precision` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ScreenPrecisionArg {
+    Single,
+    Double,
 }

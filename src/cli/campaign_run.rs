@@ -25,6 +25,7 @@ const PRESETS: &[(&str, &str)] = &[
     ("paper-nonspin", include_str!("../../campaigns/paper-nonspin.toml")),
     ("paper-axphenomd", include_str!("../../campaigns/paper-axphenomd.toml")),
     ("paper-nonspin-axphenomd", include_str!("../../campaigns/paper-nonspin-axphenomd.toml")),
+    ("paper-full", include_str!("../../campaigns/paper-full.toml")),
 ];
 
 #[derive(Args, Debug)]
@@ -32,7 +33,7 @@ pub struct CampaignCmd {
     /// Campaign configuration (TOML); see campaigns/*.toml.
     pub config: Option<PathBuf>,
     /// A shipped preset instead of a file: quick, gw150914, gw151226, paper, paper-nonspin,
-    /// paper-axphenomd, paper-nonspin-axphenomd.
+    /// paper-axphenomd, paper-nonspin-axphenomd, paper-full.
     #[arg(long, conflicts_with = "config")]
     pub preset: Option<String>,
     /// Output directory (default: results/<name>).

@@ -253,7 +253,7 @@ impl RelativeBinning {
             [m[0] * inv_sigma, m[1] * inv_sigma, m[2] * inv_sigma]
         };
         let start = if tau_s.abs() < half_window_s { *tau_s } else { 0.0 };
-        let (tau, z) = maximise_correlation(&moments, start, half_window_s);
+        let (tau, z) = maximise_correlation(moments, start, half_window_s);
         *tau_s = tau;
         z.norm().is_finite().then(|| (z.norm(), self.t0_s + tau))
     }
