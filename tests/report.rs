@@ -617,3 +617,25 @@ fn gain_beyond_e0_zero_per_mass_bin_follows_a_mass_dependent_drop() {
     }
     assert_eq!(n_nonzero_bins, 6, "two eccentric e0 values × three bins");
 }
+
+/// A results file of schema 2 (the committed `paper` run, written before the settings recorded
+/// the refinement method and the screen's precision) is read, as the exact refinement and the
+/// f64 screen that run used, with every record intact.
+#[test]
+fn schema_two_results_are_migrated() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("results/paper/run").join(RESULTS_FILE);
+    let bytes = std::fs::read(&path).unwrap();
+    let read = ScanResults::read(&path).expect("results/paper/run/results.ffr");
+    let s = &read.identity.settings;
+    assert!(s.refine);
+    assert_eq!(s.refine_method, fitfactor::campaign::refine::RefineMethod::Exact);
+    assert_eq!(s.screen_precision, fitfactor::campaign::ScreenPrecision::Double);
+    assert_eq!(read.results.len(), 294);
+    assert!(read.results.iter().all(|r| r.recovery().is_some_and(|x| x.fitting_factor_refined.is_some())));
+    // the same FFs as the CSV committed beside it (written then, in that version's columns)
+    let csv = std::fs::read_to_string(path.with_file_name(RESULTS_CSV)).unwrap();
+    let ff_column: Vec<f64> = csv.lines().skip(1).map(|l| l.split(',').nth(6).unwrap().parse().unwrap()).collect();
+    let ff: Vec<f64> = read.results.iter().map(|r| r.recovery().unwrap().fitting_factor).collect();
+    assert_eq!(ff_column, ff);
+    assert!(bytes.len() > 1000);
+}

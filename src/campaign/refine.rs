@@ -354,7 +354,10 @@ impl Search<'_> {
             };
             let (found, surrogate) = self.polish(objective, &reference, reference_overlap.overlap);
             evaluations += 1;
-            let Some(exact) = self.exact_overlap(&found, sf, &mut buf) else { break };
+            let Some(exact) = self.exact_overlap(&found, sf, &mut buf) else {
+                agreed = false;
+                break;
+            };
             agreed = (surrogate - exact.overlap).abs() <= SURROGATE_TOLERANCE;
             if exact.overlap > best.1 {
                 best = (found, exact.overlap);

@@ -531,11 +531,15 @@ pub fn run_scan_bank(
     let started = AtomicUsize::new(0);
     let stop_starting = AtomicBool::new(false);
     todo.par_iter().with_max_len(1).for_each(|&i| {
+        // the first `max_injections` tasks run (the count alone decides: a flag set by a later
+        // task must not stop an earlier one); a stop, the time limit or a failure stops the rest
         let n = started.fetch_add(1, Ordering::SeqCst);
+        if control.max_injections.is_some_and(|m| n >= m) {
+            return;
+        }
         if stop_starting.load(Ordering::SeqCst)
             || control.stop.load(Ordering::SeqCst)
             || control.max_time.is_some_and(|t| start.elapsed() >= t)
-            || control.max_injections.is_some_and(|m| n >= m)
         {
             stop_starting.store(true, Ordering::SeqCst);
             return;

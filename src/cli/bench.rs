@@ -20,10 +20,10 @@ pub enum BenchWhat {
     /// in the same run (interleaved).
     Filter {
         /// log2 of the inverse-FFT lengths to measure.
-        #[arg(long, value_delimiter = ',', default_value = "16,17,18,19")]
+        #[arg(long, value_delimiter = ',', default_value = "16,17,18,19", value_parser = clap::value_parser!(u32).range(4..=24))]
         log2n: Vec<u32>,
         /// Repetitions per measurement (the median is reported).
-        #[arg(long, default_value_t = 30)]
+        #[arg(long, default_value_t = 30, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=10_000))]
         repeats: usize,
     },
     /// Template generation per template (both polarisations) on the grid a matched filter at
@@ -33,7 +33,7 @@ pub enum BenchWhat {
         #[arg(long = "grid", value_delimiter = ' ', default_values = ["10:10:0.0625", "36:29:0.25", "8.75:1.25:0.0078125"])]
         grids: Vec<String>,
         /// Repetitions per measurement (the median is reported).
-        #[arg(long, default_value_t = 7)]
+        #[arg(long, default_value_t = 7, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=10_000))]
         repeats: usize,
     },
     /// The two eccentric families (ax and axPhenomD) for one binary, each whole waveform (inspiral,
@@ -47,7 +47,7 @@ pub enum BenchWhat {
         #[arg(long, default_value_t = 0.4)]
         eccentricity: f64,
         /// Repetitions per measurement (the median is reported).
-        #[arg(long, default_value_t = 9)]
+        #[arg(long, default_value_t = 9, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=10_000))]
         repeats: usize,
     },
 }

@@ -144,6 +144,9 @@ impl RelativeBinning {
                 band.k_upper
             )));
         }
+        if edges.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(FilterError::RelativeBinning("the edges must increase".into()));
+        }
         let at = |k: usize| reference_band[k - band.k_lower];
         if let Some(&e) = edges.iter().find(|&&e| !(at(e).norm_sqr() > 0.0 && at(e).norm_sqr().is_finite())) {
             return Err(FilterError::RelativeBinning(format!("the reference is zero or not finite at edge bin {e}")));
