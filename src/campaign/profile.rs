@@ -80,8 +80,9 @@ pub struct ScanProfile {
 }
 
 impl ScanProfile {
+    /// A stage's counters: the variants are declared in the order of [`Stage::ALL`].
     fn slot(stage: Stage) -> usize {
-        Stage::ALL.iter().position(|s| *s == stage).expect("every stage is listed")
+        stage as usize
     }
 
     /// Add `elapsed` to `stage`.
@@ -138,5 +139,20 @@ impl ProfileReport {
     /// Thread time of all timed stages, in s.
     pub fn timed_s(&self) -> f64 {
         self.stages.iter().map(|s| s.thread_time_s).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The counters are indexed by the discriminant: `ALL` lists the variants in declaration order.
+    #[test]
+    fn stages_are_listed_in_declaration_order() {
+        assert!(Stage::ALL.iter().enumerate().all(|(i, s)| *s as usize == i));
+        let p = ScanProfile::default();
+        p.add(Stage::Checkpoint, Duration::from_millis(2));
+        let r = p.report(1.0, 2);
+        assert_eq!(r.stages.last().map(|s| (s.stage, s.steps)), Some((Stage::Checkpoint.name(), 1)));
     }
 }

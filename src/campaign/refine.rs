@@ -282,14 +282,30 @@ impl Search<'_> {
 
     /// Every evaluation exact, from `start` (overlap `start_ff`); never below the start.
     fn exact(&self, start: Template, start_ff: f64, sf: &mut SignalFilter) -> Refined {
+        let (template, fitting_factor, evaluations) = self.exact_search(start, start_ff, sf, None);
+        Refined { fitting_factor, template, evaluations, fallbacks: 0 }
+    }
+
+    /// A search on exact overlaps from `start` (overlap `start_ff`): by `rule`, or by
+    /// [`Self::polish`] when `None`. Returns the best template, its overlap and the evaluations.
+    fn exact_search(
+        &self,
+        start: Template,
+        start_ff: f64,
+        sf: &mut SignalFilter,
+        rule: Option<SearchRule>,
+    ) -> (Template, f64, usize) {
         let mut buf = vec![Complex64::new(0.0, 0.0); self.generator.grid().band.len()];
         let mut evaluations = 0usize;
         let objective = |t: &Template| {
             evaluations += 1;
             self.exact_overlap(t, sf, &mut buf).map(|o| o.overlap)
         };
-        let (template, fitting_factor) = self.polish(objective, &start, start_ff);
-        Refined { fitting_factor, template, evaluations, fallbacks: 0 }
+        let (template, fitting_factor) = match rule {
+            Some(rule) => self.maximise(objective, &start, start_ff, rule),
+            None => self.polish(objective, &start, start_ff),
+        };
+        (template, fitting_factor, evaluations)
     }
 
     /// The exploration every start begins with: the surrogate is a local model, in the
@@ -373,13 +389,8 @@ impl Search<'_> {
             return Refined { fitting_factor: best.1, template: best.0, evaluations, fallbacks: 0 };
         }
         self.profile.add(Stage::RefineFallbacks, std::time::Duration::ZERO);
-        let mut buf = vec![Complex64::new(0.0, 0.0); self.generator.grid().band.len()];
-        let objective = |t: &Template| {
-            evaluations += 1;
-            self.exact_overlap(t, sf, &mut buf).map(|o| o.overlap)
-        };
-        let (template, fitting_factor) = self.maximise(objective, &best.0, best.1, FALLBACK);
-        Refined { fitting_factor, template, evaluations, fallbacks: 1 }
+        let (template, fitting_factor, exact_evaluations) = self.exact_search(best.0, best.1, sf, Some(FALLBACK));
+        Refined { fitting_factor, template, evaluations: evaluations + exact_evaluations, fallbacks: 1 }
     }
 
     /// Relative-binning summary data of the signal against `reference` (its overlap `overlap`),

@@ -652,7 +652,7 @@ impl SignalFilter {
 /// g″ = 2(|ẑ′|² + Re(ẑ*ẑ″)), Brent's method on the window if Newton leaves it or the curvature has
 /// the wrong sign. Returns (t, ẑ(t)).
 pub(crate) fn maximise_correlation(
-    moments: impl Fn(f64) -> [Complex64; 3],
+    mut moments: impl FnMut(f64) -> [Complex64; 3],
     t_guess_s: f64,
     half_window_s: f64,
 ) -> (f64, Complex64) {
@@ -830,6 +830,7 @@ mod kernels {
         inv_psd: &[f64],
         scale: f64,
     ) -> f64 {
+        assert!(template.len() == out.len() && signal.len() == out.len() && inv_psd.len() == out.len());
         let mut norm = [0.0f64; 4];
         let n_main = out.len() / 4 * 4;
         let mul = |t: Complex64, s: Complex32| {
@@ -878,19 +879,7 @@ mod kernels {
 
     crate::numerics::simd::dispatch_avx2! {
         /// f32(conj(t) s) into `out` and the template's Σ|t|² w (f64).
-        fn product_f32_kernel(out: &mut [Complex32], template: &[Complex64], signal: &[Complex32], inv_psd: &[f64], scale: f64) -> f64 => product_f32_body
-    }
-
-    /// The screen's product (see [`product_f32_body`]).
-    pub(super) fn product_f32(
-        out: &mut [Complex32],
-        template: &[Complex64],
-        signal: &[Complex32],
-        inv_psd: &[f64],
-        scale: f64,
-    ) -> f64 {
-        assert!(template.len() == out.len() && signal.len() == out.len() && inv_psd.len() == out.len());
-        product_f32_kernel(out, template, signal, inv_psd, scale)
+        pub(super) fn product_f32(out: &mut [Complex32], template: &[Complex64], signal: &[Complex32], inv_psd: &[f64], scale: f64) -> f64 => product_f32_body
     }
 }
 

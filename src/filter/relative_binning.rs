@@ -167,7 +167,7 @@ impl RelativeBinning {
             let mut sums = [0.0f64; 3];
             // e^{iω_k t₀} by a recurrence from the bin's first bin (bins hold ≤ a few thousand)
             let step = Complex64::from_polar(1.0, two_pi * df * t0_s);
-            let mut phasor = Complex64::from_polar(1.0, two_pi * (e0 as f64 * df * t0_s).rem_euclid(1.0));
+            let mut phasor = Complex64::new(1.0, 0.0); // seeded exactly at k = e0 and every 64 bins
             for k in e0..k_end {
                 if (k - e0) % 64 == 0 {
                     phasor = Complex64::from_polar(1.0, two_pi * (k as f64 * df * t0_s).rem_euclid(1.0));
@@ -241,10 +241,8 @@ impl RelativeBinning {
         let inv_sigma = 1.0 / sigma_sq.sqrt();
         let SurrogateScratch { coefficient, angle, sin, cos, tau_s } = scratch;
         let moments = |tau: f64| -> [Complex64; 3] {
-            let mut angle = angle.borrow_mut();
-            let (mut sin, mut cos) = (sin.borrow_mut(), cos.borrow_mut());
             angle.iter_mut().zip(&self.omega).for_each(|(a, om)| *a = om * tau);
-            crate::numerics::trig::sin_cos_into(&angle, &mut sin, &mut cos);
+            crate::numerics::trig::sin_cos_into(angle, sin, cos);
             let mut m = [Complex64::new(0.0, 0.0); 3];
             for (((c, &om), &sn), &cs) in coefficient.iter().zip(&self.omega).zip(sin.iter()).zip(cos.iter()) {
                 let p0 = c * Complex64::new(cs, sn);
@@ -266,18 +264,18 @@ impl RelativeBinning {
 #[derive(Debug, Default)]
 pub struct SurrogateScratch {
     coefficient: Vec<Complex64>,
-    angle: std::cell::RefCell<Vec<f64>>,
-    sin: std::cell::RefCell<Vec<f64>>,
-    cos: std::cell::RefCell<Vec<f64>>,
+    angle: Vec<f64>,
+    sin: Vec<f64>,
+    cos: Vec<f64>,
     tau_s: f64,
 }
 
 impl SurrogateScratch {
     fn resize(&mut self, n: usize) {
         self.coefficient.resize(n, Complex64::new(0.0, 0.0));
-        self.angle.get_mut().resize(n, 0.0);
-        self.sin.get_mut().resize(n, 0.0);
-        self.cos.get_mut().resize(n, 0.0);
+        self.angle.resize(n, 0.0);
+        self.sin.resize(n, 0.0);
+        self.cos.resize(n, 0.0);
     }
 }
 
