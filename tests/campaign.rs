@@ -71,6 +71,30 @@ fn injection_on_a_template_has_ff_one_and_prefilter_loses_nothing() {
     }
 }
 
+/// The runner-up overlap is exact, also with one exact re-evaluation: the second screened
+/// template is then evaluated exactly (the screen's value is single precision and its peak
+/// parabolic), so it equals the runner-up of a scan that evaluates every template exactly.
+#[test]
+fn runner_up_overlap_is_exact_with_one_exact_re_evaluation() {
+    let (bank, inj) = (bank(), injections());
+    let one = ScanSettings { exact_top: 1, ..settings() };
+    let all = ScanSettings { exact_top: bank.len(), ..settings() };
+    let a = finished(run_scan(&bank, &inj, &one, Shard::WHOLE, &tmp("ru1"), &ScanControl::default()).unwrap());
+    let b = finished(run_scan(&bank, &inj, &all, Shard::WHOLE, &tmp("ruall"), &ScanControl::default()).unwrap());
+    for (ra, rb) in a.results.iter().zip(&b.results) {
+        let (xa, xb) = (ra.recovery().unwrap(), rb.recovery().unwrap());
+        assert_eq!(xa.template_index, xb.template_index, "injection {}", ra.injection_index);
+        assert!(xa.runner_up_overlap > 0.5);
+        assert!(
+            (xa.runner_up_overlap - xb.runner_up_overlap).abs() <= 1e-12,
+            "injection {}: runner-up {} with one exact re-evaluation, {} with all",
+            ra.injection_index,
+            xa.runner_up_overlap,
+            xb.runner_up_overlap
+        );
+    }
+}
+
 #[test]
 fn resumed_run_is_bit_identical_and_damaged_tail_is_redone() {
     let (bank, inj, set) = (bank(), injections(), settings());

@@ -113,11 +113,11 @@ fn steps(p: &ProfileReport, name: &str) -> u64 {
 
 /// Eccentric ax injections of the `paper` preset (its GW150914-like system at e0 = 0, 0.1, 0.2),
 /// from a coarse aligned-spin bank as the preset's, at the preset's 4096 Hz. The two methods run
-/// the same search and differ only in how overlaps are evaluated near the optimum. Where they end
-/// on the same maximum they agree to 1e-5; at e0 = 0 the overlap has two near-equal maxima at two
-/// corners of the spin box (χ₁ = −0.99 or χ₂ = −0.99 at nearly the same χ_eff), and the two
-/// searches end on different ones, 5e-5 apart: so the test asks for 1e-5 at two of the three and
-/// 1e-4 at all. The reported FF is an exact overlap of the reported template.
+/// the same search and differ only in how overlaps are evaluated near the optimum, so they end on
+/// the same maximum to 1e-5. At e0 = 0 the overlap has two near-equal maxima (χ₁ = −0.99 or
+/// χ₂ = −0.99 at nearly the same χ_eff, 5e-5 apart), which the two searches reached separately
+/// before each searched from the other end of the constant-χ_eff line too. The reported FF is an
+/// exact overlap of the reported template.
 #[test]
 fn relative_binning_refinement_reaches_the_exact_refinement() {
     let mut bank = Vec::new();
@@ -156,12 +156,10 @@ fn relative_binning_refinement_reaches_the_exact_refinement() {
     assert!(steps(&rb_profile, surrogate) > 100);
     assert!(steps(&rb_profile, exact_evals) * 5 < steps(&exact_profile, exact_evals));
     assert_eq!(steps(&rb_profile, "screen: templates"), steps(&exact_profile, "screen: templates"));
-    let mut agree = 0;
     for ((ra, rb), inj) in exact.results.iter().zip(&rb.results).zip(&set.injections) {
         let (a, b) = (ra.recovery().unwrap(), rb.recovery().unwrap());
         let (fa, fb) = (a.fitting_factor_refined.unwrap(), b.fitting_factor_refined.unwrap());
-        assert!((fb - fa).abs() < 1e-4, "e0 {}: relative binning {fb}, exact {fa}", ra.eccentricity);
-        agree += usize::from((fb - fa).abs() < 1e-5);
+        assert!((fb - fa).abs() < 1e-5, "e0 {}: relative binning {fb}, exact {fa}", ra.eccentricity);
         assert!(fb > a.fitting_factor + 1e-4, "the refinement gains over the bank");
         // the reported value is an exact overlap of the reported template, on the scan's grid
         let t = b.template_refined.unwrap();
@@ -176,5 +174,4 @@ fn relative_binning_refinement_reaches_the_exact_refinement() {
         let o = sf.overlap_band(&h, PeakRefinement::Exact).unwrap();
         assert!((o.overlap - fb).abs() < 1e-12, "reported {fb}, recomputed {}", o.overlap);
     }
-    assert!(agree >= 2, "{agree} of 3 agree to 1e-5");
 }

@@ -14,8 +14,12 @@
 //! - **exact**: every evaluation a template on the full grid, an inverse FFT and the exact peak.
 //!
 //! Both begin with the same exploration (full-grid overlaps with the parabolic peak, t_c free
-//! over the whole period, to a loose tolerance) and then search with the same rule, so they differ
-//! only in how the overlap is evaluated near the optimum.
+//! over the whole period, to a loose tolerance) and then search with the same rule (polish after
+//! polish while one gains 1e-5; with relative binning each from a new reference), so they differ
+//! only in how the overlap is evaluated near the optimum. With spins, each then searches again from
+//! the other end of the line of constant χ_eff through its optimum (the overlap is nearly flat
+//! along it and often has near-equal maxima at both ends of the spin box) where the overlap there
+//! is within [`RIDGE_MARGIN`] of the optimum, and keeps the better.
 //!
 //! The paper needed banks of 10⁶–1.5×10⁶ templates to show its FFs had converged; the refinement
 //! gives that maximum directly. Its FF is always an exact overlap of the template it reports.
@@ -66,6 +70,29 @@ fn from_coords(c: &[f64], spin_max: f64) -> Option<Template> {
     } else {
         Template { mass1: b, mass2: a, spin1z: c[3], spin2z: c[2] }
     })
+}
+
+/// An end of the line of constant χ_eff whose exact overlap is within this of the optimum is
+/// searched from too. At fixed masses the overlap there is 0.003–0.015 below the optimum in the
+/// cases measured (GW150914-like ax signals), and the search from it moves the masses as well.
+pub const RIDGE_MARGIN: f64 = 0.02;
+
+/// Along the line of constant χ_eff = (m₁χ₁ + m₂χ₂)/M at fixed masses (direction (m₂, −m₁) in
+/// (χ₁, χ₂)), the overlap of aligned-spin templates is nearly flat (the leading spin-orbit phase
+/// term depends on the spins through χ_eff and η alone; Ajith 2011, arXiv:1107.1267), and its
+/// maximum often lies at one end of the spin box or the other, with near-equal values. The end of
+/// that line farther from `t` inside |χ| ≤ `spin_max`; `None` when it is within 0.05 in spin.
+fn ridge_end(t: &Template, spin_max: f64) -> Option<Template> {
+    let (m1, m2, s1, s2) = (t.mass1, t.mass2, t.spin1z, t.spin2z);
+    // (s1, s2) + s (m2, −m1) stays in the box for −down ≤ s ≤ up
+    let up = ((spin_max - s1) / m2).min((s2 + spin_max) / m1).max(0.0);
+    let down = ((s1 + spin_max) / m2).min((spin_max - s2) / m1).max(0.0);
+    let s = if up >= down { up } else { -down };
+    if s.abs() * m1.hypot(m2) < 0.05 {
+        return None;
+    }
+    let clamp = |x: f64| x.clamp(-spin_max, spin_max); // rounding only: the line ends on the box
+    Some(Template { mass1: m1, mass2: m2, spin1z: clamp(s1 + s * m2), spin2z: clamp(s2 - s * m1) })
 }
 
 /// How the refinement evaluates the overlap while it searches.
@@ -152,12 +179,32 @@ pub fn refine(
         .map(|start| {
             let mut sf = sf.clone();
             let (explored, explore_evaluations) = search.explore(start, &mut sf);
-            let mut r = if relative_binning {
-                search.relative_binning(&explored, &mut sf)
-            } else {
-                search.exact(explored.template, explored.overlap.overlap, &mut sf)
+            let run = |from: &Start, sf: &mut SignalFilter| {
+                if relative_binning {
+                    search.relative_binning(from, sf)
+                } else {
+                    search.exact(from.template, from.overlap.overlap, sf)
+                }
             };
+            let mut r = run(&explored, &mut sf);
             r.evaluations += explore_evaluations;
+            // the other end of the near-flat line of constant χ_eff through the optimum, searched
+            // the same way where its overlap comes close
+            if let Some(end) = spins.then(|| ridge_end(&r.template, spin_max)).flatten() {
+                let mut buf = vec![Complex64::new(0.0, 0.0); generator.grid().band.len()];
+                r.evaluations += 1;
+                if let Some(overlap) = search.exact_overlap(&end, &mut sf, &mut buf) {
+                    if overlap.overlap >= r.fitting_factor - RIDGE_MARGIN {
+                        let other = run(&Start { template: end, overlap }, &mut sf);
+                        let evaluations = r.evaluations + other.evaluations;
+                        let fallbacks = r.fallbacks + other.fallbacks;
+                        if other.fitting_factor > r.fitting_factor {
+                            r = other;
+                        }
+                        (r.evaluations, r.fallbacks) = (evaluations, fallbacks);
+                    }
+                }
+            }
             r
         })
         .collect();
@@ -287,7 +334,7 @@ impl Search<'_> {
     }
 
     /// A search on exact overlaps from `start` (overlap `start_ff`): by `rule`, or by
-    /// [`Self::polish`] when `None`. Returns the best template, its overlap and the evaluations.
+    /// [`Self::repeated_polish`] when `None`. Returns the best template, its overlap and the evaluations.
     fn exact_search(
         &self,
         start: Template,
@@ -303,9 +350,31 @@ impl Search<'_> {
         };
         let (template, fitting_factor) = match rule {
             Some(rule) => self.maximise(objective, &start, start_ff, rule),
-            None => self.polish(objective, &start, start_ff),
+            None => self.repeated_polish(objective, start, start_ff),
         };
         (template, fitting_factor, evaluations)
+    }
+
+    /// [`Self::polish`] from its own result again while a polish gains at least [`RESTART_GAIN`],
+    /// at most [`MAX_REBASES`] times: the exact method's form of the relative-binning loop (one
+    /// polish per reference, until a search gains less than [`RESTART_GAIN`] over its reference),
+    /// so the two methods run the same search and differ only in how they evaluate the overlap.
+    fn repeated_polish(
+        &self,
+        mut objective: impl FnMut(&Template) -> Option<f64>,
+        start: Template,
+        start_ff: f64,
+    ) -> (Template, f64) {
+        let (mut template, mut value) = (start, start_ff);
+        for _ in 0..MAX_REBASES {
+            let (t, v) = self.polish(&mut objective, &template, value);
+            let gain = v - value;
+            (template, value) = (t, v);
+            if !(gain >= RESTART_GAIN) {
+                break;
+            }
+        }
+        (template, value)
     }
 
     /// The exploration every start begins with: the surrogate is a local model, in the
@@ -420,6 +489,18 @@ mod tests {
     fn coordinates_round_trip() {
         let t = Template { mass1: 12.3, mass2: 4.5, spin1z: 0.3, spin2z: -0.2 };
         let back = from_coords(&to_coords(&t), 0.99).unwrap();
+        // the other end of the constant-χ_eff line: same masses and χ_eff, a spin on the box
+        let end = ridge_end(&t, 0.99).unwrap();
+        let chi_eff = |t: &Template| (t.mass1 * t.spin1z + t.mass2 * t.spin2z) / (t.mass1 + t.mass2);
+        assert!((chi_eff(&end) - chi_eff(&t)).abs() < 1e-12 && end.mass1 == t.mass1);
+        assert!((end.spin1z.abs() - 0.99).abs() < 1e-12 || (end.spin2z.abs() - 0.99).abs() < 1e-12);
+        assert!(end.spin1z.abs() <= 0.99 && end.spin2z.abs() <= 0.99);
+        // from that end, the first end's side again; none at the corner χ₁ = χ₂ = χ_max (the line is a point)
+        let back_end = ridge_end(&end, 0.99).unwrap();
+        assert!((chi_eff(&back_end) - chi_eff(&t)).abs() < 1e-12);
+        assert!((back_end.spin1z - end.spin1z).abs() > 0.05);
+        let corner = Template { mass1: 10.0, mass2: 10.0, spin1z: 0.99, spin2z: 0.99 };
+        assert!(ridge_end(&corner, 0.99).is_none());
         assert!((back.mass1 - t.mass1).abs() < 1e-10 && (back.mass2 - t.mass2).abs() < 1e-10);
         assert!(from_coords(&[1.0, 1.0, 0.0, 0.0], 0.99).is_none());
         assert!(from_coords(&[1.0, 0.2, 1.2, 0.0], 0.99).is_none());

@@ -38,7 +38,7 @@ pub struct Recovery {
     pub phi_c_rad: f64,
     /// σ of the signal, √(s|s) (strain normalisation at the set's distance).
     pub sigma_signal: f64,
-    /// Overlap of the runner-up template (0 when only one candidate).
+    /// Exact overlap of the runner-up template (0 when only one candidate).
     pub runner_up_overlap: f64,
     /// Number of templates filtered.
     pub n_candidates: usize,

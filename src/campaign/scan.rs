@@ -368,7 +368,16 @@ impl<'a> Engine<'a> {
         let Some(&(best_index, best)) = exact.first() else {
             return skip(result, SkipReason::NoTemplateGenerated { n_candidates: candidates.len() });
         };
-        let runner_up = exact.get(1).map(|x| x.1.overlap).or_else(|| screened.get(1).map(|x| x.1.overlap));
+        // the runner-up's exact overlap: the second exact one, or (with exact_top = 1) the second
+        // screened template's, evaluated exactly (a screen value may be single precision)
+        let runner_up = exact.get(1).map(|x| x.1.overlap).or_else(|| {
+            let &(i, _) = screened.iter().find(|x| x.0 != best_index)?;
+            let mut sf = family(i).1.clone();
+            let mut buf = vec![Complex64::new(0.0, 0.0); family(i).0.grid.band.len()];
+            let o = self.exact_one(&family(i).0, &mut sf, &mut buf, i)?;
+            result.n_overlaps += 1;
+            Some(o.overlap)
+        });
         let t = self.templates[best_index];
         // the best template's family: its σ, and the family the refinement searches
         let best_family = self.bank.family_index(best_index);

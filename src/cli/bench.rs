@@ -79,15 +79,16 @@ fn bench_families(mass1: f64, mass2: f64, eccentricity: f64, repeats: usize, out
 
 /// Medians of each of `fs`, measured in rounds (each round runs every one once, in turn), so
 /// all of them see the same machine state (steal time, another job's load) and their ratios are
-/// fair.
-fn interleaved_medians(fs: &mut [&mut dyn FnMut()], repeats: usize) -> Vec<f64> {
-    fs.iter_mut().for_each(|f| f()); // warm up
+/// fair. Each returns the seconds of its timed part ([`seconds`]), so a set-up step (a template
+/// copied into a filter's slot) can stay outside the time.
+fn interleaved_medians(fs: &mut [&mut dyn FnMut() -> f64], repeats: usize) -> Vec<f64> {
+    fs.iter_mut().for_each(|f| {
+        f();
+    }); // warm up
     let mut t = vec![Vec::with_capacity(repeats); fs.len()];
     for _ in 0..repeats {
         for (f, ti) in fs.iter_mut().zip(&mut t) {
-            let s = std::time::Instant::now();
-            f();
-            ti.push(s.elapsed().as_secs_f64());
+            ti.push(f());
         }
     }
     t.into_iter()
@@ -96,6 +97,13 @@ fn interleaved_medians(fs: &mut [&mut dyn FnMut()], repeats: usize) -> Vec<f64> 
             v[v.len() / 2]
         })
         .collect()
+}
+
+/// Wall time of `f`, s.
+fn seconds(f: impl FnOnce()) -> f64 {
+    let s = std::time::Instant::now();
+    f();
+    s.elapsed().as_secs_f64()
 }
 
 /// One filter benchmark row, every time measured in the same run (interleaved).
@@ -109,6 +117,10 @@ struct FilterRow {
     screen_slot: f64,
     ifft_f32: f64,
     ifft_f32_oop: f64,
+    /// The f64 overlap with the template already in the slot.
+    kernel: f64,
+    /// The f32 screen with the template already in the slot.
+    screen_kernel: f64,
 }
 
 /// The f64 overlap (from a full template, and in the slot as a scan does it), the f32 screen in
@@ -127,6 +139,7 @@ fn bench_filter(log2n: &[u32], repeats: usize, out: Output) -> Result<()> {
         let mut sf = mf.with_signal(&signal)?;
         let mut sf_slot = sf.clone();
         let mut screen = mf.screen_with_signal(&signal)?;
+        let (mut sf_kernel, mut screen_kernel) = (sf.clone(), mf.screen_with_signal(&signal)?);
         let band = mf.weighting().band();
         let t_band = &template[band.range()];
         let ifft = FftPlanner::<f64>::new().plan_fft_inverse(n);
@@ -142,21 +155,41 @@ fn bench_filter(log2n: &[u32], repeats: usize, out: Output) -> Result<()> {
         let t = interleaved_medians(
             &mut [
                 &mut || {
-                    std::hint::black_box(sf.overlap(&template, PeakRefinement::Quadratic).unwrap());
+                    seconds(|| {
+                        std::hint::black_box(sf.overlap(&template, PeakRefinement::Quadratic).unwrap());
+                    })
                 },
                 // as a scan does it: the generator writes the template into the filter's slot
                 &mut || {
-                    sf_slot.template_slot().copy_from_slice(t_band);
-                    std::hint::black_box(sf_slot.overlap_slot().unwrap());
+                    seconds(|| {
+                        sf_slot.template_slot().copy_from_slice(t_band);
+                        std::hint::black_box(sf_slot.overlap_slot().unwrap());
+                    })
                 },
-                &mut || ifft.process_with_scratch(&mut buf, &mut scratch),
-                &mut || ifft.process_outofplace_with_scratch(&mut buf_in, &mut buf_out, &mut scratch_oop),
+                &mut || seconds(|| ifft.process_with_scratch(&mut buf, &mut scratch)),
+                &mut || seconds(|| ifft.process_outofplace_with_scratch(&mut buf_in, &mut buf_out, &mut scratch_oop)),
                 &mut || {
-                    screen.template_slot().copy_from_slice(t_band);
-                    std::hint::black_box(screen.overlap_slot().unwrap());
+                    seconds(|| {
+                        screen.template_slot().copy_from_slice(t_band);
+                        std::hint::black_box(screen.overlap_slot().unwrap());
+                    })
                 },
-                &mut || ifft32.process_with_scratch(&mut b32, &mut s32),
-                &mut || ifft32.process_outofplace_with_scratch(&mut b32_in, &mut b32_out, &mut s32_oop),
+                &mut || seconds(|| ifft32.process_with_scratch(&mut b32, &mut s32)),
+                &mut || seconds(|| ifft32.process_outofplace_with_scratch(&mut b32_in, &mut b32_out, &mut s32_oop)),
+                // the kernel alone: the template already in the slot (the generator's write, which a
+                // scan counts as template generation), then product, inverse FFT and peak
+                &mut || {
+                    sf_kernel.template_slot().copy_from_slice(t_band);
+                    seconds(|| {
+                        std::hint::black_box(sf_kernel.overlap_slot().unwrap());
+                    })
+                },
+                &mut || {
+                    screen_kernel.template_slot().copy_from_slice(t_band);
+                    seconds(|| {
+                        std::hint::black_box(screen_kernel.overlap_slot().unwrap());
+                    })
+                },
             ],
             repeats,
         );
@@ -175,6 +208,8 @@ fn bench_filter(log2n: &[u32], repeats: usize, out: Output) -> Result<()> {
             screen_slot: t[4],
             ifft_f32: t[5],
             ifft_f32_oop: t[6],
+            kernel: t[7],
+            screen_kernel: t[8],
             exact,
         });
     }
@@ -187,7 +222,9 @@ fn bench_filter(log2n: &[u32], repeats: usize, out: Output) -> Result<()> {
                     "bare_ifft_outofplace_s": r.ifft_oop,
                     "screen_f32_slot_s": r.screen_slot, "bare_ifft_f32_s": r.ifft_f32,
                     "bare_ifft_f32_outofplace_s": r.ifft_f32_oop, "ratio_f32_slot": r.screen_slot / r.ifft_f32,
-                    "speed_f32_over_f64_slot": r.slot / r.screen_slot})
+                    "speed_f32_over_f64_slot": r.slot / r.screen_slot,
+                    "overlap_kernel_s": r.kernel, "ratio_kernel": r.kernel / r.ifft,
+                    "screen_f32_kernel_s": r.screen_kernel, "ratio_f32_kernel": r.screen_kernel / r.ifft_f32})
             })
             .collect();
         println!("{}", serde_json::Value::Array(v));
@@ -195,16 +232,24 @@ fn bench_filter(log2n: &[u32], repeats: usize, out: Output) -> Result<()> {
         println!("N = inverse-FFT length; the data it filters have 2N samples (8192 Hz, band 15-4096 Hz)");
         println!("times [ms] are medians of interleaved rounds; ratios are to the bare in-place inverse FFT of the same precision");
         println!(
-            "{:>7} | {:>8} {:>6} {:>8} {:>6} {:>9} {:>9} {:>8} | {:>8} {:>6} {:>9} {:>9} | {:>7}",
+            "in-slot: the template copied into the filter's slot, then the overlap; kernel: the overlap alone (the"
+        );
+        println!("template already in the slot, as the generator leaves it in a scan: product, inverse FFT, peak)");
+        println!(
+            "{:>7} | {:>8} {:>6} {:>8} {:>6} {:>8} {:>6} {:>9} {:>9} {:>8} | {:>8} {:>6} {:>8} {:>6} {:>9} {:>9} | {:>7}",
             "N",
             "overlap",
             "ratio",
             "in-slot",
             "ratio",
+            "kernel",
+            "ratio",
             "IFFT",
             "IFFT oop",
             "+exact",
             "f32 slot",
+            "ratio",
+            "f32 kern",
             "ratio",
             "IFFT f32",
             "oop f32",
@@ -212,17 +257,21 @@ fn bench_filter(log2n: &[u32], repeats: usize, out: Output) -> Result<()> {
         );
         for r in rows {
             println!(
-                "{:>7} | {:>8.3} {:>6.3} {:>8.3} {:>6.3} {:>9.3} {:>9.3} {:>8.3} | {:>8.3} {:>6.3} {:>9.3} {:>9.3} | {:>7.2}",
+                "{:>7} | {:>8.3} {:>6.3} {:>8.3} {:>6.3} {:>8.3} {:>6.3} {:>9.3} {:>9.3} {:>8.3} | {:>8.3} {:>6.3} {:>8.3} {:>6.3} {:>9.3} {:>9.3} | {:>7.2}",
                 r.n,
                 r.overlap * 1e3,
                 r.overlap / r.ifft,
                 r.slot * 1e3,
                 r.slot / r.ifft,
+                r.kernel * 1e3,
+                r.kernel / r.ifft,
                 r.ifft * 1e3,
                 r.ifft_oop * 1e3,
                 r.exact * 1e3,
                 r.screen_slot * 1e3,
                 r.screen_slot / r.ifft_f32,
+                r.screen_kernel * 1e3,
+                r.screen_kernel / r.ifft_f32,
                 r.ifft_f32 * 1e3,
                 r.ifft_f32_oop * 1e3,
                 r.slot / r.screen_slot
