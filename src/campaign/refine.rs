@@ -217,10 +217,13 @@ pub fn refine(
     })
 }
 
-/// The exploration every start begins with (full-grid overlaps, parabolic peak): one round, to a
-/// simplex spanning 1e-4, at most 40 evaluations per dimension.
+/// The exploration every start begins with (full-grid overlaps, parabolic peak): rounds to a
+/// simplex spanning 1e-4, at most 40 evaluations per dimension each, restarted while a round gains
+/// 1e-4, at most 4 rounds. (One round stopped short where the search has far to go from a coarse
+/// bank: GW151226-like ax at e0 = 0 from a bank FF of 0.854 ended at 0.9425 on the surrogate's
+/// branch of t_c peaks, against 0.9729 with restarts, which the exact method also reaches.)
 const EXPLORE: SearchRule =
-    SearchRule { f_tol: 1e-4, evaluations_per_dim: 40, min_gain: 1.0, max_rounds: 1, step_scale: 1.0 };
+    SearchRule { f_tol: 1e-4, evaluations_per_dim: 40, min_gain: 1e-4, max_rounds: 4, step_scale: 1.0 };
 
 /// The search after it, on the surrogate or on exact overlaps: rounds to a simplex spanning 1e-7,
 /// restarted while a round gains [`SEARCH_RESTART_GAIN`], at most 2 × [`MAX_ROUNDS`] rounds.
